@@ -1,0 +1,7 @@
+"""shockbed: weak shock waves filtering through rigid granular layers.
+
+A replication of Britan, Ben-Dor, Levy et al., "Gas filtration during the
+impact of weak shock waves on granular layers", Int. J. Multiphase Flow (1997).
+"""
+
+__version__ = "0.1.0"

@@ -1,0 +1,275 @@
+"""Table 1 of the paper: the five granular materials and what follows from them.
+
+The table is read from ``data/table1.csv`` at the repository root (the package
+is installed editable from the repository), or from the directory named by the
+environment variable ``SHOCKBED_DATA_DIR``. The values are kept as printed;
+porosity and permeability are also recomputed from their defining formulas so
+that the printed numbers can be checked (claim T1), and the particle response
+time of section 4.3 is available as :meth:`Material.tau_p` (claim T2).
+"""
+
+from __future__ import annotations
+
+import csv
+import os
+from dataclasses import dataclass
+from pathlib import Path
+
+__all__ = [
+    "Material",
+    "carman_kozeny_f",
+    "data_path",
+    "load_materials",
+    "get_material",
+    "table_rows",
+    "MATERIALS",
+]
+
+_CSV_NAME = "table1.csv"
+_COLUMNS = (
+    "id",
+    "material",
+    "d_mm",
+    "rho_p_g_cm3",
+    "rho_c_g_cm3",
+    "eps_printed",
+    "f_mm2_printed",
+    "solid_cp_J_kgK",
+    "solid_cp_source",
+)
+
+
+def carman_kozeny_f(d, eps):
+    """Permeability of a bed of monodisperse spheres, Carman-Kozeny [1].
+
+    Parameters
+    ----------
+    d : float or array_like
+        Particle diameter (any length unit).
+    eps : float or array_like
+        Porosity, ``0 < eps < 1``.
+
+    Returns
+    -------
+    float or array_like
+        ``d**2 / 180 * eps**3 / (1 - eps)**2`` in the unit of `d`, squared.
+    """
+    return d * d / 180.0 * eps**3 / (1.0 - eps) ** 2
+
+
+@dataclass(frozen=True)
+class Material:
+    """One row of Table 1 (printed values) plus an assumed solid heat capacity.
+
+    Attributes
+    ----------
+    id : str
+        Code number, ``"N1"`` .. ``"N5"``.
+    name : str
+        Material as printed (PVC, Al2O3, Fe, Potash).
+    d_mm : float
+        Mean particle diameter, mm.
+    rho_p : float
+        Particle density, kg/m3.
+    rho_c : float
+        Bulk density of the layer, kg/m3.
+    eps_printed : float
+        Porosity as printed.
+    f_printed_mm2 : float
+        Permeability as printed, mm2.
+    solid_cp : float
+        Solid specific heat, J/(kg K). Not in the paper: an assumption.
+    solid_cp_source : str
+        Where `solid_cp` comes from.
+    """
+
+    id: str
+    name: str
+    d_mm: float
+    rho_p: float
+    rho_c: float
+    eps_printed: float
+    f_printed_mm2: float
+    solid_cp: float
+    solid_cp_source: str = ""
+
+    @property
+    def d(self) -> float:
+        """Particle diameter, m."""
+        return self.d_mm * 1.0e-3
+
+    @property
+    def eps(self) -> float:
+        """Porosity used in the drag law: the printed value."""
+        return self.eps_printed
+
+    @property
+    def eps_recomputed(self) -> float:
+        """Porosity ``1 - rho_c / rho_p`` from the printed densities."""
+        return 1.0 - self.rho_c / self.rho_p
+
+    @property
+    def f_recomputed_mm2(self) -> float:
+        """Carman-Kozeny permeability [1] from printed d and eps, mm2."""
+        return carman_kozeny_f(self.d_mm, self.eps_printed)
+
+    @property
+    def f_m2(self) -> float:
+        """Printed permeability in m2."""
+        return self.f_printed_mm2 * 1.0e-6
+
+    def tau_p(self, mu: float = 1.71e-5) -> float:
+        """Particle response time ``rho_p d**2 / (18 mu)`` of section 4.3, s.
+
+        Parameters
+        ----------
+        mu : float, optional
+            Gas viscosity, Pa s. The default (value of [13] at 273 K)
+            reproduces the 50 s, 26 s and 8.5 s quoted in the text.
+        """
+        if not mu > 0.0:
+            raise ValueError(f"mu (gas viscosity, Pa s) must be > 0, got {mu!r}")
+        return self.rho_p * self.d**2 / (18.0 * mu)
+
+
+def data_path() -> Path:
+    """Path of the Table 1 CSV file.
+
+    ``$SHOCKBED_DATA_DIR/table1.csv`` if the variable is set, otherwise
+    ``<repository>/data/table1.csv``.
+
+    Raises
+    ------
+    FileNotFoundError
+        If the file does not exist.
+    """
+    env = os.environ.get("SHOCKBED_DATA_DIR")
+    if env:
+        path = Path(env) / _CSV_NAME
+        where = f"SHOCKBED_DATA_DIR={env!r}"
+    else:
+        path = Path(__file__).resolve().parents[2] / "data" / _CSV_NAME
+        where = "the repository data/ directory (install shockbed editable: pip install -e <repo>)"
+    if not path.is_file():
+        raise FileNotFoundError(
+            f"Table 1 data file not found at {path} (looked in {where}); "
+            "set SHOCKBED_DATA_DIR to the directory holding table1.csv"
+        )
+    return path
+
+
+def load_materials(path: str | os.PathLike | None = None) -> dict[str, Material]:
+    """Read Table 1 from CSV.
+
+    Parameters
+    ----------
+    path : path-like, optional
+        CSV file; default :func:`data_path`.
+
+    Returns
+    -------
+    dict of str to Material
+        Keyed by id, in file order.
+
+    Raises
+    ------
+    FileNotFoundError
+        If the file does not exist.
+    ValueError
+        If a column is missing or a value cannot be parsed.
+    """
+    path = Path(path) if path is not None else data_path()
+    with open(path, newline="", encoding="utf-8") as fh:
+        reader = csv.DictReader(fh)
+        missing = [c for c in _COLUMNS if c not in (reader.fieldnames or [])]
+        if missing:
+            raise ValueError(f"{path}: missing column(s) {missing}; expected {list(_COLUMNS)}")
+        out: dict[str, Material] = {}
+        for line, row in enumerate(reader, start=2):
+            try:
+                # g/cm3 -> kg/m3
+                mat = Material(
+                    id=row["id"].strip(),
+                    name=row["material"].strip(),
+                    d_mm=float(row["d_mm"]),
+                    rho_p=float(row["rho_p_g_cm3"]) * 1000.0,
+                    rho_c=float(row["rho_c_g_cm3"]) * 1000.0,
+                    eps_printed=float(row["eps_printed"]),
+                    f_printed_mm2=float(row["f_mm2_printed"]),
+                    solid_cp=float(row["solid_cp_J_kgK"]),
+                    solid_cp_source=row["solid_cp_source"].strip(),
+                )
+            except (TypeError, ValueError) as exc:
+                raise ValueError(f"{path}, line {line}: cannot parse row {row}: {exc}") from exc
+            out[mat.id] = mat
+    return out
+
+
+_cache: dict[str, Material] | None = None
+
+
+def _materials() -> dict[str, Material]:
+    global _cache
+    if _cache is None:
+        _cache = load_materials()
+    return _cache
+
+
+def __getattr__(name: str):
+    # MATERIALS is loaded on first use, so importing the module never needs the file.
+    if name == "MATERIALS":
+        return _materials()
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def get_material(material_id: str) -> Material:
+    """Material of Table 1 by code number.
+
+    Parameters
+    ----------
+    material_id : str
+        ``"N1"`` .. ``"N5"``.
+
+    Raises
+    ------
+    ValueError
+        If the id is unknown; the message lists the valid ids.
+    """
+    mats = _materials()
+    try:
+        return mats[material_id]
+    except (KeyError, TypeError):
+        raise ValueError(
+            f"unknown material {material_id!r}; valid ids: {', '.join(mats)}"
+        ) from None
+
+
+def table_rows() -> list[dict]:
+    """Table 1 with recomputed checks, one dict per material (for printing).
+
+    Returns
+    -------
+    list of dict
+        Keys: id, material, d_mm, rho_p_kg_m3, rho_c_kg_m3, eps_printed,
+        eps_recomputed, f_printed_mm2, f_recomputed_mm2, f_rel_dev (recomputed
+        / printed - 1), tau_p_s, solid_cp_J_kgK (assumed).
+    """
+    rows = []
+    for m in _materials().values():
+        rows.append(
+            {
+                "id": m.id,
+                "material": m.name,
+                "d_mm": m.d_mm,
+                "rho_p_kg_m3": m.rho_p,
+                "rho_c_kg_m3": m.rho_c,
+                "eps_printed": m.eps_printed,
+                "eps_recomputed": m.eps_recomputed,
+                "f_printed_mm2": m.f_printed_mm2,
+                "f_recomputed_mm2": m.f_recomputed_mm2,
+                "f_rel_dev": m.f_recomputed_mm2 / m.f_printed_mm2 - 1.0,
+                "tau_p_s": m.tau_p(),
+                "solid_cp_J_kgK": m.solid_cp,
+            }
+        )
+    return rows

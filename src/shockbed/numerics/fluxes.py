@@ -1,0 +1,100 @@
+"""Approximate Riemann fluxes for the 1D Euler equations of an ideal gas.
+
+Every function takes primitive states ``(rho, u, p)`` on the two sides of a face
+and returns the physical flux per unit open area ``(mass, momentum, energy)``.
+The porosity weighting is applied by the caller.
+"""
+
+from numba import njit
+
+HLLC = 0
+HLL = 1
+RUSANOV = 2
+FLUX_CODES = {"hllc": HLLC, "hll": HLL, "rusanov": RUSANOV}
+
+
+@njit(cache=True)
+def euler_flux(rho, u, p, gamma):
+    """Physical Euler flux of a primitive state."""
+    m = rho * u
+    energy = p / (gamma - 1.0) + 0.5 * m * u
+    return m, m * u + p, u * (energy + p)
+
+
+@njit(cache=True)
+def _davis_speeds(rl, ul, pl, rr, ur, pr, gamma):
+    al = (gamma * pl / rl) ** 0.5
+    ar = (gamma * pr / rr) ** 0.5
+    return min(ul - al, ur - ar), max(ul + al, ur + ar)
+
+
+@njit(cache=True)
+def rusanov(rl, ul, pl, rr, ur, pr, gamma):
+    """Local Lax-Friedrichs flux with the largest of the two signal speeds."""
+    al = (gamma * pl / rl) ** 0.5
+    ar = (gamma * pr / rr) ** 0.5
+    s = max(abs(ul) + al, abs(ur) + ar)
+    fl0, fl1, fl2 = euler_flux(rl, ul, pl, gamma)
+    fr0, fr1, fr2 = euler_flux(rr, ur, pr, gamma)
+    el = pl / (gamma - 1.0) + 0.5 * rl * ul * ul
+    er = pr / (gamma - 1.0) + 0.5 * rr * ur * ur
+    return (0.5 * (fl0 + fr0) - 0.5 * s * (rr - rl),
+            0.5 * (fl1 + fr1) - 0.5 * s * (rr * ur - rl * ul),
+            0.5 * (fl2 + fr2) - 0.5 * s * (er - el))
+
+
+@njit(cache=True)
+def hll(rl, ul, pl, rr, ur, pr, gamma):
+    """Harten-Lax-van Leer flux with Davis wave-speed estimates."""
+    sl, sr = _davis_speeds(rl, ul, pl, rr, ur, pr, gamma)
+    if sl >= 0.0:
+        return euler_flux(rl, ul, pl, gamma)
+    if sr <= 0.0:
+        return euler_flux(rr, ur, pr, gamma)
+    fl0, fl1, fl2 = euler_flux(rl, ul, pl, gamma)
+    fr0, fr1, fr2 = euler_flux(rr, ur, pr, gamma)
+    el = pl / (gamma - 1.0) + 0.5 * rl * ul * ul
+    er = pr / (gamma - 1.0) + 0.5 * rr * ur * ur
+    inv = 1.0 / (sr - sl)
+    return ((sr * fl0 - sl * fr0 + sl * sr * (rr - rl)) * inv,
+            (sr * fl1 - sl * fr1 + sl * sr * (rr * ur - rl * ul)) * inv,
+            (sr * fl2 - sl * fr2 + sl * sr * (er - el)) * inv)
+
+
+@njit(cache=True)
+def hllc(rl, ul, pl, rr, ur, pr, gamma):
+    """HLLC flux (Toro, Spruce & Speares 1994) with Davis wave-speed estimates.
+
+    Restores the contact wave that HLL smears; exact for isolated contacts and
+    for gas at rest.
+    """
+    sl, sr = _davis_speeds(rl, ul, pl, rr, ur, pr, gamma)
+    if sl >= 0.0:
+        return euler_flux(rl, ul, pl, gamma)
+    if sr <= 0.0:
+        return euler_flux(rr, ur, pr, gamma)
+    ml = rl * (sl - ul)
+    mr = rr * (sr - ur)
+    sm = (pr - pl + ul * ml - ur * mr) / (ml - mr)
+    if sm >= 0.0:
+        rho, u, p, s, m = rl, ul, pl, sl, ml
+    else:
+        rho, u, p, s, m = rr, ur, pr, sr, mr
+    e = p / (gamma - 1.0) + 0.5 * rho * u * u
+    f0, f1, f2 = euler_flux(rho, u, p, gamma)
+    # star state of the side that contains the face
+    rs = m / (s - sm)
+    es = rs * (e / rho + (sm - u) * (sm + p / m))
+    return (f0 + s * (rs - rho),
+            f1 + s * (rs * sm - rho * u),
+            f2 + s * (es - e))
+
+
+@njit(cache=True)
+def riemann_flux(code, rl, ul, pl, rr, ur, pr, gamma):
+    """Dispatch to the flux selected by ``code`` (HLLC, HLL or RUSANOV)."""
+    if code == HLLC:
+        return hllc(rl, ul, pl, rr, ur, pr, gamma)
+    if code == HLL:
+        return hll(rl, ul, pl, rr, ur, pr, gamma)
+    return rusanov(rl, ul, pl, rr, ur, pr, gamma)

@@ -1,0 +1,112 @@
+"""Split source steps inside the layer: Ergun drag [7] and gas-solid heat exchange [8]-[12].
+
+Each step acts on one porous cell with its coefficients frozen over the step
+(density, viscosity and the heat-transfer coefficient at the step's start).
+With frozen coefficients both ODEs have closed-form solutions, used by the
+``exact`` integrators: they are stable and bounded for any step.  The
+``explicit`` (forward Euler) integrators exist to show where that matters.
+"""
+
+import math
+
+from numba import njit
+
+DRAG_NONE = 0
+DRAG_DARCY = 1
+DRAG_ERGUN = 2
+DRAG_CODES = {"none": DRAG_NONE, "darcy": DRAG_DARCY, "ergun": DRAG_ERGUN}
+
+HEAT_NONE = 0
+HEAT_COLBURN = 1
+HEAT_CODES = {"none": HEAT_NONE, "colburn": HEAT_COLBURN}
+
+ENERGY_CONSISTENT = 0
+ENERGY_PAPER = 1
+ENERGY_CODES = {"consistent": ENERGY_CONSISTENT, "paper": ENERGY_PAPER}
+
+SOURCES_EXACT = 0
+SOURCES_EXPLICIT = 1
+SOURCE_CODES = {"exact": SOURCES_EXACT, "explicit": SOURCES_EXPLICIT}
+
+
+_MU_REF = 1.71e-5       # eq. [13]: mu = 1.71e-5 (T/273)^0.73 Pa s
+_LOG_MU_REF = math.log(_MU_REF)
+
+
+@njit(cache=True)
+def log_viscosity(T):
+    """ln of the air viscosity of eq. [13] (one log, one multiply; no pow)."""
+    return _LOG_MU_REF + 0.73 * math.log(T / 273.0)
+
+
+@njit(cache=True)
+def drag_rates(rho, mu, eps, d, drag, ergun_a, ergun_b):
+    """Coefficients of du/dt = -alpha u - beta |u| u (interstitial velocity).
+
+    From eq. [7] divided by rho: alpha = A mu (1-eps)^2 / (eps^2 d^2 rho) [1/s],
+    beta = B (1-eps) / (eps d) [1/m].
+    """
+    if drag == DRAG_NONE:
+        return 0.0, 0.0
+    alpha = ergun_a * mu * (1.0 - eps) ** 2 / (eps * eps * d * d * rho)
+    beta = ergun_b * (1.0 - eps) / (eps * d) if drag == DRAG_ERGUN else 0.0
+    return alpha, beta
+
+
+@njit(cache=True)
+def drag_velocity(u0, alpha, beta, dt, method):
+    """Velocity after ``dt`` of du/dt = -alpha u - beta |u| u.
+
+    The exact solution (a Bernoulli equation) decays monotonically to 0 and
+    never changes sign; forward Euler overshoots once dt (alpha + beta |u|) > 1
+    and diverges beyond 2.
+    """
+    if method == SOURCES_EXPLICIT:
+        return u0 - dt * (alpha + beta * abs(u0)) * u0
+    if alpha == 0.0:
+        return u0 / (1.0 + beta * abs(u0) * dt)
+    # expm1 keeps (1 - exp(-alpha dt)) / alpha accurate when alpha dt is small
+    em1 = math.expm1(-alpha * dt)
+    return u0 * (1.0 + em1) / (1.0 - beta * abs(u0) * em1 / alpha)
+
+
+@njit(cache=True)
+def heat_conductance(rho, u, log_mu, eps, d, cp, k_gas):
+    """Volumetric gas-solid conductance K = h 6 (1-eps)/d in W/(m^3 K).
+
+    Colburn j-factor, eqs. [9]-[12]: h = j c_p G Pr^(-2/3) with the gas c_p
+    (OCR errata, see README), G = rho eps |u|, j = 0.91 Re_j^-0.51 below
+    Re_j = 50 and 0.61 Re_j^-0.41 above.  Written as one exp of logs because
+    this runs in every porous cell four times a step.  h vanishes with G:
+    the printed correlation has no conduction floor.
+    """
+    g = rho * eps * abs(u)
+    if g == 0.0:
+        return 0.0
+    log_g = math.log(g)
+    log_re = log_g + math.log(d / (6.0 * (1.0 - eps))) - log_mu
+    if log_re < math.log(50.0):
+        log_j = math.log(0.91) - 0.51 * log_re
+    else:
+        log_j = math.log(0.61) - 0.41 * log_re
+    log_pr = math.log(cp / k_gas) + log_mu
+    return 6.0 * (1.0 - eps) / d * cp * math.exp(log_j + log_g - 2.0 / 3.0 * log_pr)
+
+
+@njit(cache=True)
+def exchange_temperatures(tg, tp, cg, cs, conductance, dt, method):
+    """Gas and solid temperatures after ``dt`` of two-temperature relaxation.
+
+    ``cg`` and ``cs`` are the heat capacities per mixture volume of gas
+    (eps rho c_v) and solid ((1-eps) rho_p c_s).  The exact update relaxes
+    the difference exponentially and conserves cg*tg + cs*tp to round-off.
+    """
+    if conductance == 0.0:
+        return tg, tp
+    if method == SOURCES_EXPLICIT:
+        q = dt * conductance * (tp - tg)
+        return tg + q / cg, tp - q / cs
+    total = cg + cs
+    t_eq = (cg * tg + cs * tp) / total
+    diff = (tp - tg) * math.exp(-conductance * (1.0 / cg + 1.0 / cs) * dt)
+    return t_eq - cs / total * diff, t_eq + cg / total * diff
