@@ -13,6 +13,7 @@ import numpy as np
 import xarray as xr
 
 from . import __version__, gas
+from .io import annotate
 from .scene import Scene
 from .solver import Porous, probe_stencil, run
 
@@ -128,4 +129,4 @@ def simulate(scene: Scene, progress=None) -> xr.Dataset:
         "probes_not_covered": " ".join(left_out),
         "shockbed_version": __version__, "scene": scene.to_json(), "assumptions": ASSUMPTIONS,
     })
-    return ds
+    return annotate(ds)

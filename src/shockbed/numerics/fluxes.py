@@ -5,7 +5,7 @@ and returns the physical flux per unit open area ``(mass, momentum, energy)``.
 The porosity weighting is applied by the caller.
 """
 
-from numba import njit
+from ._jit import kernel
 
 HLLC = 0
 HLL = 1
@@ -13,7 +13,7 @@ RUSANOV = 2
 FLUX_CODES = {"hllc": HLLC, "hll": HLL, "rusanov": RUSANOV}
 
 
-@njit(cache=True)
+@kernel
 def euler_flux(rho, u, p, gamma):
     """Physical Euler flux of a primitive state."""
     m = rho * u
@@ -21,14 +21,14 @@ def euler_flux(rho, u, p, gamma):
     return m, m * u + p, u * (energy + p)
 
 
-@njit(cache=True)
+@kernel
 def _davis_speeds(rl, ul, pl, rr, ur, pr, gamma):
     al = (gamma * pl / rl) ** 0.5
     ar = (gamma * pr / rr) ** 0.5
     return min(ul - al, ur - ar), max(ul + al, ur + ar)
 
 
-@njit(cache=True)
+@kernel
 def rusanov(rl, ul, pl, rr, ur, pr, gamma):
     """Local Lax-Friedrichs flux with the largest of the two signal speeds."""
     al = (gamma * pl / rl) ** 0.5
@@ -43,7 +43,7 @@ def rusanov(rl, ul, pl, rr, ur, pr, gamma):
             0.5 * (fl2 + fr2) - 0.5 * s * (er - el))
 
 
-@njit(cache=True)
+@kernel
 def hll(rl, ul, pl, rr, ur, pr, gamma):
     """Harten-Lax-van Leer flux with Davis wave-speed estimates."""
     sl, sr = _davis_speeds(rl, ul, pl, rr, ur, pr, gamma)
@@ -61,7 +61,7 @@ def hll(rl, ul, pl, rr, ur, pr, gamma):
             (sr * fl2 - sl * fr2 + sl * sr * (er - el)) * inv)
 
 
-@njit(cache=True)
+@kernel
 def hllc(rl, ul, pl, rr, ur, pr, gamma):
     """HLLC flux (Toro, Spruce & Speares 1994) with Davis wave-speed estimates.
 
@@ -90,7 +90,7 @@ def hllc(rl, ul, pl, rr, ur, pr, gamma):
             f2 + s * (es - e))
 
 
-@njit(cache=True)
+@kernel
 def riemann_flux(code, rl, ul, pl, rr, ur, pr, gamma):
     """Dispatch to the flux selected by ``code`` (HLLC, HLL or RUSANOV)."""
     if code == HLLC:

@@ -23,7 +23,7 @@ the cell on the left of the face and by the cell on the right.
 
 import math
 
-from numba import njit
+from ._jit import kernel
 
 from .fluxes import euler_flux, riemann_flux
 
@@ -36,7 +36,7 @@ _RES_MACH = 1            # Mach number behind the left wave minus a target
 _RES_MATCH = 2           # mapped state's velocity minus the right wave curve's
 
 
-@njit(cache=True)
+@kernel
 def _pressure_function(p, rk, pk, gamma):
     """Toro's f_K(p) and the density behind the wave (shock or rarefaction)."""
     ak = math.sqrt(gamma * pk / rk)
@@ -51,7 +51,7 @@ def _pressure_function(p, rk, pk, gamma):
     return f, rho
 
 
-@njit(cache=True)
+@kernel
 def subsonic_mach(area_ratio, gamma):
     """Subsonic Mach number M with A/A*(M) = ``area_ratio`` (>= 1; 1 if below).
 
@@ -75,14 +75,14 @@ def subsonic_mach(area_ratio, gamma):
     return min(m, 1.0)
 
 
-@njit(cache=True)
+@kernel
 def _area_mach(m, gamma):
     """A/A* of isentropic flow at Mach number m."""
     k = (gamma + 1.0) / (2.0 * (gamma - 1.0))
     return (2.0 / (gamma + 1.0) * (1.0 + 0.5 * (gamma - 1.0) * m * m)) ** k / m
 
 
-@njit(cache=True)
+@kernel
 def steady_map(rho, u, p, phi_from, phi_to, gamma):
     """State at porosity ``phi_to`` joined to (rho, u, p) at ``phi_from`` by steady flow.
 
@@ -103,7 +103,7 @@ def steady_map(rho, u, p, phi_from, phi_to, gamma):
     return p_to / theta_to, u_to, p_to
 
 
-@njit(cache=True)
+@kernel
 def _residual(kind, p, rl, ul, pl, rr, ur, pr, phl, phr, target, gamma):
     fl, rho = _pressure_function(p, rl, pl, gamma)
     u = ul - fl
@@ -116,7 +116,7 @@ def _residual(kind, p, rl, ul, pl, rr, ur, pr, phl, phr, target, gamma):
     return u2 - (ur + fr)
 
 
-@njit(cache=True)
+@kernel
 def _root_decreasing(kind, lo, hi, rl, ul, pl, rr, ur, pr, phl, phr, target, gamma):
     """Root of a residual decreasing in p on [lo, hi] (Illinois in log p).
 
@@ -162,7 +162,7 @@ def _root_decreasing(kind, lo, hi, rl, ul, pl, rr, ur, pr, phl, phr, target, gam
     return math.exp(0.5 * (a + b))
 
 
-@njit(cache=True)
+@kernel
 def _face_states_forward(rl, ul, pl, phl, rr, ur, pr, phr, gamma):
     """Face states when the flow at the stationary wave goes left -> right.
 
@@ -192,7 +192,7 @@ def _face_states_forward(rl, ul, pl, phl, rr, ur, pr, phr, gamma):
     return status, r_star, u_star, p_star, r2, u2, p2
 
 
-@njit(cache=True)
+@kernel
 def well_balanced_fluxes(rl, ul, pl, phl, rr, ur, pr, phr, gamma):
     """Superficial fluxes on both sides of a stationary porosity jump.
 
@@ -234,7 +234,7 @@ def well_balanced_fluxes(rl, ul, pl, phl, rr, ur, pr, phr, gamma):
     return status, phr * f0, mom_left, phr * f2, phr * f0, phr * f1, phr * f2
 
 
-@njit(cache=True)
+@kernel
 def naive_fluxes(code, rl, ul, pl, phl, rr, ur, pr, phr, gamma):
     """Superficial fluxes of the naive discretisation (see module docstring)."""
     g0, g1, g2 = riemann_flux(code, phl * rl, ul, phl * pl, phr * rr, ur, phr * pr, gamma)

@@ -1,6 +1,6 @@
 """Slope limiters and the MUSCL-Hancock predictor in primitive variables."""
 
-from numba import njit
+from ._jit import kernel
 
 MINMOD = 0
 VANLEER = 1
@@ -9,7 +9,7 @@ SUPERBEE = 3
 LIMITER_CODES = {"minmod": MINMOD, "vanleer": VANLEER, "mc": MC, "superbee": SUPERBEE}
 
 
-@njit(cache=True)
+@kernel
 def limited_slope(code, a, b):
     """Limited slope from the backward difference ``a`` and the forward one ``b``.
 
@@ -29,7 +29,7 @@ def limited_slope(code, a, b):
     return s * max(min(2.0 * a, b), min(a, 2.0 * b))
 
 
-@njit(cache=True)
+@kernel
 def hancock_predictor(r, u, p, dr, du, dp, half_dt_dx, gamma):
     """Face values of a cell after the MUSCL-Hancock half-step.
 

@@ -9,7 +9,7 @@ With frozen coefficients both ODEs have closed-form solutions, used by the
 
 import math
 
-from numba import njit
+from ._jit import kernel
 
 DRAG_NONE = 0
 DRAG_DARCY = 1
@@ -33,13 +33,13 @@ _MU_REF = 1.71e-5       # eq. [13]: mu = 1.71e-5 (T/273)^0.73 Pa s
 _LOG_MU_REF = math.log(_MU_REF)
 
 
-@njit(cache=True)
+@kernel
 def log_viscosity(T):
     """ln of the air viscosity of eq. [13] (one log, one multiply; no pow)."""
     return _LOG_MU_REF + 0.73 * math.log(T / 273.0)
 
 
-@njit(cache=True)
+@kernel
 def drag_rates(rho, mu, eps, d, drag, ergun_a, ergun_b):
     """Coefficients of du/dt = -alpha u - beta |u| u (interstitial velocity).
 
@@ -53,7 +53,7 @@ def drag_rates(rho, mu, eps, d, drag, ergun_a, ergun_b):
     return alpha, beta
 
 
-@njit(cache=True)
+@kernel
 def drag_velocity(u0, alpha, beta, dt, method):
     """Velocity after ``dt`` of du/dt = -alpha u - beta |u| u.
 
@@ -70,7 +70,7 @@ def drag_velocity(u0, alpha, beta, dt, method):
     return u0 * (1.0 + em1) / (1.0 - beta * abs(u0) * em1 / alpha)
 
 
-@njit(cache=True)
+@kernel
 def heat_conductance(rho, u, log_mu, eps, d, cp, k_gas):
     """Volumetric gas-solid conductance K = h 6 (1-eps)/d in W/(m^3 K).
 
@@ -93,7 +93,7 @@ def heat_conductance(rho, u, log_mu, eps, d, cp, k_gas):
     return 6.0 * (1.0 - eps) / d * cp * math.exp(log_j + log_g - 2.0 / 3.0 * log_pr)
 
 
-@njit(cache=True)
+@kernel
 def exchange_temperatures(tg, tp, cg, cs, conductance, dt, method):
     """Gas and solid temperatures after ``dt`` of two-temperature relaxation.
 

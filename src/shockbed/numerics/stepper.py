@@ -10,7 +10,7 @@ Python runs per step.
 import math
 
 import numpy as np
-from numba import njit
+from ._jit import kernel
 
 from .fluxes import riemann_flux
 from .porosity_jump import NAIVE, naive_fluxes, well_balanced_fluxes
@@ -30,7 +30,7 @@ STATUS_MAX_STEPS = 3
 NG = 2  # ghost cells on each side
 
 
-@njit(cache=True)
+@kernel
 def _apply_sources(q0, q1, q2, tp, n_layer, dt, eps, d, solid_capacity, drag, heat,
                    energy, method, ergun_a, ergun_b, gamma, r_gas, k_gas, heat_first):
     """One source substep of length dt in every porous cell.
@@ -70,7 +70,7 @@ def _apply_sources(q0, q1, q2, tp, n_layer, dt, eps, d, solid_capacity, drag, he
                     tp[i] -= work / solid_capacity
 
 
-@njit(cache=True)
+@kernel
 def _primitives(q0, q1, q2, r, u, p, n, n_layer, eps, gamma, lo, hi):
     """Primitive state of cells lo..hi-1 into the ghosted arrays.
 
@@ -94,7 +94,7 @@ def _primitives(q0, q1, q2, r, u, p, n, n_layer, eps, gamma, lo, hi):
     return -1, smax
 
 
-@njit(cache=True)
+@kernel
 def _fill_ghosts(r, u, p, n, bc_left, bc_right, rho_res, p_res):
     for g in range(NG):
         inner = NG + g          # mirror partner of ghost NG-1-g
@@ -113,7 +113,7 @@ def _fill_ghosts(r, u, p, n, bc_left, bc_right, rho_res, p_res):
             r[ghost], u[ghost], p[ghost] = r[NG + n - 1], u[NG + n - 1], p[NG + n - 1]
 
 
-@njit(cache=True)
+@kernel
 def _sample(out, slot, probe_cell, probe_weight, r, u, p, r_gas, frac, prev):
     """Write the probe values at a sample time into ``out[:, :, slot]``.
 
@@ -131,7 +131,7 @@ def _sample(out, slot, probe_cell, probe_weight, r, u, p, r_gas, frac, prev):
         out[j, 2, slot] = prev[j, 2] + frac * (uc - prev[j, 2])
 
 
-@njit(cache=True)
+@kernel
 def advance(q0, q1, q2, tp, n_layer, dx, t_stop, cfl, gamma, r_gas, k_gas,
             flux, order, limiter, interface,
             eps, d, solid_capacity, drag, heat, energy, method, ergun_a, ergun_b,
@@ -284,7 +284,7 @@ def advance(q0, q1, q2, tp, n_layer, dx, t_stop, cfl, gamma, r_gas, k_gas,
         for f in range(n + 1):
             kl = f + NG - 1
             kr = f + NG
-            phi = eps if f < n_layer else 1.0
+            phi = eps if min(f, n - 1) < n_layer else 1.0   # boundary faces: their cell's phi
             if has_jump and f == n_layer:
                 continue
             a0, a1, a2 = riemann_flux(flux, rrf[kl], urf[kl], prf[kl],

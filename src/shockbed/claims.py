@@ -1,0 +1,989 @@
+"""Claims ledger: each checkable statement of the paper faced with the simulations.
+
+One small function per claim of ``shared/notes/claims.md`` (ids T1 ... X1, also listed
+with their tests in ``data/claims.csv``). Each takes the metrics table of
+:func:`shockbed.metrics.metrics_table` (``runs``) and, when it needs them, the Table 1
+rows, the Datasets or digitised points, and returns one ledger row::
+
+    {"id", "statement", "simulated", "test", "outcome", "notes"}
+
+The outcome is one of :data:`OUTCOMES`. The thresholds are fixed here, before any result
+is seen, and a claim that fails is reported as such: nothing is tuned to make it pass.
+
+Which runs count
+    Claims about the paper's experiments use the *production* runs. When ``runs`` has a
+    ``study`` column, production rows are those with ``study`` empty or ``"production"``;
+    ``study == "f_sweep"`` rows add the permeability sweep of claim R1 and ``study ==
+    "porosity"`` rows are the +-10 % porosity runs of claim M1. Without a ``study``
+    column, the nominal porosity of a material is its most frequent value over all its
+    runs (ties: the one nearest the median); each (material, depth) group contributes
+    the row nearest that value and the other rows of the group are read as porosity
+    perturbations. Add a ``study`` column to avoid relying on this.
+
+Digitised points
+    :func:`load_digitised` reads the files documented in ``data/digitised/README.md``;
+    :func:`score_digitised` compares them with a computed curve with the tolerance
+    max(digitisation error, 5 % -- the paper's pressure uncertainty).
+"""
+from __future__ import annotations
+
+import csv
+import io
+import json
+import math
+import os
+import tempfile
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+__all__ = [
+    "OUTCOMES",
+    "CLAIMS",
+    "DigitisedSet",
+    "production_runs",
+    "check_T1", "check_T2", "check_G1", "check_G2", "check_R1", "check_R2",
+    "check_R3", "check_S1", "check_S2", "check_E1", "check_E2", "check_M1",
+    "check_M2", "check_X1",
+    "evaluate_claims",
+    "write_ledger",
+    "load_digitised",
+    "score_digitised",
+]
+
+REPRODUCED = "reproduced"
+NOT_REPRODUCED = "not reproduced"
+NOT_TESTABLE = "not testable with this model"
+NEEDS_DIGITISED = "needs digitised data"
+#: the input a check needs is absent (e.g. no run at L = 138 mm); not a verdict
+MISSING = "not evaluated (missing input)"
+OUTCOMES = (REPRODUCED, NOT_REPRODUCED, NOT_TESTABLE, NEEDS_DIGITISED, MISSING)
+
+#: id -> (section, paraphrased statement); the same text as data/claims.csv
+CLAIMS: dict[str, tuple[str, str]] = {
+    "T1": ("2 (Table 1)", "Porosity is computed from the particle and bulk densities as "
+           "1 - rho_c/rho_p and the permeability f from the Carman-Kozeny relation [1]."),
+    "T2": ("4.3", "The particle response time rho_p d^2/(18 mu) is about 50 s for N1, "
+           "26 s for N3 and at most 8.5 s for N2, N4 and N5."),
+    "G1": ("4.1", "Above the layer (probe G) the trace shows the incident-shock jump, then "
+           "the jump of the shock reflected from the layer, then a gradual rise towards the "
+           "rigid-wall reflected pressure P6."),
+    "G2": ("4.1", "The lower the permeability or the deeper the layer, the smoother the "
+           "pressure profile behind the reflected shock (N2 at L = 22 mm vs 84 mm)."),
+    "R1": ("4.1", "The reflection coefficient C_R = (P_R - P2)/(P6 - P2) is below one and "
+           "decreases as the layer permeability f increases (L = 37 +- 2 mm)."),
+    "R2": ("4.1", "At L = 37 mm the maximum quasi-steady pressure P_e at G equals P6 within "
+           "+-3 % (C_E between 0.97 and 1.03)."),
+    "R3": ("4.1", "For deeper layers the pressure at G does not reach P6 within the ~3 ms "
+           "test time."),
+    "S1": ("4.2", "At L = 138 mm the side-wall traces T1-T3 inside the layer are smooth, "
+           "like a spreading compression fan, without sharp fronts."),
+    "S2": ("4.2", "Within the test time the gas inside N2 reaches about 2.3 bar while inside "
+           "a long N4 sample it reaches only about half of that; the computations show "
+           "about the same."),
+    "E1": ("4.3", "The duration of the almost linear part of the end-wall signal T4 grows "
+           "strongly with L; for short layers it is shorter than the 3 ms test time."),
+    "E2": ("4.3", "Beyond a layer depth L* computed and measured end-wall pressure rates of "
+           "the linear part agree (filtration dominates); for shallower layers they differ "
+           "(piston effect of the compaction wave)."),
+    "M1": ("3.2", "The model is insensitive to changes of the porosity of up to 10 %."),
+    "M2": ("4; 5", "No adjustable parameters are used: the model parameters are the same "
+           "for all materials and depths."),
+    "X1": ("4.2", "The measured T4 signal shows a sharp rise more than twice the "
+           "simultaneous T3 pressure; the filtration model does not reproduce it, and it is "
+           "attributed to the compaction wave."),
+}
+
+# thresholds, fixed before any result is seen
+DEPTH_R = 37.0            # mm, figure 3 (L = 37 +- 2 mm)
+DEPTH_DEEP = 138.0        # mm, figures 4-5
+DEPTH_TOL = 2.0           # mm
+C_E_BAND = (0.97, 1.03)   # R2
+LOW_F_MM2 = 5e-4          # R3: "low permeability" = N4, N5 (f < 5e-4 mm2)
+S1_MIN_RISE_S = 2e-5      # S1: 10 samples at the paper's 500 kHz
+S2_N2_TOL = 0.10          # S2: N2 within 10 % of p5 - p1
+S2_RATIO = (0.35, 0.65)   # S2: N4/N2
+TEST_TIME_S = 3e-3
+M1_TOL = {"C_R": 0.05, "C_E": 0.05, "slope_Pa_s": 0.05}   # abs, rel, rel
+M1_EPS_REL = (0.05, 0.15)  # a porosity perturbation of "about 10 %"
+MU_TAU = 1.71e-5          # Pa s, [13] at 273 K, used by the paper for tau_p
+EPS_TOL_T1, F_TOL_T1, TAU_TOL_T2 = 0.01, 0.15, 0.05
+TAU_QUOTED = {"N1": 50.0, "N3": 26.0}
+TAU_MAX_QUOTED = (("N2", "N4", "N5"), 8.5)
+PRESSURE_UNCERTAINTY = 0.05   # the paper's stated 5 %
+
+
+# ------------------------------------------------------------------ row helpers
+def _row(cid: str, simulated: str, test: str, outcome: str, notes: str = "") -> dict:
+    if outcome not in OUTCOMES:
+        raise ValueError(f"unknown outcome {outcome!r}")
+    return {"id": cid, "statement": CLAIMS[cid][1], "simulated": simulated, "test": test,
+            "outcome": outcome, "notes": notes}
+
+
+def _fmt(v: float, spec: str = ".3g") -> str:
+    try:
+        v = float(v)
+    except (TypeError, ValueError):
+        return str(v)
+    return "nan" if not math.isfinite(v) else format(v, spec)
+
+
+def _need(runs: pd.DataFrame | None, cols: Iterable[str]) -> list[str]:
+    if runs is None:
+        return list(cols)
+    return [c for c in cols if c not in runs.columns]
+
+
+def _missing_row(cid: str, test: str, what: str) -> dict:
+    return _row(cid, "", test, MISSING, what)
+
+
+def _study(runs: pd.DataFrame) -> pd.Series:
+    return runs["study"].fillna("").astype(str).str.strip().str.lower()
+
+
+def production_runs(runs: pd.DataFrame) -> pd.DataFrame:
+    """Rows that stand for the paper's configurations (see the module notes).
+
+    Parameters
+    ----------
+    runs : pandas.DataFrame
+        The metrics table.
+
+    Returns
+    -------
+    pandas.DataFrame
+        The production subset (a copy).
+    """
+    if runs is None or runs.empty:
+        return pd.DataFrame(columns=[] if runs is None else runs.columns)
+    if "study" in runs.columns:
+        return runs[_study(runs).isin(["", "production"])].copy()
+    if not {"material", "depth_mm", "eps"} <= set(runs.columns):
+        return runs.copy()
+    keep = []
+    for _, gm in runs.groupby("material", sort=False):
+        e_all = gm["eps"].to_numpy(dtype=float).round(9)
+        vals, counts = np.unique(e_all, return_counts=True)
+        tied = vals[counts == counts.max()]
+        nominal = tied[np.argmin(np.abs(tied - np.median(e_all)))]
+        for _, g in gm.groupby("depth_mm", sort=False):
+            e = g["eps"].to_numpy(dtype=float)
+            keep.append(g.index[int(np.argmin(np.abs(e - nominal)))])
+    return runs.loc[sorted(keep)].copy()
+
+
+def _at_depth(runs: pd.DataFrame, depth: float) -> pd.DataFrame:
+    return runs[np.abs(runs["depth_mm"].astype(float) - depth) <= DEPTH_TOL]
+
+
+def _strictly(values: np.ndarray, increasing: bool) -> bool:
+    d = np.diff(np.asarray(values, dtype=float))
+    return bool(np.all(d > 0) if increasing else np.all(d < 0))
+
+
+# ------------------------------------------------------------- Table 1 claims
+def _materials_frame(materials) -> pd.DataFrame:
+    if materials is None:
+        return None
+    if isinstance(materials, (str, os.PathLike)):
+        return pd.read_csv(materials)
+    if isinstance(materials, pd.DataFrame):
+        return materials.copy()
+    return pd.DataFrame(list(materials))
+
+
+def check_T1(materials=None) -> dict:
+    """T1: porosity and Carman-Kozeny permeability recomputed from Table 1.
+
+    Parameters
+    ----------
+    materials : DataFrame, list of dict or path, optional
+        Table 1 rows with ``id, d_mm, rho_p_g_cm3, rho_c_g_cm3, eps_printed,
+        f_mm2_printed`` (data/table1.csv). Columns ``eps_recomputed`` and
+        ``f_recomputed_mm2``, when present, are used instead of recomputing.
+
+    Returns
+    -------
+    dict
+        Ledger row.
+    """
+    test = (f"|1 - rho_c/rho_p - eps_printed| <= {EPS_TOL_T1} and "
+            f"|f_CK(d, eps_printed)/f_printed - 1| <= {F_TOL_T1:.0%} for every material")
+    m = _materials_frame(materials)
+    if m is None or m.empty:
+        return _missing_row("T1", test, "Table 1 rows not supplied")
+    eps = (m["eps_recomputed"] if "eps_recomputed" in m
+           else 1.0 - m["rho_c_g_cm3"] / m["rho_p_g_cm3"]).astype(float)
+    if "f_recomputed_mm2" in m:
+        f = m["f_recomputed_mm2"].astype(float)
+    else:
+        e = m["eps_printed"].astype(float)
+        f = m["d_mm"].astype(float) ** 2 / 180.0 * e ** 3 / (1.0 - e) ** 2
+    de = eps - m["eps_printed"].astype(float)
+    rf = f / m["f_mm2_printed"].astype(float) - 1.0
+    ok = bool((de.abs() <= EPS_TOL_T1).all() and (rf.abs() <= F_TOL_T1).all())
+    sim = "; ".join(f"{i}: eps {e:.3f} ({d:+.3f}), f {ff:.3g} mm2 ({r:+.0%})"
+                    for i, e, d, ff, r in zip(m["id"], eps, de, f, rf))
+    return _row("T1", sim, test, REPRODUCED if ok else NOT_REPRODUCED)
+
+
+def check_T2(materials=None) -> dict:
+    """T2: particle response times tau_p = rho_p d^2/(18 mu), mu = 1.71e-5 Pa s.
+
+    Parameters
+    ----------
+    materials : DataFrame, list of dict or path, optional
+        Table 1 rows (``id, d_mm, rho_p_g_cm3``; or a ``tau_p_s`` column).
+
+    Returns
+    -------
+    dict
+        Ledger row.
+    """
+    test = (f"within {TAU_TOL_T2:.0%} of 50 s (N1) and 26 s (N3); max over N2, N4, N5 "
+            f"within {TAU_TOL_T2:.0%} of 8.5 s")
+    m = _materials_frame(materials)
+    if m is None or m.empty:
+        return _missing_row("T2", test, "Table 1 rows not supplied")
+    if "tau_p_s" in m:
+        tau = m["tau_p_s"].astype(float)
+    else:
+        tau = (m["rho_p_g_cm3"].astype(float) * 1e3 * (m["d_mm"].astype(float) * 1e-3) ** 2
+               / (18.0 * MU_TAU))
+    tau = dict(zip(m["id"].astype(str), tau))
+    ids, quoted_max = TAU_MAX_QUOTED
+    if not (set(TAU_QUOTED) | set(ids)) <= set(tau):
+        return _missing_row("T2", test, "Table 1 rows for N1-N5 not all supplied")
+    ok = all(abs(tau[k] / v - 1.0) <= TAU_TOL_T2 for k, v in TAU_QUOTED.items())
+    tmax = max(tau[k] for k in ids)
+    ok = ok and abs(tmax / quoted_max - 1.0) <= TAU_TOL_T2
+    sim = "; ".join(f"{k}: {v:.3g} s" for k, v in tau.items())
+    return _row("T2", sim, test, REPRODUCED if ok else NOT_REPRODUCED,
+                f"max(N2, N4, N5) = {tmax:.3g} s")
+
+
+# ------------------------------------------------------------------ G trace
+def check_G1(runs: pd.DataFrame) -> dict:
+    """G1: P_R < P6, then a rise (P_e > P_R) without a fall of more than 2 % of P6 - P2.
+
+    Parameters
+    ----------
+    runs : pandas.DataFrame
+        Metrics table (columns P_R, P_e, P6, max_drop_frac, reflection_found).
+
+    Returns
+    -------
+    dict
+        Ledger row.
+    """
+    test = ("every production run: reflected jump detected, P_R < P6, P_e > P_R, and the "
+            "0.1-ms moving average behind the jump never falls more than 2 % of (P6 - P2) "
+            "below its running maximum")
+    cols = ["material", "depth_mm", "P_R", "P_e", "P6", "max_drop_frac", "reflection_found"]
+    if _need(runs, cols):
+        return _missing_row("G1", test, f"missing columns {_need(runs, cols)}")
+    r = production_runs(runs)
+    if r.empty:
+        return _missing_row("G1", test, "no runs")
+    found = r["reflection_found"].astype(bool)
+    ok = (found & (r["P_R"] < r["P6"]) & (r["P_e"] > r["P_R"])
+          & (r["max_drop_frac"] <= 0.02))
+    bad = r[~ok]
+    sim = f"{int(ok.sum())}/{len(r)} runs satisfy it"
+    notes = "; ".join(f"{m} L={d:g}: P_R/P6={_fmt(a / c)}, P_e/P6={_fmt(b / c)}, "
+                      f"drop={_fmt(x)}" for m, d, a, b, c, x in
+                      zip(bad["material"], bad["depth_mm"], bad["P_R"], bad["P_e"],
+                          bad["P6"], bad["max_drop_frac"]))
+    return _row("G1", sim, test, REPRODUCED if bool(ok.all()) else NOT_REPRODUCED,
+                ("failing: " + notes) if notes else "")
+
+
+def check_G2(runs: pd.DataFrame) -> dict:
+    """G2: smoothness behind the reflected shock orders with depth and permeability.
+
+    The smoothness measure is ``max_rate_after_R_Pa_s`` (max slope of the 0.1-ms moving
+    average at G behind the reflected jump; smaller = smoother). ``rise_time_s`` is
+    reported alongside but does not decide.
+
+    Parameters
+    ----------
+    runs : pandas.DataFrame
+        Metrics table.
+
+    Returns
+    -------
+    dict
+        Ledger row.
+    """
+    test = ("max_rate_after_R strictly decreases with L for every material with >= 2 "
+            "depths, and strictly increases with f at every depth with >= 2 materials")
+    cols = ["material", "depth_mm", "f_mm2", "max_rate_after_R_Pa_s", "rise_time_s"]
+    if _need(runs, cols):
+        return _missing_row("G2", test, f"missing columns {_need(runs, cols)}")
+    r = production_runs(runs).dropna(subset=["max_rate_after_R_Pa_s"])
+    parts, verdicts = [], []
+    for mat, g in r.groupby("material"):
+        if len(g) >= 2:
+            g = g.sort_values("depth_mm")
+            ok = _strictly(g["max_rate_after_R_Pa_s"], increasing=False)
+            verdicts.append(ok)
+            parts.append(f"{mat} vs L: " + ", ".join(
+                f"{d:g} mm {_fmt(v)} Pa/s" for d, v in
+                zip(g["depth_mm"], g["max_rate_after_R_Pa_s"])) + ("" if ok else " (FAILS)"))
+    for dep, g in r.groupby("depth_mm"):
+        if len(g) >= 2:
+            g = g.sort_values("f_mm2")
+            ok = _strictly(g["max_rate_after_R_Pa_s"], increasing=True)
+            verdicts.append(ok)
+            parts.append(f"L={dep:g} vs f: " + ", ".join(
+                f"{m} {_fmt(v)}" for m, v in zip(g["material"], g["max_rate_after_R_Pa_s"]))
+                + ("" if ok else " (FAILS)"))
+    if not verdicts:
+        return _missing_row("G2", test, "no material with 2 depths and no depth with 2 materials")
+    # G sits at a fixed (assumed) height, so its distance to the layer surface shrinks
+    # as L grows: part of any depth trend at G is geometry
+    notes = "G position is an assumption; its distance to the surface decreases with L"
+    n2 = r[(r["material"] == "N2") & r["depth_mm"].isin([22.0, 84.0])]
+    if len(n2) == 2:
+        n2 = n2.sort_values("depth_mm")
+        notes += ("; N2 22 vs 84 mm: rise time "
+                  + " vs ".join(_fmt(v) for v in n2["rise_time_s"]) + " s")
+    return _row("G2", "; ".join(parts), test,
+                REPRODUCED if all(verdicts) else NOT_REPRODUCED, notes)
+
+
+def check_R1(runs: pd.DataFrame) -> dict:
+    """R1: C_R < 1 and C_R decreasing in f at L = 37 +- 2 mm (and along an f sweep).
+
+    Parameters
+    ----------
+    runs : pandas.DataFrame
+        Metrics table.
+
+    Returns
+    -------
+    dict
+        Ledger row.
+    """
+    test = ("at L = 37 +- 2 mm: C_R < 1 for every material and C_R strictly decreasing "
+            "with f across materials (and across the f-sweep runs, if any)")
+    cols = ["material", "depth_mm", "f_mm2", "C_R"]
+    if _need(runs, cols):
+        return _missing_row("R1", test, f"missing columns {_need(runs, cols)}")
+    r = _at_depth(production_runs(runs), DEPTH_R).sort_values("f_mm2")
+    if len(r) < 2:
+        return _missing_row("R1", test, "fewer than 2 materials at L = 37 +- 2 mm")
+    ok = bool((r["C_R"] < 1).all()) and _strictly(r["C_R"], increasing=False)
+    sim = ", ".join(f"{m} (f={f:.3g}) {_fmt(c)}" for m, f, c in
+                    zip(r["material"], r["f_mm2"], r["C_R"]))
+    notes = ""
+    if "study" in runs.columns:
+        sw = _at_depth(runs[_study(runs) == "f_sweep"], DEPTH_R).sort_values("f_mm2")
+        if len(sw) >= 2:
+            ok_sw = _strictly(sw["C_R"], increasing=False) and bool((sw["C_R"] < 1).all())
+            ok = ok and ok_sw
+            notes = "f sweep: " + ", ".join(f"f={f:.3g} {_fmt(c)}"
+                                            for f, c in zip(sw["f_mm2"], sw["C_R"]))
+    return _row("R1", sim, test, REPRODUCED if ok else NOT_REPRODUCED, notes)
+
+
+def check_R2(runs: pd.DataFrame) -> dict:
+    """R2: 0.97 <= C_E <= 1.03 at L = 37 +- 2 mm within 3 ms after the reflection.
+
+    Parameters
+    ----------
+    runs : pandas.DataFrame
+        Metrics table.
+
+    Returns
+    -------
+    dict
+        Ledger row.
+    """
+    test = (f"{C_E_BAND[0]} <= C_E <= {C_E_BAND[1]} for every material at L = 37 +- 2 mm "
+            "(P_e within 3 ms after the reflected jump)")
+    cols = ["material", "depth_mm", "C_E"]
+    if _need(runs, cols):
+        return _missing_row("R2", test, f"missing columns {_need(runs, cols)}")
+    r = _at_depth(production_runs(runs), DEPTH_R)
+    if r.empty:
+        return _missing_row("R2", test, "no run at L = 37 +- 2 mm")
+    ok = bool(((r["C_E"] >= C_E_BAND[0]) & (r["C_E"] <= C_E_BAND[1])).all())
+    notes = ""
+    if "test_time_complete" in r and not r["test_time_complete"].astype(bool).all():
+        notes = "some traces end before t_R + 3 ms"
+    sim = ", ".join(f"{m} {_fmt(c, '.4f')}" for m, c in zip(r["material"], r["C_E"]))
+    return _row("R2", sim, test, REPRODUCED if ok else NOT_REPRODUCED, notes)
+
+
+def check_R3(runs: pd.DataFrame) -> dict:
+    """R3: C_E < 0.97 at L = 138 mm for the low-permeability materials (f < 5e-4 mm2).
+
+    Parameters
+    ----------
+    runs : pandas.DataFrame
+        Metrics table.
+
+    Returns
+    -------
+    dict
+        Ledger row.
+    """
+    test = (f"C_E < {C_E_BAND[0]} at L = 138 +- 2 mm for every material with "
+            f"f < {LOW_F_MM2:g} mm2 (N4, N5); other materials reported")
+    cols = ["material", "depth_mm", "f_mm2", "C_E"]
+    if _need(runs, cols):
+        return _missing_row("R3", test, f"missing columns {_need(runs, cols)}")
+    r = _at_depth(production_runs(runs), DEPTH_DEEP)
+    low = r[r["f_mm2"] < LOW_F_MM2]
+    if low.empty:
+        return _missing_row("R3", test, "no low-permeability run at L = 138 +- 2 mm")
+    ok = bool((low["C_E"] < C_E_BAND[0]).all())
+    sim = ", ".join(f"{m} {_fmt(c, '.4f')}" for m, c in zip(r["material"], r["C_E"]))
+    return _row("R3", sim, test, REPRODUCED if ok else NOT_REPRODUCED)
+
+
+# ---------------------------------------------------------- inside the layer
+def check_S1(runs: pd.DataFrame) -> dict:
+    """S1: no sharp front in T1-T3 at L = 138 mm.
+
+    Sharpness is ``min_rise_time_T123_s``: the shortest time in which one of T1-T3 gains
+    10 % of its total rise (:func:`shockbed.metrics.min_rise_time`).
+
+    Parameters
+    ----------
+    runs : pandas.DataFrame
+        Metrics table.
+
+    Returns
+    -------
+    dict
+        Ledger row.
+    """
+    test = (f"min over T1-T3 of the 10 %-rise time >= {S1_MIN_RISE_S * 1e6:g} us for every "
+            "material at L = 138 +- 2 mm (20 us = 10 samples at 500 kHz)")
+    cols = ["material", "depth_mm", "min_rise_time_T123_s"]
+    if _need(runs, cols):
+        return _missing_row("S1", test, f"missing columns {_need(runs, cols)}")
+    r = _at_depth(production_runs(runs), DEPTH_DEEP).dropna(subset=["min_rise_time_T123_s"])
+    if r.empty:
+        return _missing_row("S1", test, "no run with T1-T3 at L = 138 +- 2 mm")
+    ok = bool((r["min_rise_time_T123_s"] >= S1_MIN_RISE_S).all())
+    sim = ", ".join(f"{m} {_fmt(v * 1e6)} us" for m, v in
+                    zip(r["material"], r["min_rise_time_T123_s"]))
+    return _row("S1", sim, test, REPRODUCED if ok else NOT_REPRODUCED,
+                "also depends on the grid: a captured shock is as sharp as the mesh allows")
+
+
+def check_S2(runs: pd.DataFrame) -> dict:
+    """S2: at L = 138 mm, N2 reaches p5 - p1 (+-10 %) by 3 ms and N4 about half of N2.
+
+    Parameters
+    ----------
+    runs : pandas.DataFrame
+        Metrics table (dp_T3_max_Pa, dp_T4_max_Pa: max 0.1-ms mean of p - p1 over
+        0 <= t <= 3 ms).
+
+    Returns
+    -------
+    dict
+        Ledger row.
+    """
+    test = (f"L = 138 +- 2 mm, T3 and T4, 0 <= t <= 3 ms: N2 overpressure within "
+            f"{S2_N2_TOL:.0%} of p5 - p1; N4/N2 overpressure ratio in "
+            f"[{S2_RATIO[0]}, {S2_RATIO[1]}]")
+    cols = ["material", "depth_mm", "dp_T3_max_Pa", "dp_T4_max_Pa", "p5", "p1"]
+    if _need(runs, cols):
+        return _missing_row("S2", test, f"missing columns {_need(runs, cols)}")
+    r = _at_depth(production_runs(runs), DEPTH_DEEP).set_index("material")
+    if not {"N2", "N4"} <= set(r.index):
+        return _missing_row("S2", test, "N2 and N4 runs at L = 138 +- 2 mm needed")
+    n2, n4 = r.loc["N2"], r.loc["N4"]
+    ref = float(n2["p5"] - n2["p1"])
+    ok, parts = True, []
+    for c in ("dp_T3_max_Pa", "dp_T4_max_Pa"):
+        a, b = float(n2[c]), float(n4[c])
+        ratio = b / a if a else math.nan
+        ok = ok and abs(a / ref - 1.0) <= S2_N2_TOL and S2_RATIO[0] <= ratio <= S2_RATIO[1]
+        parts.append(f"{c[3:5]}: N2 {a / 1e5:.3f} bar ({a / ref:.2f} of p5-p1), "
+                     f"N4 {b / 1e5:.3f} bar, N4/N2 {_fmt(ratio, '.2f')}")
+    return _row("S2", "; ".join(parts), test, REPRODUCED if ok else NOT_REPRODUCED,
+                f"p5 - p1 = {ref / 1e5:.3f} bar; the paper's 2.3 bar read as overpressure")
+
+
+# ------------------------------------------------------------ end-wall (T4)
+def check_E1(runs: pd.DataFrame) -> dict:
+    """E1: linear-part duration strictly increasing with L; shortest layer < 3 ms.
+
+    Parameters
+    ----------
+    runs : pandas.DataFrame
+        Metrics table (duration_s, linear_found, linear_truncated).
+
+    Returns
+    -------
+    dict
+        Ledger row.
+    """
+    test = ("for every material with >= 2 depths where a linear section is found: duration "
+            "strictly increasing with L, and < 3 ms at the shallowest depth")
+    cols = ["material", "depth_mm", "duration_s", "linear_found"]
+    if _need(runs, cols):
+        return _missing_row("E1", test, f"missing columns {_need(runs, cols)}")
+    r = production_runs(runs)
+    parts, verdicts, notes = [], [], []
+    for mat, g in r.groupby("material"):
+        nf = g[~g["linear_found"].astype(bool)]
+        if len(nf):
+            notes.append(f"{mat}: no linear section at L = "
+                         + ", ".join(f"{d:g}" for d in nf["depth_mm"]) + " mm")
+        g = g[g["linear_found"].astype(bool)].sort_values("depth_mm")
+        if "linear_truncated" in g and g["linear_truncated"].astype(bool).any():
+            notes.append(f"{mat}: section reaches the end of the trace at L = " + ", ".join(
+                f"{d:g}" for d in g.loc[g["linear_truncated"].astype(bool), "depth_mm"])
+                + " mm (duration is a lower bound)")
+        if len(g) < 2:
+            continue
+        ok = _strictly(g["duration_s"], increasing=True) and g["duration_s"].iloc[0] < TEST_TIME_S
+        verdicts.append(ok)
+        parts.append(f"{mat}: " + ", ".join(f"{d:g} mm {v * 1e3:.2f} ms" for d, v in
+                                            zip(g["depth_mm"], g["duration_s"]))
+                     + ("" if ok else " (FAILS)"))
+    if not verdicts:
+        return _missing_row("E1", test, "no material with linear sections at 2 depths; "
+                            + "; ".join(notes))
+    return _row("E1", "; ".join(parts), test,
+                REPRODUCED if all(verdicts) else NOT_REPRODUCED, "; ".join(notes))
+
+
+def _fig_number(meta: Mapping) -> int | None:
+    digits = "".join(ch for ch in str(meta.get("figure", "")) if ch.isdigit())
+    return int(digits) if digits else None
+
+
+def check_E2(runs: pd.DataFrame, digitised: list | None = None) -> dict:
+    """E2: computed vs measured T4 rates agree beyond a depth L*.
+
+    Parameters
+    ----------
+    runs : pandas.DataFrame
+        Metrics table (slope_Pa_s vs depth_mm per material).
+    digitised : list of DigitisedSet, optional
+        Measured rates from figures 9-13 panel (b) (``series`` "measured", x = depth,
+        y = pressure rate). Without them the outcome is "needs digitised data".
+
+    Returns
+    -------
+    dict
+        Ledger row.
+
+    Notes
+    -----
+    With digitised points, per material L* is the smallest digitised depth such that
+    every point at or beyond it is within tolerance of the computed slope-vs-L curve
+    (linear interpolation, tolerance max(digitisation error, 5 %) of the point);
+    reproduced when every material with points has at least two points beyond its L*.
+    """
+    test = ("measured rates (figs 9-13 b) within max(digitisation error, 5 %) of the "
+            "computed slope-vs-L curve for all depths >= some L*, with >= 2 such points "
+            "per material")
+    cols = ["material", "depth_mm", "slope_Pa_s", "linear_found"]
+    if _need(runs, cols):
+        return _missing_row("E2", test, f"missing columns {_need(runs, cols)}")
+    r = production_runs(runs)
+    r = r[r["linear_found"].astype(bool)].sort_values(["material", "depth_mm"])
+    sim = "; ".join(f"{m}: " + ", ".join(f"{d:g} mm {s:.3g} Pa/s" for d, s in
+                                          zip(g["depth_mm"], g["slope_Pa_s"]))
+                    for m, g in r.groupby("material"))
+    sets = [d for d in (digitised or [])
+            if _fig_number(d.meta) in (9, 10, 11, 12, 13)
+            and str(d.meta.get("panel", "")).strip().lower() == "b"
+            and str(d.meta.get("series", "measured")).strip().lower() == "measured"]
+    if not sets:
+        return _row("E2", sim or "no linear sections", test, NEEDS_DIGITISED,
+                    "the measured rates are only in figures 9-13, which are not in the text")
+    verdicts, notes = [], []
+    for dset in sets:
+        mat = str(dset.meta.get("material", ""))
+        g = r[r["material"] == mat]
+        if len(g) < 2:
+            notes.append(f"{dset.path.name}: fewer than 2 computed depths for {mat}")
+            continue
+        x = dset.x_si * 1e3 if dset.x_si is not None else dset.x     # depth in mm
+        y = dset.y_si if dset.y_si is not None else dset.y
+        order = np.argsort(x)
+        x, y = x[order], y[order]
+        err_abs = dset.error_abs_si if math.isfinite(dset.error_abs_si) else 0.0
+        sc = score_digitised(x, y, g["depth_mm"].to_numpy(float), g["slope_Pa_s"].to_numpy(float),
+                             error_abs=err_abs, error_rel=dset.error_rel)
+        within = sc["within"]
+        # L*: first index from which every compared point is within tolerance
+        cmp = ~np.isnan(sc["deviation"])
+        idx = [i for i in range(len(x)) if cmp[i]]
+        k_star = next((k for k in range(len(idx)) if all(within[j] for j in idx[k:])), None)
+        n_beyond = 0 if k_star is None else len(idx) - k_star
+        verdicts.append(n_beyond >= 2)
+        l_star = "none" if k_star is None else f"{x[idx[k_star]]:g} mm"
+        notes.append(f"{mat}: L* = {l_star}, {n_beyond} points beyond")
+    if not verdicts:
+        return _row("E2", sim, test, NEEDS_DIGITISED, "; ".join(notes))
+    return _row("E2", sim, test, REPRODUCED if all(verdicts) else NOT_REPRODUCED,
+                "; ".join(notes))
+
+
+# --------------------------------------------------------------- the model
+def check_M1(runs: pd.DataFrame) -> dict:
+    """M1: metrics change little when the porosity changes by about +-10 %.
+
+    "Not sensitive" is taken to mean: within the paper's 5 % pressure uncertainty, i.e.
+    |dC_R| <= 0.05 (C_R is already normalised), |dC_E|/C_E <= 5 % and
+    |d slope|/slope <= 5 % of the T4 linear-part rate.
+
+    Parameters
+    ----------
+    runs : pandas.DataFrame
+        Metrics table including porosity-perturbed runs (see the module notes).
+
+    Returns
+    -------
+    dict
+        Ledger row.
+    """
+    test = ("eps changed by 5-15 %: |dC_R| <= 0.05, |dC_E/C_E| <= 5 %, |dslope/slope| <= 5 % "
+            "(not sensitive = within the 5 % pressure uncertainty)")
+    cols = ["material", "depth_mm", "eps", "C_R", "C_E", "slope_Pa_s"]
+    if _need(runs, cols):
+        return _missing_row("M1", test, f"missing columns {_need(runs, cols)}")
+    base = production_runs(runs)
+    if "study" in runs.columns:
+        pert = runs[_study(runs) == "porosity"]
+    else:
+        pert = runs.drop(index=base.index)
+    parts, verdicts = [], []
+    for _, p in pert.iterrows():
+        b = base[(base["material"] == p["material"]) & (base["depth_mm"] == p["depth_mm"])]
+        if b.empty:
+            continue
+        b = b.iloc[0]
+        rel_eps = float(p["eps"]) / float(b["eps"]) - 1.0
+        if not M1_EPS_REL[0] <= abs(rel_eps) <= M1_EPS_REL[1]:
+            continue
+        d_cr = float(p["C_R"] - b["C_R"])
+        d_ce = float(p["C_E"] / b["C_E"] - 1.0)
+        d_sl = float(p["slope_Pa_s"] / b["slope_Pa_s"] - 1.0) if b["slope_Pa_s"] else math.nan
+        checks = [abs(d_cr) <= M1_TOL["C_R"], abs(d_ce) <= M1_TOL["C_E"]]
+        if math.isfinite(d_sl):
+            checks.append(abs(d_sl) <= M1_TOL["slope_Pa_s"])
+        verdicts.append(all(checks))
+        parts.append(f"{p['material']} L={p['depth_mm']:g} eps {rel_eps:+.0%}: dC_R "
+                     f"{d_cr:+.3f}, dC_E {d_ce:+.1%}, dslope {_fmt(d_sl * 100, '+.1f')} %")
+    if not verdicts:
+        return _missing_row("M1", test, "no porosity-perturbed runs (5-15 %) with a baseline")
+    return _row("M1", "; ".join(parts), test,
+                REPRODUCED if all(verdicts) else NOT_REPRODUCED,
+                "slope NaN = no linear section in one of the pair (not counted)")
+
+
+def _model_section(ds) -> dict | None:
+    try:
+        scene = json.loads(ds.attrs["scene"])
+    except (KeyError, TypeError, ValueError):
+        return None
+    return scene.get("model") if isinstance(scene, dict) else None
+
+
+def check_M2(runs: pd.DataFrame | None = None, datasets: Iterable | None = None) -> dict:
+    """M2: one model configuration (no per-material or per-depth knobs) for all runs.
+
+    Parameters
+    ----------
+    runs : pandas.DataFrame, optional
+        Unused except for the report (kept for a uniform signature).
+    datasets : iterable of xarray.Dataset, optional
+        The production runs; their ``attrs["scene"]`` JSON ``model`` sections are
+        compared.
+
+    Returns
+    -------
+    dict
+        Ledger row.
+    """
+    test = "the scene's 'model' section is identical in every production run"
+    dss = list(datasets.values() if isinstance(datasets, Mapping) else (datasets or []))
+    if not dss:
+        return _missing_row("M2", test, "datasets not supplied")
+    models = [_model_section(ds) for ds in dss]
+    if any(m is None for m in models):
+        return _missing_row("M2", test, "some datasets carry no scene 'model' section")
+    keys = sorted({json.dumps(m, sort_keys=True) for m in models})
+    sim = f"{len(dss)} runs, {len(keys)} distinct model configuration(s)"
+    notes = ""
+    if len(keys) > 1:
+        flat = [json.loads(k) for k in keys]
+        differing = sorted({k for m in flat for k in m if any(m.get(k) != o.get(k) for o in flat)})
+        notes = "differing keys: " + ", ".join(differing)
+    return _row("M2", sim, test, REPRODUCED if len(keys) == 1 else NOT_REPRODUCED, notes)
+
+
+def check_X1(runs: pd.DataFrame) -> dict:
+    """X1: the measured T4 spike (> 2 x T3) needs a compaction wave: not testable here.
+
+    The simulated largest T4/T3 overpressure ratio is reported for information.
+
+    Parameters
+    ----------
+    runs : pandas.DataFrame
+        Metrics table (T4_T3_ratio_max).
+
+    Returns
+    -------
+    dict
+        Ledger row (always "not testable with this model").
+    """
+    test = ("none: the rigid-skeleton model has no compaction wave; the simulated max "
+            "T4/T3 overpressure ratio (0 <= t <= 3 ms, T3 >= 10 % of p5 - p1) is reported")
+    sim = ""
+    if not _need(runs, ["material", "depth_mm", "T4_T3_ratio_max"]):
+        r = production_runs(runs).dropna(subset=["T4_T3_ratio_max"])
+        sim = ", ".join(f"{m} L={d:g}: {v:.2f}" for m, d, v in
+                        zip(r["material"], r["depth_mm"], r["T4_T3_ratio_max"]))
+    return _row("X1", sim, test, NOT_TESTABLE,
+                "expected not to be reproduced by construction (fixed particles, eq. [10])")
+
+
+# ------------------------------------------------------------------ ledger
+def evaluate_claims(
+    runs: pd.DataFrame,
+    datasets: Iterable | None = None,
+    materials=None,
+    digitised: list | None = None,
+) -> list[dict]:
+    """Evaluate every claim, in the order of :data:`CLAIMS`.
+
+    Parameters
+    ----------
+    runs : pandas.DataFrame
+        Metrics table (:func:`shockbed.metrics.metrics_table`).
+    datasets : iterable of xarray.Dataset, optional
+        Production runs (claim M2).
+    materials : DataFrame, list of dict or path, optional
+        Table 1 rows (claims T1, T2).
+    digitised : list of DigitisedSet, optional
+        Digitised points (claim E2).
+
+    Returns
+    -------
+    list of dict
+        Ledger rows.
+    """
+    return [
+        check_T1(materials), check_T2(materials), check_G1(runs), check_G2(runs),
+        check_R1(runs), check_R2(runs), check_R3(runs), check_S1(runs), check_S2(runs),
+        check_E1(runs), check_E2(runs, digitised), check_M1(runs),
+        check_M2(runs, datasets), check_X1(runs),
+    ]
+
+
+def _atomic_write(path: Path, text: str) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name + ".tmp")
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8", newline="") as fh:
+            fh.write(text)
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+
+
+def write_ledger(rows: list[dict], csv_path, md_path) -> None:
+    """Write the ledger as CSV and as a markdown table (both atomically).
+
+    Parameters
+    ----------
+    rows : list of dict
+        Rows from :func:`evaluate_claims`.
+    csv_path, md_path : str or path-like
+        Output files (e.g. results/claims.csv, results/claims.md).
+    """
+    cols = ["id", "statement", "simulated", "test", "outcome", "notes"]
+    buf = io.StringIO()
+    w = csv.DictWriter(buf, fieldnames=cols, lineterminator="\n")
+    w.writeheader()
+    for r in rows:
+        w.writerow({c: r.get(c, "") for c in cols})
+    _atomic_write(Path(csv_path), buf.getvalue())
+
+    def cell(v) -> str:
+        return str(v).replace("|", "\\|").replace("\n", " ")
+
+    counts = {o: sum(r["outcome"] == o for r in rows) for o in OUTCOMES}
+    lines = ["# Claims ledger", "",
+             "Each statement of the paper (paraphrased), the simulated quantity, the test "
+             "fixed before the runs, and the outcome. A failed claim is a finding.", "",
+             ", ".join(f"{o}: {n}" for o, n in counts.items() if n), "",
+             "| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
+    lines += ["| " + " | ".join(cell(r.get(c, "")) for c in cols) + " |" for r in rows]
+    _atomic_write(Path(md_path), "\n".join(lines) + "\n")
+
+
+# --------------------------------------------------------------- digitised
+_UNITS = {
+    "s": 1.0, "ms": 1e-3, "us": 1e-6, "µs": 1e-6, "m": 1.0, "mm": 1e-3, "cm": 1e-2,
+    "pa": 1.0, "kpa": 1e3, "mpa": 1e6, "bar": 1e5, "atm": 101325.0,
+    "pa/s": 1.0, "kpa/s": 1e3, "mpa/s": 1e6, "bar/s": 1e5, "kpa/ms": 1e6, "bar/ms": 1e8,
+    "mm2": 1e-6, "1": 1.0, "-": 1.0, "": 1.0,
+}
+
+
+def _scale(units: str) -> float | None:
+    return _UNITS.get(str(units).strip().lower().replace(" ", ""))
+
+
+@dataclass
+class DigitisedSet:
+    """Points digitised from one curve of one figure panel.
+
+    Attributes
+    ----------
+    path : Path
+        Source file.
+    meta : dict
+        Header keys (figure, panel, material, depth_mm, x_quantity, x_units, y_quantity,
+        y_units, tool, tool_version, digitisation_error, ...).
+    x, y : numpy.ndarray
+        Points in the file's units.
+    x_si, y_si : numpy.ndarray or None
+        The same in SI units (None when the units are not recognised).
+    error_abs_si : float
+        Absolute digitisation error of y in SI units (NaN if not given).
+    error_rel : float
+        Relative digitisation error of y (0 if not given).
+    """
+
+    path: Path
+    meta: dict
+    x: np.ndarray
+    y: np.ndarray
+    x_si: np.ndarray | None = None
+    y_si: np.ndarray | None = None
+    error_abs_si: float = math.nan
+    error_rel: float = 0.0
+
+
+def _read_one(path: Path) -> DigitisedSet:
+    meta, body = {}, []
+    for line in path.read_text(encoding="utf-8").splitlines():
+        s = line.strip()
+        if not s:
+            continue
+        if s.startswith("#"):
+            key, sep, val = s.lstrip("#").partition(":")
+            if sep:
+                meta[key.strip()] = val.strip()
+        else:
+            body.append(s)
+    side = path.with_suffix(".json")
+    if side.exists():
+        meta.update(json.loads(side.read_text(encoding="utf-8")))
+    rows = list(csv.reader(body))
+    if len(rows) < 2:
+        raise ValueError(f"{path}: no data rows")
+    data = np.array([[float(v) for v in r[:2]] for r in rows[1:]], dtype=float)
+    x, y = data[:, 0], data[:, 1]
+    sx, sy = _scale(meta.get("x_units", "")), _scale(meta.get("y_units", ""))
+    err_abs, err_rel = math.nan, 0.0
+    if "digitisation_error" in meta and sy is not None:
+        err_abs = float(meta["digitisation_error"]) * sy
+    if "digitisation_error_rel" in meta:
+        err_rel = float(meta["digitisation_error_rel"])
+    return DigitisedSet(path=path, meta=meta, x=x, y=y,
+                        x_si=None if sx is None else x * sx,
+                        y_si=None if sy is None else y * sy,
+                        error_abs_si=err_abs, error_rel=err_rel)
+
+
+def load_digitised(folder) -> list[DigitisedSet]:
+    """Read every digitised point file (``*.csv``) of a folder.
+
+    Parameters
+    ----------
+    folder : str or path-like
+        E.g. data/digitised. A missing folder or one without CSV files gives ``[]``.
+
+    Returns
+    -------
+    list of DigitisedSet
+        Sorted by file name.
+    """
+    folder = Path(folder)
+    if not folder.is_dir():
+        return []
+    return [_read_one(p) for p in sorted(folder.glob("*.csv"))]
+
+
+def score_digitised(
+    x_points,
+    y_points,
+    x_curve,
+    y_curve,
+    *,
+    error_abs: float = 0.0,
+    error_rel: float = 0.0,
+    uncertainty: float = PRESSURE_UNCERTAINTY,
+    pass_fraction: float = 0.9,
+) -> dict:
+    """Compare digitised points with a computed curve.
+
+    Parameters
+    ----------
+    x_points, y_points : array_like
+        Digitised points (same units as the curve).
+    x_curve, y_curve : array_like
+        Computed curve, x increasing; interpolated linearly at the points' x. Points
+        outside the curve's x range are not compared.
+    error_abs : float
+        Absolute digitisation error of y.
+    error_rel : float
+        Relative digitisation error of y.
+    uncertainty : float
+        The paper's relative measurement uncertainty (5 %).
+    pass_fraction : float
+        ``passed`` when at least this fraction of the compared points is within tolerance.
+
+    Returns
+    -------
+    dict
+        ``n, n_compared, n_within, fraction_within, max_rel_dev, rms_dev, passed`` and
+        per-point arrays ``deviation`` (y_point - y_curve, NaN if not compared),
+        ``tolerance`` and ``within``. The tolerance of a point is
+        max(error_abs, error_rel |y|, uncertainty |y|).
+    """
+    xp, yp = np.asarray(x_points, float), np.asarray(y_points, float)
+    xc, yc = np.asarray(x_curve, float), np.asarray(y_curve, float)
+    order = np.argsort(xc)
+    xc, yc = xc[order], yc[order]
+    inside = (xp >= xc[0]) & (xp <= xc[-1]) if xc.size else np.zeros(xp.shape, bool)
+    dev = np.full(xp.shape, np.nan)
+    dev[inside] = yp[inside] - np.interp(xp[inside], xc, yc)
+    tol = np.maximum.reduce([np.full(xp.shape, float(error_abs)),
+                             error_rel * np.abs(yp), uncertainty * np.abs(yp)])
+    within = inside & (np.abs(np.nan_to_num(dev, nan=np.inf)) <= tol)
+    n_cmp = int(inside.sum())
+    frac = within.sum() / n_cmp if n_cmp else math.nan
+    with np.errstate(divide="ignore", invalid="ignore"):
+        rel = np.abs(dev[inside]) / np.abs(yp[inside])
+    return {
+        "n": int(xp.size), "n_compared": n_cmp, "n_within": int(within.sum()),
+        "fraction_within": float(frac),
+        "max_rel_dev": float(np.nanmax(rel)) if n_cmp else math.nan,
+        "rms_dev": float(np.sqrt(np.nanmean(dev[inside] ** 2))) if n_cmp else math.nan,
+        "passed": bool(n_cmp and frac >= pass_fraction),
+        "deviation": dev, "tolerance": tol, "within": within,
+    }

@@ -1,0 +1,75 @@
+"""Datasets to and from CF-style netCDF files, written atomically."""
+
+from __future__ import annotations
+
+import os
+import tempfile
+from pathlib import Path
+
+import xarray as xr
+
+CONVENTIONS = "CF-1.10"
+
+# units and long names of every variable a run can hold
+VARIABLES = {
+    "time": ("s", "time since the incident shock reached the layer surface", "time"),
+    "time_field": ("s", "time of the pressure-field snapshots (same origin as time)", "time"),
+    "x_probe": ("m", "probe distance from the end-wall", None),
+    "x": ("m", "distance from the end-wall of the field cell centres", None),
+    "probe": ("1", "transducer name (paper figure 1)", None),
+    "pressure": ("Pa", "absolute gas pressure at the probe", "air_pressure"),
+    "temperature": ("K", "gas temperature at the probe", "air_temperature"),
+    "velocity": ("m s-1", "interstitial gas velocity at the probe, positive away from the end-wall", None),
+    "pressure_field": ("Pa", "absolute gas pressure in the tube", "air_pressure"),
+}
+
+
+def annotate(ds: xr.Dataset) -> xr.Dataset:
+    """Add CF attributes (units, long_name, standard_name) and global conventions.
+
+    Raises
+    ------
+    KeyError
+        If the dataset holds a variable without known units: every variable
+        written must carry them.
+    """
+    for name in list(ds.variables):
+        units, long_name, standard = VARIABLES[name]
+        attrs = {"long_name": long_name}
+        if name != "probe":
+            attrs["units"] = units
+        if standard:
+            attrs["standard_name"] = standard
+        ds[name].attrs.update(attrs)
+    ds.attrs.setdefault("Conventions", CONVENTIONS)
+    ds.attrs.setdefault("featureType", "timeSeries")
+    ds["probe"].attrs["cf_role"] = "timeseries_id"
+    return ds
+
+
+def write_dataset(ds: xr.Dataset, path) -> Path:
+    """Write ``ds`` to netCDF4 at ``path`` atomically.
+
+    The file is written under a temporary name in the target folder and
+    renamed only when complete, so a killed job never leaves a file that
+    looks finished.
+    """
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    annotate(ds)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    os.close(fd)
+    try:
+        ds.to_netcdf(tmp, format="NETCDF4", engine="netcdf4")
+        os.chmod(tmp, 0o644)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+    return path
+
+
+def read_dataset(path) -> xr.Dataset:
+    """Open a run file fully into memory (time stays a float in seconds)."""
+    with xr.open_dataset(path, decode_timedelta=False) as ds:
+        return ds.load()

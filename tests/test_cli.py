@@ -1,0 +1,54 @@
+"""The ``shockbed`` console command."""
+
+import subprocess
+import sys
+
+import xarray as xr
+
+
+def _shockbed(*args):
+    return subprocess.run([sys.executable, "-m", "shockbed.cli", *args],
+                          capture_output=True, text=True, timeout=300)
+
+
+def test_run_writes_a_file_and_prints_a_summary(tmp_path):
+    out = tmp_path / "n2.nc"
+    done = _shockbed("run", "--material", "N2", "--depth-mm", "22", "--out", str(out),
+                     "--cells-per-mm", "1", "--t-end-ms", "0.5", "--set", "numerics.limiter=mc",
+                     "--set", "model.drag=darcy")
+    assert done.returncode == 0, done.stderr
+    assert "cells" in done.stdout and "steps" in done.stdout and "M cell updates/s" in done.stdout
+    ds = xr.open_dataset(out, decode_timedelta=False)
+    assert '"limiter": "mc"' in ds.attrs["scene"] and '"drag": "darcy"' in ds.attrs["scene"]
+    ds.close()
+
+
+def test_bad_input_is_a_clear_error_and_writes_nothing(tmp_path):
+    out = tmp_path / "x.nc"
+    cases = [
+        (["--material", "N7", "--depth-mm", "22"], "layer.material"),
+        (["--material", "N2", "--depth-mm", "-3"], "layer.depth_mm"),
+        (["--material", "N2", "--depth-mm", "22", "--set", "ms=0.8"], "ms"),
+        (["--material", "N2", "--depth-mm", "22", "--set", "numerics.cfl=1.5"], "numerics.cfl"),
+        (["--material", "N2", "--depth-mm", "22", "--set", "numerics.fluxx=hll"], "valid fields"),
+        (["--material", "N2", "--depth-mm", "22", "--set", "novalue"], "KEY=VALUE"),
+    ]
+    for args, expected in cases:
+        done = _shockbed("run", *args, "--out", str(out))
+        assert done.returncode == 2 and expected in done.stderr, (args, done.stderr)
+    assert not out.exists()
+
+
+def test_failed_run_exits_with_the_reason_and_no_file(tmp_path):
+    out = tmp_path / "x.nc"
+    done = _shockbed("run", "--material", "N4", "--depth-mm", "84", "--out", str(out),
+                     "--cells-per-mm", "0.25", "--set", "numerics.sources=explicit")
+    assert done.returncode == 3 and "non-physical state" in done.stderr
+    assert not out.exists()
+
+
+def test_materials_prints_table_1():
+    done = _shockbed("materials")
+    assert done.returncode == 0
+    lines = done.stdout.splitlines()
+    assert sum(line.startswith("N") for line in lines) == 5 and "assumption" in done.stdout

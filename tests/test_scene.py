@@ -1,0 +1,86 @@
+"""Scene validation: every field refuses a bad value with a message that names it."""
+
+import pytest
+
+from shockbed.scene import Scene
+
+BAD_VALUES = [
+    ("ms", 0.9, "ms"),
+    ("ms", 1.0, "ms"),
+    ("layer.material", "N9", "layer.material"),
+    ("layer.depth_mm", 0.0, "layer.depth_mm"),
+    ("layer.depth_mm", -5.0, "layer.depth_mm"),
+    ("layer.depth_mm", 500.0, "layer.depth_mm"),
+    ("layer.d_mm", 0.0, "layer.d_mm"),
+    ("layer.eps", 1.0, "layer.eps"),
+    ("layer.eps", 0.0, "layer.eps"),
+    ("layer.solid_cp", -1.0, "layer.solid_cp"),
+    ("ambient.p1", 0.0, "ambient.p1"),
+    ("ambient.T1", 10.0, "ambient.T1"),
+    ("probes.G_mm", -1.0, "probes.G_mm"),
+    ("probes.G_mm", 50.0, "probes.G_mm"),      # inside the 84 mm layer
+    ("probes.T4_mm", 100.0, "probes.T4_mm"),   # deeper than the layer allows
+    ("probes.T1_mm", float("nan"), "probes.T1_mm"),
+    ("model.drag", "stokes", "model.drag"),
+    ("model.heat_exchange", "ranz", "model.heat_exchange"),
+    ("model.energy_source", "both", "model.energy_source"),
+    ("model.ergun_A", -1.0, "model.ergun_A"),
+    ("model.ergun_B", -0.5, "model.ergun_B"),
+    ("numerics.cells_per_mm", 0.0, "numerics.cells_per_mm"),
+    ("numerics.cfl", 1.2, "numerics.cfl"),
+    ("numerics.cfl", 0.0, "numerics.cfl"),
+    ("numerics.flux", "roe", "numerics.flux"),
+    ("numerics.order", 3, "numerics.order"),
+    ("numerics.limiter", "koren", "numerics.limiter"),
+    ("numerics.interface", "smooth", "numerics.interface"),
+    ("numerics.sources", "implicit", "numerics.sources"),
+    ("output.t_end_ms", 0.0, "output.t_end_ms"),
+    ("output.sample_us", 0.0, "output.sample_us"),
+    ("output.field", "maybe", "output.field"),
+    ("output.field_dt_us", 0.0, "output.field_dt_us"),
+    ("output.field_dx_mm", 0.0, "output.field_dx_mm"),
+    ("geometry.column_mm", 1.0, "geometry.column_mm"),
+    ("geometry.shock_offset_mm", -1.0, "geometry.shock_offset_mm"),
+]
+
+
+@pytest.mark.parametrize("key,value,name", BAD_VALUES)
+def test_bad_value_is_refused_with_its_name(key, value, name):
+    with pytest.raises(ValueError, match=name.replace(".", r"\.")):
+        Scene().with_overrides({key: value})
+
+
+def test_cfl_message_states_the_stable_limit():
+    with pytest.raises(ValueError, match=r"allowed \(0\.0, 1\.0\]"):
+        Scene().with_overrides({"numerics.cfl": 1.2})
+
+
+def test_unknown_keys_list_the_valid_ones():
+    with pytest.raises(ValueError, match="valid fields of 'model'.*ergun_B"):
+        Scene().with_overrides({"model.dragg": "none"})
+    with pytest.raises(ValueError, match="unknown key"):
+        Scene().with_overrides({"solver.cfl": 0.5})
+    with pytest.raises(ValueError, match="unknown key"):
+        Scene.from_dict({"numerics": {"cfll": 0.5}})
+
+
+def test_shock_must_start_inside_the_domain():
+    with pytest.raises(ValueError, match="geometry.column_mm"):
+        Scene().with_overrides({"geometry.column_mm": 50.0})
+
+
+def test_strings_from_the_command_line_are_converted():
+    scene = Scene().with_overrides({"numerics.order": "1", "numerics.cfl": "0.5",
+                                    "output.field": "true", "layer.eps": "0.41", "layer.d_mm": "none"})
+    assert scene.numerics.order == 1 and scene.numerics.cfl == 0.5
+    assert scene.output.field is True and scene.layer.eps == 0.41 and scene.layer.d_mm is None
+    with pytest.raises(ValueError, match="numerics.order"):
+        Scene().with_overrides({"numerics.order": "two"})
+
+
+def test_round_trip_through_dict_and_json():
+    import json
+
+    scene = Scene().with_overrides({"layer.material": "N4", "model.ergun_B": 4.0})
+    assert Scene.from_dict(scene.to_dict()) == scene
+    assert json.loads(scene.to_json())["model"]["ergun_B"] == 4.0
