@@ -42,7 +42,7 @@ def test_bad_input_is_a_clear_error_and_writes_nothing(tmp_path):
 def test_failed_run_exits_with_the_reason_and_no_file(tmp_path):
     out = tmp_path / "x.nc"
     done = _shockbed("run", "--material", "N4", "--depth-mm", "84", "--out", str(out),
-                     "--cells-per-mm", "0.25", "--set", "numerics.sources=explicit")
+                     "--cells-per-mm", "0.1", "--set", "numerics.sources=explicit")
     assert done.returncode == 3 and "non-physical state" in done.stderr
     assert not out.exists()
 

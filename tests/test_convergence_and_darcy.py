@@ -64,3 +64,15 @@ def test_darcy_limit_matches_linear_adiabatic_filtration():
     assert np.max(np.abs(result.p - isothermal)) > 0.05 * dp
     # and the front has not reached the end-wall: the semi-infinite solution applies
     assert result.p[0] - p0 < 1e-3 * dp
+
+
+def test_ssprk2_time_integration_is_second_order_too():
+    def err(n):
+        dx, x = centres(n, 1.0)
+        profile = lambda s: 1.0 + 0.5 * np.exp(-((s - 0.3) / 0.06) ** 2)
+        r = solver.run(profile(x), np.ones(n), np.ones(n), dx, 0.4, bc_left="transmissive",
+                       r_gas=1.0, numerics=Numerics(time_integration="ssprk2", cfl=0.5))
+        return np.mean(np.abs(r.rho - profile(x - 0.4)))
+    # limited slopes clip the pulse's peak on coarse grids: the order settles from 400 cells on
+    e = np.array([err(n) for n in (400, 800, 1600, 3200)])
+    assert np.all(np.log2(e[:-1] / e[1:]) >= 1.8)

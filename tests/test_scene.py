@@ -34,6 +34,8 @@ BAD_VALUES = [
     ("numerics.limiter", "koren", "numerics.limiter"),
     ("numerics.interface", "smooth", "numerics.interface"),
     ("numerics.sources", "implicit", "numerics.sources"),
+    ("numerics.time_integration", "rk4", "numerics.time_integration"),
+    ("numerics.allow_unstable_cfl", "perhaps", "numerics.allow_unstable_cfl"),
     ("output.t_end_ms", 0.0, "output.t_end_ms"),
     ("output.sample_us", 0.0, "output.sample_us"),
     ("output.field", "maybe", "output.field"),
@@ -50,9 +52,14 @@ def test_bad_value_is_refused_with_its_name(key, value, name):
         Scene().with_overrides({key: value})
 
 
-def test_cfl_message_states_the_stable_limit():
-    with pytest.raises(ValueError, match=r"allowed \(0\.0, 1\.0\]"):
+def test_cfl_message_states_the_stable_limit_of_the_scheme():
+    with pytest.raises(ValueError, match=r"stable limit of hancock at order 2: allowed \(0, 1\.0\]"):
         Scene().with_overrides({"numerics.cfl": 1.2})
+    with pytest.raises(ValueError, match=r"stable limit of ssprk2 at order 2: allowed \(0, 0\.5\]"):
+        Scene().with_overrides({"numerics.time_integration": "ssprk2", "numerics.cfl": 0.8})
+    # a stability study may step over the limit on purpose, never by accident
+    scene = Scene().with_overrides({"numerics.cfl": 1.2, "numerics.allow_unstable_cfl": True})
+    assert scene.numerics.cfl == 1.2
 
 
 def test_unknown_keys_list_the_valid_ones():

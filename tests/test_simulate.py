@@ -113,7 +113,28 @@ def test_field_output_on_a_coarse_grid():
 
 
 def test_unphysical_state_stops_with_time_cell_and_state():
-    scene = Scene().with_overrides({"numerics.cells_per_mm": 0.25, "numerics.sources": "explicit",
+    scene = Scene().with_overrides({"numerics.cells_per_mm": 0.1, "numerics.sources": "explicit",
                                     "layer.material": "N4", "layer.depth_mm": 84.0})
     with pytest.raises(SimulationError, match=r"t = .* s .*cell \d+ \(x = .* m, layer\): rho = .* u = .* p = "):
         simulate(scene)
+
+
+@pytest.mark.parametrize("time_integration,cfl", [("hancock", 0.8), ("ssprk2", 0.5)])
+def test_skipping_the_undisturbed_far_region_is_exact(time_integration, cfl):
+    """Cells still holding the far state are left out of the update: bit-for-bit the same."""
+    from shockbed.simulate import domain
+    from shockbed import solver
+    scene = Scene().with_overrides({"numerics.cells_per_mm": 1.0, "layer.depth_mm": 37.0,
+                                    "numerics.time_integration": time_integration,
+                                    "numerics.cfl": cfl, "output.t_end_ms": 3.0})
+    dx, n, n_layer, shock = domain(scene)
+    s1, s2 = gas.GasState(1.0e5, 293.0), gas.normal_shock(1.3)
+    post = np.arange(n) >= shock
+    args = (np.where(post, s2.rho, s1.rho), np.where(post, -s2.u, 0.0), np.where(post, s2.p, s1.p),
+            dx, 3.0e-3)
+    kw = dict(porous=solver.Porous(n_layer, 0.4, 0.45e-3, 2e6), numerics=scene.numerics)
+    fast = solver.run(*args, **kw)
+    full = solver.run(*args, skip_uniform=False, **kw)
+    assert fast.steps == full.steps
+    for a, b in zip(fast.conserved, full.conserved):
+        np.testing.assert_array_equal(a, b)

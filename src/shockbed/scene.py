@@ -21,9 +21,12 @@ from .numerics.fluxes import FLUX_CODES
 from .numerics.porosity_jump import INTERFACE_CODES
 from .numerics.reconstruction import LIMITER_CODES
 from .numerics.sources import DRAG_CODES, ENERGY_CODES, HEAT_CODES, SOURCE_CODES
+from .numerics.stepper import TIME_CODES
 
 MAX_DEPTH_MM = 140.0   # the test section is 0.14 m long
-CFL_LIMIT = 1.0        # Godunov and MUSCL-Hancock are stable up to Courant number 1
+# Stable Courant numbers: Godunov and MUSCL-Hancock up to 1; MUSCL with SSP-RK2
+# is TVD only up to 1/2 (forward-Euler TVD limit of limited slopes, SSP coefficient 1).
+CFL_LIMITS = {("hancock", 1): 1.0, ("hancock", 2): 1.0, ("ssprk2", 1): 1.0, ("ssprk2", 2): 0.5}
 
 
 def _check_choice(name, value, choices):
@@ -141,15 +144,23 @@ class Numerics:
     limiter: str = "vanleer"
     interface: str = "wellbalanced"
     sources: str = "exact"
+    time_integration: str = "hancock"
+    allow_unstable_cfl: bool = False   # only for stability studies that probe the limit
 
     def __post_init__(self):
         _check_range("numerics.cells_per_mm", self.cells_per_mm, 0.05, 100.0)
-        _check_range("numerics.cfl", self.cfl, 0.0, CFL_LIMIT, lo_open=True)
         _check_choice("numerics.flux", self.flux, FLUX_CODES)
         _check_choice("numerics.order", self.order, (1, 2))
         _check_choice("numerics.limiter", self.limiter, LIMITER_CODES)
         _check_choice("numerics.interface", self.interface, INTERFACE_CODES)
         _check_choice("numerics.sources", self.sources, SOURCE_CODES)
+        _check_choice("numerics.allow_unstable_cfl", self.allow_unstable_cfl, (True, False))
+        _check_choice("numerics.time_integration", self.time_integration, TIME_CODES)
+        limit = CFL_LIMITS[(self.time_integration, self.order)]
+        if self.cfl > limit and not self.allow_unstable_cfl:
+            raise ValueError(f"numerics.cfl = {self.cfl!r} is above the stable limit of "
+                             f"{self.time_integration} at order {self.order}: allowed (0, {limit}]")
+        _check_range("numerics.cfl", self.cfl, 0.0, 10.0, lo_open=True)
 
 
 @dataclass(frozen=True)

@@ -18,6 +18,7 @@ from .numerics.fluxes import FLUX_CODES
 from .numerics.porosity_jump import INTERFACE_CODES
 from .numerics.reconstruction import LIMITER_CODES
 from .numerics.sources import DRAG_CODES, ENERGY_CODES, HEAT_CODES, SOURCE_CODES
+from .numerics.stepper import TIME_CODES
 from .scene import Model, Numerics
 
 BCS = {"wall": stepper.BC_WALL, "transmissive": stepper.BC_TRANSMISSIVE,
@@ -96,7 +97,7 @@ def run(rho, u, p, dx, t_end, *, porous: Porous | None = None, solid_T=None,
         bc_left="wall", bc_right="transmissive", reservoir=(1.0, 1.0),
         probe_cells=(), probe_weights=(), sample_t0=0.0, sample_dt=None,
         field_stride=0, field_t0=0.0, field_dt=None, max_steps=10_000_000,
-        gamma=gas.GAMMA, r_gas=gas.R_AIR):
+        gamma=gas.GAMMA, r_gas=gas.R_AIR, skip_uniform=True):
     """Advance a 1D state to ``t_end`` with the compiled loop.
 
     Parameters
@@ -124,6 +125,8 @@ def run(rho, u, p, dx, t_end, *, porous: Porous | None = None, solid_T=None,
         Pressure field every ``field_stride`` cells on a time grid (0: off).
     max_steps : int
         Safety limit.
+    skip_uniform : bool
+        Leave cells holding the undisturbed far state out of the update (exact).
 
     Returns
     -------
@@ -169,14 +172,15 @@ def run(rho, u, p, dx, t_end, *, porous: Porous | None = None, solid_T=None,
         q0, q1, q2, tp, porous.n_cells, float(dx), float(t_end), float(numerics.cfl),
         gamma, r_gas, gas.K_AIR,
         FLUX_CODES[numerics.flux], int(numerics.order), LIMITER_CODES[numerics.limiter],
-        INTERFACE_CODES[numerics.interface],
+        INTERFACE_CODES[numerics.interface], TIME_CODES[numerics.time_integration],
         float(porous.eps), float(porous.d), float(porous.solid_capacity),
         DRAG_CODES[model.drag], HEAT_CODES[model.heat_exchange], ENERGY_CODES[model.energy_source],
         SOURCE_CODES[numerics.sources], float(model.ergun_A), float(model.ergun_B),
         BCS[bc_left], BCS[bc_right], float(reservoir[0]), float(reservoir[1]),
         np.asarray(probe_cells, dtype=np.int64), np.asarray(probe_weights, dtype=float),
         float(sample_t0), float(sample_dt), samples,
-        int(field_stride), float(field_t0), float(field_dt), field_out, int(max_steps))
+        int(field_stride), float(field_t0), float(field_dt), field_out, int(max_steps),
+        bool(skip_uniform))
     wall = time.perf_counter() - start
 
     if status == stepper.STATUS_NONPHYSICAL:

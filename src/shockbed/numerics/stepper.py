@@ -5,13 +5,20 @@ cell 0 touches the left boundary (the end-wall).  The conserved variables are
 superficial (per unit mixture volume): q0 = phi rho, q1 = phi rho u,
 q2 = phi rho E.  One call of :func:`advance` runs the whole simulation; no
 Python runs per step.
+
+Two exact economies keep the loop cheap.  Cells beyond the first disturbance
+that still hold the uniform far state are not updated: their flux difference
+is exactly zero, so the result is bit-for-bit the same.  And the trailing
+source half-step of one step is merged with the leading half-step of the next
+(S(a) S(b) = S(a + b) to the splitting order), except where a probe sample
+or the end of the run needs the synchronised state.
 """
 
 import math
 
 import numpy as np
-from ._jit import kernel
 
+from ._jit import kernel
 from .fluxes import riemann_flux
 from .porosity_jump import NAIVE, naive_fluxes, well_balanced_fluxes
 from .reconstruction import hancock_predictor, limited_slope
@@ -22,6 +29,10 @@ BC_WALL = 0
 BC_TRANSMISSIVE = 1
 BC_RESERVOIR = 2
 
+TIME_HANCOCK = 0   # MUSCL-Hancock predictor-corrector (one flux evaluation per step)
+TIME_SSPRK2 = 1    # MUSCL + two-stage SSP Runge-Kutta (Heun), two flux evaluations
+TIME_CODES = {"hancock": TIME_HANCOCK, "ssprk2": TIME_SSPRK2}
+
 STATUS_OK = 0
 STATUS_NONPHYSICAL = 1
 STATUS_JUMP_UNSUPPORTED = 2
@@ -31,37 +42,37 @@ NG = 2  # ghost cells on each side
 
 
 @kernel
-def _apply_sources(q0, q1, q2, tp, n_layer, dt, eps, d, solid_capacity, drag, heat,
-                   energy, method, ergun_a, ergun_b, gamma, r_gas, k_gas, heat_first):
-    """One source substep of length dt in every porous cell.
+def _apply_sources(q0, q1, q2, tp, n_layer, h, eps, d, solid_capacity, drag, heat,
+                   energy, method, ergun_a, ergun_b, gamma, r_gas, k_gas):
+    """Source step of length h in every porous cell: drag(h/2) heat(h) drag(h/2).
 
-    ``heat_first`` reverses the order of the two sources so that the two
-    half-steps of a Strang step are mirror images (second order).
+    The symmetric composition is second order in h, so that consecutive steps
+    can be merged.  Viscosity is frozen over the step (evaluated once).
     """
     cv = r_gas / (gamma - 1.0)
     cp = cv + r_gas
     for i in range(n_layer):
         m = q0[i]
         rho = m / eps
-        # viscosity frozen over the substep, evaluated once for both sources
         u = q1[i] / m
         log_mu = log_viscosity((q2[i] / m - 0.5 * u * u) / cv)
-        for stage in range(2):
-            if (stage == 0) == heat_first:
+        if drag != DRAG_NONE:
+            alpha, beta = drag_rates(rho, math.exp(log_mu), eps, d, drag, ergun_a, ergun_b)
+        for stage in range(3):
+            if stage == 1:
                 if heat == HEAT_NONE:
                     continue
                 u = q1[i] / m
                 temp = (q2[i] / m - 0.5 * u * u) / cv
                 cg = m * cv
                 k = heat_conductance(rho, u, log_mu, eps, d, cp, k_gas)
-                t_new, tp[i] = exchange_temperatures(temp, tp[i], cg, solid_capacity, k, dt, method)
+                t_new, tp[i] = exchange_temperatures(temp, tp[i], cg, solid_capacity, k, h, method)
                 q2[i] += cg * (t_new - temp)
             else:
                 if drag == DRAG_NONE:
                     continue
                 u = q1[i] / m
-                alpha, beta = drag_rates(rho, math.exp(log_mu), eps, d, drag, ergun_a, ergun_b)
-                u_new = drag_velocity(u, alpha, beta, dt, method)
+                u_new = drag_velocity(u, alpha, beta, 0.5 * h, method)
                 q1[i] = m * u_new
                 if energy == ENERGY_PAPER:
                     # printed [4]-[5]: drag work -F.V added to the gas, taken from the solid
@@ -114,30 +125,119 @@ def _fill_ghosts(r, u, p, n, bc_left, bc_right, rho_res, p_res):
 
 
 @kernel
-def _sample(out, slot, probe_cell, probe_weight, r, u, p, r_gas, frac, prev):
-    """Write the probe values at a sample time into ``out[:, :, slot]``.
+def _face_states(r, u, p, rlf, ulf, plf, rrf, urf, prf, k_hi, order, limiter, half, gamma,
+                 jump_cell):
+    """Face values of ghosted cells 1 .. k_hi-1 (limited MUSCL slopes).
 
-    ``frac`` in [0, 1] interpolates linearly between the previous step's values
-    (``prev``) and the current state.
+    ``half`` = dt/(2 dx) applies the Hancock half-step; 0 gives the plain
+    MUSCL face values used by the Runge-Kutta stages.  The two cells touching
+    the porosity jump (ghosted ``jump_cell`` and ``jump_cell + 1``; -1: no
+    jump) stay first order: a slope across the jump would break rest.
     """
+    for k in range(1, k_hi):
+        rk, uk, pk = r[k], u[k], p[k]
+        if order == 1 or k == jump_cell or k == jump_cell + 1:
+            rlf[k], ulf[k], plf[k] = rk, uk, pk
+            rrf[k], urf[k], prf[k] = rk, uk, pk
+            continue
+        dr = limited_slope(limiter, rk - r[k - 1], r[k + 1] - rk)
+        du = limited_slope(limiter, uk - u[k - 1], u[k + 1] - uk)
+        dp = limited_slope(limiter, pk - p[k - 1], p[k + 1] - pk)
+        a0, a1, a2, b0, b1, b2 = hancock_predictor(rk, uk, pk, dr, du, dp, half, gamma)
+        if a0 <= 0.0 or a2 <= 0.0 or b0 <= 0.0 or b2 <= 0.0:
+            # positivity fallback: first order in this cell
+            a0, a1, a2, b0, b1, b2 = rk, uk, pk, rk, uk, pk
+        rlf[k], ulf[k], plf[k] = a0, a1, a2
+        rrf[k], urf[k], prf[k] = b0, b1, b2
+
+
+@kernel
+def _fluxes(rlf, ulf, plf, rrf, urf, prf, f0, f1, f2, f_hi, n, n_layer, eps, flux, interface,
+            gamma):
+    """Superficial fluxes of faces 0 .. f_hi-1 (face f between cells f-1 and f).
+
+    Returns (status of the jump solver, jump flux seen from the gas side).
+    At the jump face ``f0..f2`` hold the flux seen from the layer side.
+    """
+    has_jump = 0 < n_layer < n
+    for f in range(f_hi):
+        if has_jump and f == n_layer:
+            continue
+        phi = eps if min(f, n - 1) < n_layer else 1.0   # boundary faces: their cell's phi
+        kl = f + NG - 1
+        a0, a1, a2 = riemann_flux(flux, rrf[kl], urf[kl], prf[kl], rlf[kl + 1], ulf[kl + 1],
+                                  plf[kl + 1], gamma)
+        f0[f] = phi * a0
+        f1[f] = phi * a1
+        f2[f] = phi * a2
+    if not has_jump or n_layer >= f_hi:
+        return 0, 0.0, 0.0, 0.0
+    kl = n_layer + NG - 1
+    if interface == NAIVE:
+        status, a0, a1, a2, j0, j1, j2 = naive_fluxes(
+            flux, rrf[kl], urf[kl], prf[kl], eps, rlf[kl + 1], ulf[kl + 1], plf[kl + 1], 1.0, gamma)
+    else:
+        status, a0, a1, a2, j0, j1, j2 = well_balanced_fluxes(
+            rrf[kl], urf[kl], prf[kl], eps, rlf[kl + 1], ulf[kl + 1], plf[kl + 1], 1.0, gamma)
+    f0[n_layer] = a0
+    f1[n_layer] = a1
+    f2[n_layer] = a2
+    return status, j0, j1, j2
+
+
+@kernel
+def _update(d0, d1, d2, s0, s1, s2, f0, f1, f2, j0, j1, j2, c, m, n_layer, n):
+    """d = s - c (F_right - F_left) for cells 0 .. m-1 (d and s may be the same arrays)."""
+    has_jump = 0 < n_layer < n
+    for i in range(m):
+        if has_jump and i == n_layer:
+            g0, g1, g2 = j0, j1, j2
+        else:
+            g0, g1, g2 = f0[i], f1[i], f2[i]
+        d0[i] = s0[i] - c * (f0[i + 1] - g0)
+        d1[i] = s1[i] - c * (f1[i + 1] - g1)
+        d2[i] = s2[i] - c * (f2[i + 1] - g2)
+
+
+@kernel
+def _disturbed_extent(q0, q1, q2, hi, far0, far1, far2):
+    """1 + index of the last cell (below ``hi``) that differs from the far state."""
+    j = hi
+    while j > 0 and q0[j - 1] == far0 and q1[j - 1] == far1 and q2[j - 1] == far2:
+        j -= 1
+    return j
+
+
+@kernel
+def _probe_values(prev, probe_cell, probe_weight, r, u, p, r_gas):
     for j in range(probe_cell.shape[0]):
         k = probe_cell[j] + NG
         w = probe_weight[j]
-        pc = (1.0 - w) * p[k] + w * p[k + 1]
-        tc = (1.0 - w) * p[k] / (r[k] * r_gas) + w * p[k + 1] / (r[k + 1] * r_gas)
-        uc = (1.0 - w) * u[k] + w * u[k + 1]
-        out[j, 0, slot] = prev[j, 0] + frac * (pc - prev[j, 0])
-        out[j, 1, slot] = prev[j, 1] + frac * (tc - prev[j, 1])
-        out[j, 2, slot] = prev[j, 2] + frac * (uc - prev[j, 2])
+        prev[j, 0] = (1.0 - w) * p[k] + w * p[k + 1]
+        prev[j, 1] = (1.0 - w) * p[k] / (r[k] * r_gas) + w * p[k + 1] / (r[k + 1] * r_gas)
+        prev[j, 2] = (1.0 - w) * u[k] + w * u[k + 1]
+
+
+@kernel
+def _sample(out, slot, probe_cell, probe_weight, r, u, p, r_gas, frac, prev, now):
+    """Probe values at a sample time into ``out[:, :, slot]``.
+
+    ``frac`` in [0, 1] interpolates linearly between the values at the start
+    of the last step (``prev``) and the current state (written to ``now``).
+    """
+    _probe_values(now, probe_cell, probe_weight, r, u, p, r_gas)
+    for j in range(probe_cell.shape[0]):
+        for v in range(3):
+            out[j, v, slot] = prev[j, v] + frac * (now[j, v] - prev[j, v])
 
 
 @kernel
 def advance(q0, q1, q2, tp, n_layer, dx, t_stop, cfl, gamma, r_gas, k_gas,
-            flux, order, limiter, interface,
+            flux, order, limiter, interface, time_integration,
             eps, d, solid_capacity, drag, heat, energy, method, ergun_a, ergun_b,
             bc_left, bc_right, rho_res, p_res,
             probe_cell, probe_weight, sample_t0, sample_dt, samples,
-            field_stride, field_t0, field_dt, field, max_steps):
+            field_stride, field_t0, field_dt, field, max_steps, skip_uniform):
     """Advance the state from t = 0 to ``t_stop`` in place.
 
     Parameters
@@ -152,9 +252,9 @@ def advance(q0, q1, q2, tp, n_layer, dx, t_stop, cfl, gamma, r_gas, k_gas,
         Cell size (m), end time (s), Courant number.
     gamma, r_gas, k_gas : float
         Gas properties.
-    flux, order, limiter, interface : int
-        Scheme codes (see ``fluxes``, ``reconstruction``, ``porosity_jump``);
-        ``order`` is 1 (Godunov) or 2 (MUSCL-Hancock).
+    flux, order, limiter, interface, time_integration : int
+        Scheme codes (see ``fluxes``, ``reconstruction``, ``porosity_jump``,
+        TIME_*); ``order`` is 1 (Godunov) or 2 (MUSCL).
     eps, d, solid_capacity : float
         Porosity, particle diameter (m), solid heat capacity per mixture volume
         (1-eps) rho_p c_s (J/m^3/K).
@@ -176,6 +276,9 @@ def advance(q0, q1, q2, tp, n_layer, dx, t_stop, cfl, gamma, r_gas, k_gas,
         (n_times, n_cells // field_stride); a zero-size array disables it.
     max_steps : int
         Safety limit on the number of steps.
+    skip_uniform : bool
+        Skip the cells that still hold the uniform far state (exact; off only
+        to test that it is).
 
     Returns
     -------
@@ -189,7 +292,7 @@ def advance(q0, q1, q2, tp, n_layer, dx, t_stop, cfl, gamma, r_gas, k_gas,
     r = np.empty(ng)
     u = np.empty(ng)
     p = np.empty(ng)
-    # face values of every (ghosted) cell after the Hancock predictor
+    # face values of every (ghosted) cell
     rlf = np.empty(ng)
     ulf = np.empty(ng)
     plf = np.empty(ng)
@@ -199,14 +302,29 @@ def advance(q0, q1, q2, tp, n_layer, dx, t_stop, cfl, gamma, r_gas, k_gas,
     f0 = np.empty(n + 1)
     f1 = np.empty(n + 1)
     f2 = np.empty(n + 1)
-    has_jump = 0 < n_layer < n
+    rk = time_integration == TIME_SSPRK2
+    w0 = np.empty(n if rk else 0)
+    w1 = np.empty(n if rk else 0)
+    w2 = np.empty(n if rk else 0)
+    jump_cell = n_layer + NG - 1 if 0 < n_layer < n else -10
     has_sources = n_layer > 0 and (drag != DRAG_NONE or heat != HEAT_NONE)
     n_probes = probe_cell.shape[0]
     n_samples = samples.shape[2]
     prev = np.zeros((n_probes, 3))
+    now = np.zeros((n_probes, 3))
     n_field_t = field.shape[0]
     n_field_x = field.shape[1] if n_field_t > 0 else 0
     field_prev = np.zeros(n_field_x)
+
+    # the uniform far state and the extent of the disturbance
+    bad, s_far = _primitives(q0, q1, q2, r, u, p, n, n_layer, eps, gamma, 0, n)
+    if bad >= 0:
+        return STATUS_NONPHYSICAL, 0, 0.0, bad, 0
+    s_far = abs(u[NG + n - 1]) + math.sqrt(gamma * p[NG + n - 1] / r[NG + n - 1])
+    far0, far1, far2 = q0[n - 1], q1[n - 1], q2[n - 1]
+    skipping = skip_uniform and bc_right == BC_TRANSMISSIVE
+    extent = _disturbed_extent(q0, q1, q2, n, far0, far1, far2) if skipping else n
+    widen = 4   # cells a step can disturb: two per flux evaluation
 
     t = 0.0
     t_prev = 0.0
@@ -214,17 +332,38 @@ def advance(q0, q1, q2, tp, n_layer, dx, t_stop, cfl, gamma, r_gas, k_gas,
     chokes = 0
     next_sample = 0
     next_field = 0
-    # the first sample times can lie exactly at t = 0: frac = 1 uses the current state
+    pending = 0.0    # source time owed from the last step's trailing half
     while True:
-        bad, smax = _primitives(q0, q1, q2, r, u, p, n, n_layer, eps, gamma, 0, n)
+        m = min(n, extent + widen)
+        hi = min(n, m + 2)
+        bad, smax = _primitives(q0, q1, q2, r, u, p, n, n_layer, eps, gamma, 0, hi)
         if bad >= 0:
             return STATUS_NONPHYSICAL, steps, t, bad, chokes
+        if hi < n:
+            smax = max(smax, s_far)   # so dt is the one of the full domain
+        dt = cfl * dx / smax
+        last = t + dt >= t_stop
+        if last:
+            dt = t_stop - t
+        # the state must be synchronised now if a sample is due now or within the
+        # coming step (its start is the left end of the interpolation)
+        t_next = t + dt
+        due = (t >= t_stop
+               or (next_sample < n_samples and sample_t0 + next_sample * sample_dt <= t_next * (1.0 + 1e-14))
+               or (next_field < n_field_t and field_t0 + next_field * field_dt <= t_next * (1.0 + 1e-14)))
+        if due and pending > 0.0:
+            _apply_sources(q0, q1, q2, tp, n_layer, pending, eps, d, solid_capacity, drag,
+                           heat, energy, method, ergun_a, ergun_b, gamma, r_gas, k_gas)
+            pending = 0.0
+            bad, _ = _primitives(q0, q1, q2, r, u, p, n, n_layer, eps, gamma, 0, n_layer)
+            if bad >= 0:
+                return STATUS_NONPHYSICAL, steps, t, bad, chokes
         _fill_ghosts(r, u, p, n, bc_left, bc_right, rho_res, p_res)
         # probes and field at the sample times passed during the last step
         while next_sample < n_samples and sample_t0 + next_sample * sample_dt <= t * (1.0 + 1e-14):
             ts = sample_t0 + next_sample * sample_dt
             frac = 1.0 if t == t_prev else (ts - t_prev) / (t - t_prev)
-            _sample(samples, next_sample, probe_cell, probe_weight, r, u, p, r_gas, frac, prev)
+            _sample(samples, next_sample, probe_cell, probe_weight, r, u, p, r_gas, frac, prev, now)
             next_sample += 1
         while next_field < n_field_t and field_t0 + next_field * field_dt <= t * (1.0 + 1e-14):
             tf = field_t0 + next_field * field_dt
@@ -237,91 +376,58 @@ def advance(q0, q1, q2, tp, n_layer, dx, t_stop, cfl, gamma, r_gas, k_gas,
             break
         if steps >= max_steps:
             return STATUS_MAX_STEPS, steps, t, -1, chokes
-        for j in range(n_probes):
-            k = probe_cell[j] + NG
-            w = probe_weight[j]
-            prev[j, 0] = (1.0 - w) * p[k] + w * p[k + 1]
-            prev[j, 1] = (1.0 - w) * p[k] / (r[k] * r_gas) + w * p[k + 1] / (r[k + 1] * r_gas)
-            prev[j, 2] = (1.0 - w) * u[k] + w * u[k + 1]
+        _probe_values(prev, probe_cell, probe_weight, r, u, p, r_gas)
         for j in range(n_field_x):
             field_prev[j] = p[NG + j * field_stride + field_stride // 2]
         t_prev = t
 
-        dt = cfl * dx / smax
-        last = t + dt >= t_stop
-        if last:
-            dt = t_stop - t
         if has_sources:
-            _apply_sources(q0, q1, q2, tp, n_layer, 0.5 * dt, eps, d, solid_capacity, drag,
-                           heat, energy, method, ergun_a, ergun_b, gamma, r_gas, k_gas, False)
+            _apply_sources(q0, q1, q2, tp, n_layer, pending + 0.5 * dt, eps, d, solid_capacity,
+                           drag, heat, energy, method, ergun_a, ergun_b, gamma, r_gas, k_gas)
             bad, _ = _primitives(q0, q1, q2, r, u, p, n, n_layer, eps, gamma, 0, n_layer)
             if bad >= 0:
                 return STATUS_NONPHYSICAL, steps, t, bad, chokes
             _fill_ghosts(r, u, p, n, bc_left, bc_right, rho_res, p_res)
 
-        # reconstruction: face values of cells -1 .. n (ghosted 1 .. n+2)
-        half = 0.5 * dt / dx
-        for k in range(1, n + 3):
-            dr = du = dpp = 0.0
-            if order == 2 and not (has_jump and (k == n_layer + 1 or k == n_layer + 2)):
-                # first order in the two cells touching the porosity jump
-                dr = limited_slope(limiter, r[k] - r[k - 1], r[k + 1] - r[k])
-                du = limited_slope(limiter, u[k] - u[k - 1], u[k + 1] - u[k])
-                dpp = limited_slope(limiter, p[k] - p[k - 1], p[k + 1] - p[k])
-            if dr == 0.0 and du == 0.0 and dpp == 0.0:
-                # the Hancock half-step of a flat cell is the identity
-                rlf[k], ulf[k], plf[k] = r[k], u[k], p[k]
-                rrf[k], urf[k], prf[k] = r[k], u[k], p[k]
-                continue
-            a0, a1, a2, b0, b1, b2 = hancock_predictor(r[k], u[k], p[k], dr, du, dpp, half, gamma)
-            if a0 <= 0.0 or a2 <= 0.0 or b0 <= 0.0 or b2 <= 0.0:
-                # positivity fallback: first order in this cell
-                a0, a1, a2, b0, b1, b2 = r[k], u[k], p[k], r[k], u[k], p[k]
-            rlf[k], ulf[k], plf[k] = a0, a1, a2
-            rrf[k], urf[k], prf[k] = b0, b1, b2
-
-        # superficial fluxes; face f lies between cells f-1 and f
-        for f in range(n + 1):
-            kl = f + NG - 1
-            kr = f + NG
-            phi = eps if min(f, n - 1) < n_layer else 1.0   # boundary faces: their cell's phi
-            if has_jump and f == n_layer:
-                continue
-            a0, a1, a2 = riemann_flux(flux, rrf[kl], urf[kl], prf[kl],
-                                      rlf[kr], ulf[kr], plf[kr], gamma)
-            f0[f] = phi * a0
-            f1[f] = phi * a1
-            f2[f] = phi * a2
-        j0 = j1 = j2 = 0.0   # flux seen from the gas side of the jump
-        if has_jump:
-            kl = n_layer + NG - 1
-            kr = n_layer + NG
-            if interface == NAIVE:
-                status, a0, a1, a2, j0, j1, j2 = naive_fluxes(
-                    flux, rrf[kl], urf[kl], prf[kl], eps, rlf[kr], ulf[kr], plf[kr], 1.0, gamma)
-            else:
-                status, a0, a1, a2, j0, j1, j2 = well_balanced_fluxes(
-                    rrf[kl], urf[kl], prf[kl], eps, rlf[kr], ulf[kr], plf[kr], 1.0, gamma)
+        c = dt / dx
+        if rk:
+            # stage 1: w = q + dt L(q)
+            _face_states(r, u, p, rlf, ulf, plf, rrf, urf, prf, m + 3, order, limiter, 0.0,
+                         gamma, jump_cell)
+            status, j0, j1, j2 = _fluxes(rlf, ulf, plf, rrf, urf, prf, f0, f1, f2, m + 1, n,
+                                         n_layer, eps, flux, interface, gamma)
             if status == 2:
                 return STATUS_JUMP_UNSUPPORTED, steps, t, n_layer, chokes
-            chokes += status
-            f0[n_layer] = a0
-            f1[n_layer] = a1
-            f2[n_layer] = a2
-
-        c = dt / dx
-        for i in range(n):
-            if has_jump and i == n_layer:
-                g0, g1, g2 = j0, j1, j2
-            else:
-                g0, g1, g2 = f0[i], f1[i], f2[i]
-            q0[i] -= c * (f0[i + 1] - g0)
-            q1[i] -= c * (f1[i + 1] - g1)
-            q2[i] -= c * (f2[i + 1] - g2)
-
-        if has_sources:
-            _apply_sources(q0, q1, q2, tp, n_layer, 0.5 * dt, eps, d, solid_capacity, drag,
-                           heat, energy, method, ergun_a, ergun_b, gamma, r_gas, k_gas, True)
+            _update(w0, w1, w2, q0, q1, q2, f0, f1, f2, j0, j1, j2, c, m, n_layer, n)
+            w0[m:] = q0[m:]
+            w1[m:] = q1[m:]
+            w2[m:] = q2[m:]
+            bad, _ = _primitives(w0, w1, w2, r, u, p, n, n_layer, eps, gamma, 0, hi)
+            if bad >= 0:
+                return STATUS_NONPHYSICAL, steps, t, bad, chokes
+            _fill_ghosts(r, u, p, n, bc_left, bc_right, rho_res, p_res)
+            # stage 2: q = (q + w + dt L(w)) / 2
+            _face_states(r, u, p, rlf, ulf, plf, rrf, urf, prf, m + 3, order, limiter, 0.0,
+                         gamma, jump_cell)
+            status, j0, j1, j2 = _fluxes(rlf, ulf, plf, rrf, urf, prf, f0, f1, f2, m + 1, n,
+                                         n_layer, eps, flux, interface, gamma)
+            _update(w0, w1, w2, w0, w1, w2, f0, f1, f2, j0, j1, j2, c, m, n_layer, n)
+            for i in range(m):
+                q0[i] = 0.5 * (q0[i] + w0[i])
+                q1[i] = 0.5 * (q1[i] + w1[i])
+                q2[i] = 0.5 * (q2[i] + w2[i])
+        else:
+            _face_states(r, u, p, rlf, ulf, plf, rrf, urf, prf, m + 3, order, limiter,
+                         0.5 * c, gamma, jump_cell)
+            status, j0, j1, j2 = _fluxes(rlf, ulf, plf, rrf, urf, prf, f0, f1, f2, m + 1, n,
+                                         n_layer, eps, flux, interface, gamma)
+            _update(q0, q1, q2, q0, q1, q2, f0, f1, f2, j0, j1, j2, c, m, n_layer, n)
+        if status == 2:
+            return STATUS_JUMP_UNSUPPORTED, steps, t, n_layer, chokes
+        chokes += status
+        if skipping:
+            extent = _disturbed_extent(q0, q1, q2, m, far0, far1, far2)
+        pending = 0.5 * dt if has_sources else 0.0
         t = t_stop if last else t + dt
         steps += 1
     return STATUS_OK, steps, t, -1, chokes
