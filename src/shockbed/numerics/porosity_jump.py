@@ -163,29 +163,28 @@ def _root_decreasing(kind, lo, hi, rl, ul, pl, rr, ur, pr, phl, phr, target, gam
 
 
 @kernel
-def _face_states_forward(rl, ul, pl, phl, rr, ur, pr, phr, gamma):
+def _face_states_forward(rl, ul, pl, phl, rr, ur, pr, phr, p_rest, gamma):
     """Face states when the flow at the stationary wave goes left -> right.
 
-    Returns (status, left face state, right face state); status 0 = regular,
-    1 = choked (resonant), 2 = no subsonic solution (unsupported).
+    ``p_rest`` is the pressure at which the left wave brings the gas to rest
+    (the upper end of the search).  Returns (status, left face state, right
+    face state); status 0 = regular, 1 = choked (resonant), 2 = no subsonic
+    solution (unsupported).
     """
-    # pressure at which the left wave brings the gas to rest: upper bracket
-    p_rest = _root_decreasing(_RES_ZERO_VELOCITY, 0.5 * pl, 2.0 * pl,
-                              rl, ul, pl, rr, ur, pr, phl, phr, 0.0, gamma)
     # highest Mach number the upstream side may reach without choking
     mach_max = subsonic_mach(phl / phr, gamma) if phr < phl else 1.0
-    p_min = _root_decreasing(_RES_MACH, 0.5 * p_rest, p_rest,
-                             rl, ul, pl, rr, ur, pr, phl, phr, mach_max, gamma)
-    g_min = _residual(_RES_MATCH, p_min, rl, ul, pl, rr, ur, pr, phl, phr, 0.0, gamma)
-    status = 0
-    if g_min < 0.0:
-        p_star = p_min
-        status = 1
-    else:
-        p_star = _root_decreasing(_RES_MATCH, p_min, p_rest,
-                                  rl, ul, pl, rr, ur, pr, phl, phr, 0.0, gamma)
+    p_star = _root_decreasing(_RES_MATCH, 0.5 * p_rest, p_rest,
+                              rl, ul, pl, rr, ur, pr, phl, phr, 0.0, gamma)
     fl, r_star = _pressure_function(p_star, rl, pl, gamma)
     u_star = ul - fl
+    status = 0
+    if u_star > mach_max * math.sqrt(gamma * p_star / r_star):
+        # the match lies beyond choking: hold the upstream side at the critical Mach
+        p_star = _root_decreasing(_RES_MACH, p_star, p_rest,
+                                  rl, ul, pl, rr, ur, pr, phl, phr, mach_max, gamma)
+        fl, r_star = _pressure_function(p_star, rl, pl, gamma)
+        u_star = ul - fl
+        status = 1
     if u_star - math.sqrt(gamma * p_star / r_star) > 1e-12 * math.sqrt(gamma * pl / rl):
         status = 2
     r2, u2, p2 = steady_map(r_star, u_star, p_star, phl, phr, gamma)
@@ -216,19 +215,33 @@ def well_balanced_fluxes(rl, ul, pl, phl, rr, ur, pr, phr, gamma):
     if ul == 0.0 and ur == 0.0 and pl == pr:
         # gas at rest: the exact answer, so that rest is kept to the last bit
         return 0, 0.0, phl * pl, 0.0, 0.0, phr * pr, 0.0
-    # direction of the flow through the jump = sign of the standard star velocity
-    p_rest = _root_decreasing(_RES_ZERO_VELOCITY, 0.5 * pl, 2.0 * pl,
-                              rl, ul, pl, rr, ur, pr, phl, phr, 0.0, gamma)
-    fr, _ = _pressure_function(p_rest, rr, pr, gamma)
-    if ur + fr >= 0.0:
+    # Direction of the flow through the jump = sign of the standard star velocity:
+    # u* > 0 iff the left wave still moves the gas rightwards at the pressure where
+    # the right wave stops it (and vice versa).  Guess the upstream side first.
+    forward = ul + ur >= 0.0
+    for attempt in range(2):
+        if forward:
+            p_rest = _root_decreasing(_RES_ZERO_VELOCITY, 0.5 * pl, 2.0 * pl,
+                                      rl, ul, pl, rr, ur, pr, phl, phr, 0.0, gamma)
+            fr, _ = _pressure_function(p_rest, rr, pr, gamma)
+            if ur + fr >= 0.0:
+                break
+        else:
+            p_rest = _root_decreasing(_RES_ZERO_VELOCITY, 0.5 * pr, 2.0 * pr,
+                                      rr, -ur, pr, rl, -ul, pl, phr, phl, 0.0, gamma)
+            fl, _ = _pressure_function(p_rest, rl, pl, gamma)
+            if ul - fl < 0.0:
+                break
+        forward = not forward
+    if forward:
         status, r1, u1, p1, r2, u2, p2 = _face_states_forward(
-            rl, ul, pl, phl, rr, ur, pr, phr, gamma)
+            rl, ul, pl, phl, rr, ur, pr, phr, p_rest, gamma)
         fl0, fl1, fl2 = euler_flux(r1, u1, p1, gamma)
         mom_right = phr * (r2 * u2 * u2 + p2)
         return status, phl * fl0, phl * fl1, phl * fl2, phl * fl0, mom_right, phl * fl2
     # mirror x -> -x so that the flow goes left -> right, then mirror back
     status, r1, u1, p1, r2, u2, p2 = _face_states_forward(
-        rr, -ur, pr, phr, rl, -ul, pl, phl, gamma)
+        rr, -ur, pr, phr, rl, -ul, pl, phl, p_rest, gamma)
     f0, f1, f2 = euler_flux(r1, -u1, p1, gamma)
     mom_left = phl * (r2 * u2 * u2 + p2)
     return status, phr * f0, mom_left, phr * f2, phr * f0, phr * f1, phr * f2
