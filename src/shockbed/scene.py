@@ -172,6 +172,7 @@ class Output:
     field: bool = False
     field_dt_us: float = 10.0
     field_dx_mm: float = 1.0
+    field_x_max_mm: float = 300.0
 
     def __post_init__(self):
         _check_range("output.t_end_ms", self.t_end_ms, 0.0, 100.0, lo_open=True, unit="ms")
@@ -179,6 +180,7 @@ class Output:
         _check_choice("output.field", self.field, (True, False))
         _check_range("output.field_dt_us", self.field_dt_us, 0.1, 10000.0, unit="us")
         _check_range("output.field_dx_mm", self.field_dx_mm, 0.01, 100.0, unit="mm")
+        _check_range("output.field_x_max_mm", self.field_x_max_mm, 1.0, 1.0e5, unit="mm")
 
 
 @dataclass(frozen=True)

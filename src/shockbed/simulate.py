@@ -90,7 +90,7 @@ def simulate(scene: Scene, progress=None) -> xr.Dataset:
     if out.field:
         field_dt = out.field_dt_us * 1e-6
         field_kw = dict(field_stride=max(1, int(round(out.field_dx_mm * 1e-3 / dx))),
-                        field_dt=field_dt,
+                        field_dt=field_dt, field_cells=int(round(out.field_x_max_mm * 1e-3 / dx)),
                         field_t0=t_hit + np.ceil(-t_hit / field_dt - 1e-9) * field_dt)
     porous = Porous(n_layer, eps, d_mm * 1e-3, (1.0 - eps) * material.rho_p * solid_cp)
     if progress:

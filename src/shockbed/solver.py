@@ -96,7 +96,7 @@ def run(rho, u, p, dx, t_end, *, porous: Porous | None = None, solid_T=None,
         model: Model = Model(), numerics: Numerics = Numerics(),
         bc_left="wall", bc_right="transmissive", reservoir=(1.0, 1.0),
         probe_cells=(), probe_weights=(), sample_t0=0.0, sample_dt=None,
-        field_stride=0, field_t0=0.0, field_dt=None, max_steps=10_000_000,
+        field_stride=0, field_t0=0.0, field_dt=None, field_cells=None, max_steps=10_000_000,
         gamma=gas.GAMMA, r_gas=gas.R_AIR, skip_uniform=True):
     """Advance a 1D state to ``t_end`` with the compiled loop.
 
@@ -121,8 +121,9 @@ def run(rho, u, p, dx, t_end, *, porous: Porous | None = None, solid_T=None,
         Probe stencils from :func:`probe_stencil`.
     sample_t0, sample_dt : float
         Sample grid of the probes (``sample_dt`` None: no probes sampled).
-    field_stride, field_t0, field_dt :
-        Pressure field every ``field_stride`` cells on a time grid (0: off).
+    field_stride, field_t0, field_dt, field_cells :
+        Pressure field every ``field_stride`` cells on a time grid (0: off), for
+        the first ``field_cells`` cells (default: all).
     max_steps : int
         Safety limit.
     skip_uniform : bool
@@ -161,7 +162,7 @@ def run(rho, u, p, dx, t_end, *, porous: Porous | None = None, solid_T=None,
         n_samples = int(np.floor((t_end - sample_t0) / sample_dt * (1 + 1e-12))) + 1
     samples = np.zeros((n_probes, 3, max(n_samples, 0)))
     if field_stride and field_dt:
-        n_fx = n // field_stride
+        n_fx = min(n, field_cells or n) // field_stride
         n_ft = int(np.floor((t_end - field_t0) / field_dt * (1 + 1e-12))) + 1
     else:
         field_stride, field_dt, n_fx, n_ft = 1, 1.0, 0, 0

@@ -1,0 +1,39 @@
+"""shockbed: replication of Britan et al. (1997), gas filtration through granular layers.
+
+The one entry point. Targets:
+  all            every production output under results/ (the default)
+  smoke          the same on a coarse grid under results/smoke/ (CI; 1-2 min on 2 cores)
+  fig02 .. fig13 one production figure and only what it needs
+  any file, e.g. results/runs/N2_L037.nc (one simulation at an integer depth in mm)
+"""
+
+from snakemake.utils import min_version
+
+min_version("9.0")
+
+
+configfile: "config/config.yaml"
+
+
+report: "workflow/report/workflow.rst"
+
+
+include: "workflow/rules/common.smk"
+include: "workflow/rules/simulate.smk"
+include: "workflow/rules/metrics.smk"
+include: "workflow/rules/figures.smk"
+
+
+rule all:
+    """Every production output: figures, metrics tables, claims ledger."""
+    input:
+        pipeline.all_targets(CONFIGS["results"], "results"),
+    default_target: True
+    localrule: True
+
+
+rule smoke:
+    """Every output on the coarse smoke grid, under results/smoke/."""
+    input:
+        pipeline.all_targets(CONFIGS["results/smoke"], "results/smoke"),
+    localrule: True

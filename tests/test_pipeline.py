@@ -1,0 +1,287 @@
+"""Tests of the Snakemake workflow and of shockbed.pipeline, the functions its scripts call.
+
+The fast tests check the config and its schema, the scenes and file lists the workflow
+derives from it, dry runs (``all``, ``smoke``, one figure) and the linter. The slow test
+runs the ``smoke`` target for real: it writes only under ``results/smoke/`` (git-ignored),
+never into the production ``results/`` tree.
+"""
+
+from __future__ import annotations
+
+import copy
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+import yaml
+
+from shockbed import pipeline
+
+REPO = Path(__file__).resolve().parents[1]
+CONFIG = REPO / "config" / "config.yaml"
+SCHEMA = REPO / "workflow" / "schemas" / "config.schema.yaml"
+
+
+@pytest.fixture(scope="module")
+def config() -> dict:
+    return yaml.safe_load(CONFIG.read_text())
+
+
+def snakemake(*args, timeout=300):
+    """Run snakemake in the repository; return (returncode, stdout + stderr)."""
+    proc = subprocess.run([sys.executable, "-m", "snakemake", *args], cwd=REPO,
+                          capture_output=True, text=True, timeout=timeout)
+    return proc.returncode, proc.stdout + proc.stderr
+
+
+def job_counts(text: str) -> dict:
+    """The 'Job stats' table of a snakemake (dry) run as {rule: count}."""
+    counts, inside = {}, False
+    for line in text.splitlines():
+        if line.startswith("Job stats"):
+            inside = True
+            continue
+        parts = line.split()
+        if inside and len(parts) == 2 and parts[1].isdigit():
+            counts[parts[0]] = int(parts[1])
+        elif inside and counts and not parts:
+            break
+    return counts
+
+
+# ------------------------------------------------------------------ schema
+def test_schema_accepts_the_config(config):
+    from snakemake.utils import validate
+
+    validate(copy.deepcopy(config), str(SCHEMA))
+
+
+@pytest.mark.parametrize("path, value, key", [
+    (("scene", "numerics", "cells_per_mm"), 0.0, "cells_per_mm"),
+    (("depths_mm",), [22, 37.5], "37.5"),
+    (("permeability_sweep", "material"), "N9", "N9"),
+    (("smoke", "scene", "output", "t_end_ms"), -1, "t_end_ms"),
+])
+def test_schema_rejects_a_bad_value_naming_the_key(config, path, value, key):
+    from snakemake.exceptions import WorkflowError
+    from snakemake.utils import validate
+
+    bad = copy.deepcopy(config)
+    node = bad
+    for k in path[:-1]:
+        node = node.setdefault(k, {})
+    node[path[-1]] = value
+    with pytest.raises(WorkflowError, match=key):
+        validate(bad, str(SCHEMA))
+
+
+def test_schema_rejects_an_unknown_key(config):
+    from snakemake.exceptions import WorkflowError
+    from snakemake.utils import validate
+
+    bad = copy.deepcopy(config)
+    bad["scene"]["numerics"]["cell_per_mm"] = 2
+    with pytest.raises(WorkflowError, match="cell_per_mm"):
+        validate(bad, str(SCHEMA))
+
+
+def test_bad_config_fails_before_any_job(tmp_path):
+    override = tmp_path / "bad.yaml"
+    override.write_text("scene:\n  numerics:\n    limiter: nonsense\n")
+    rc, out = snakemake("-n", "all", "--configfile", str(CONFIG), str(override))
+    assert rc != 0
+    # named either by the schema (instance path) or by the scene validation
+    assert ("numerics.limiter" in out or "['numerics']['limiter']" in out) and "nonsense" in out
+    assert "Job stats" not in out
+
+
+# ------------------------------------------------------------------ pipeline functions
+def test_smoke_variant_merges_over_production(config):
+    prod = pipeline.variant_config(config, "production")
+    smoke = pipeline.variant_config(config, "smoke")
+    assert "smoke" not in prod and "smoke" not in smoke
+    assert smoke["scene"]["numerics"]["cells_per_mm"] == config["smoke"]["scene"]["numerics"]["cells_per_mm"]
+    assert smoke["scene"]["numerics"]["flux"] == prod["scene"]["numerics"]["flux"]  # kept
+    assert smoke["depths_mm"] == config["smoke"]["depths_mm"]
+    assert prod["depths_mm"] == config["depths_mm"]
+
+
+def test_smoke_never_writes_into_production(config):
+    prod = set(pipeline.all_targets(pipeline.variant_config(config), "results"))
+    smoke = pipeline.all_targets(pipeline.variant_config(config, "smoke"), "results/smoke")
+    assert all(p.startswith("results/smoke/") for p in smoke)
+    assert not prod & set(smoke)
+
+
+def test_scene_for_is_the_config_scene_with_the_layer(config):
+    cfg = pipeline.variant_config(config)
+    sc = pipeline.scene_for(cfg, "N3", 37)
+    assert sc["layer"]["material"] == "N3" and sc["layer"]["depth_mm"] == 37.0
+    assert sc["probes"]["G_mm"] == cfg["scene"]["probes"]["G_mm"]
+    assert sc["numerics"] == {**sc["numerics"], **cfg["scene"]["numerics"]}
+    assert pipeline.scene_json(sc) == pipeline.scene_json(copy.deepcopy(sc))
+
+
+def test_permeability_sweep_spans_the_requested_range(config):
+    from shockbed.materials import carman_kozeny_f, get_material
+
+    cfg = pipeline.variant_config(config)
+    sw = cfg["permeability_sweep"]
+    scenes = pipeline.sweep_scenes(cfg)
+    assert len(scenes) == sw["points"] >= 10
+    eps = get_material(sw["material"]).eps
+    f = [carman_kozeny_f(s["layer"]["d_mm"], eps) for s in scenes]
+    assert f[0] == pytest.approx(sw["f_min_mm2"]) and f[-1] == pytest.approx(sw["f_max_mm2"])
+    assert sw["f_min_mm2"] <= 1e-4 and sw["f_max_mm2"] >= 2e-2
+    ratios = [b / a for a, b in zip(f, f[1:])]
+    assert ratios == pytest.approx([ratios[0]] * len(ratios))  # log spaced
+    assert all(s["layer"]["depth_mm"] == sw["depth_mm"] for s in scenes)
+
+
+def test_field_and_porosity_scenes(config):
+    from shockbed.materials import get_material
+
+    cfg = pipeline.variant_config(config)
+    assert pipeline.field_scene(cfg, "N2")["output"]["field"] is True
+    scenes = pipeline.porosity_scenes(cfg)
+    assert ("N2", "m10") in scenes and ("N2", "p10") in scenes and len(scenes) == 4
+    eps = get_material("N2").eps
+    assert scenes[("N2", "m10")]["layer"]["eps"] == pytest.approx(0.9 * eps)
+    assert scenes[("N2", "p10")]["model"] == pipeline.scene_for(cfg, "N2", 37)["model"]
+    assert pipeline.porosity_tag(-0.1) == "m10" and pipeline.porosity_tag(0.05) == "p05"
+
+
+def test_check_config_names_what_is_missing(config):
+    cfg = pipeline.variant_config(config)
+    cfg["depths_mm"] = [22, 37, 84]
+    with pytest.raises(ValueError, match="depths_mm.*138"):
+        pipeline.check_config(cfg)
+    cfg = pipeline.variant_config(config)
+    cfg["scene"]["probes"]["G_mm"] = 100.0  # below the deepest layer
+    with pytest.raises(ValueError, match="probes.G_mm"):
+        pipeline.check_config(cfg)
+
+
+def test_figures_request_only_what_they_show(config):
+    cfg = pipeline.variant_config(config)
+    fig07 = pipeline.figure_inputs(cfg, "results", 7)["runs"]
+    assert {Path(p).name[:2] for p in fig07} == {"N1", "N2", "N3"}
+    assert len(fig07) == 3 * len(cfg["depths_mm"])
+    fig10 = pipeline.figure_inputs(cfg, "results", 10)
+    assert set(fig10) == {"runs"} and all("/N2_L" in p for p in fig10["runs"])
+    assert set(pipeline.figure_inputs(cfg, "results", 6)) == {"field"}
+    assert "sweep" in pipeline.figure_inputs(cfg, "results", 3)
+    with pytest.raises(ValueError):
+        pipeline.figure_inputs(cfg, "results", 14)
+
+
+def test_notes_state_the_assumptions(config):
+    cfg = pipeline.variant_config(config)
+    note = pipeline.figure_note(cfg)
+    for text in ("G = 160", "T1 = 98", "T2 = 58", "T3 = 18", "p1 = 1.0e5 Pa", "293 K", "heat capac"):
+        assert text in note
+    assert "SMOKE" in pipeline.figure_note(pipeline.variant_config(config, "smoke"), "smoke")
+    assert "rigid" in pipeline.caption_assumptions(cfg)
+
+
+def test_run_metrics_and_figure_functions(tmp_path, config):
+    """The scripts' functions on two tiny runs (coarse grid, short column and time)."""
+    cfg = pipeline.variant_config(config, "smoke")
+    cfg["scene"]["output"]["t_end_ms"] = 2.0
+    cfg["scene"]["geometry"]["column_mm"] = 300.0
+    files = []
+    for depth in (30, 60):
+        out = tmp_path / "runs" / f"N1_L{depth:03d}.nc"
+        pipeline.run_one(pipeline.scene_json(pipeline.scene_for(cfg, "N1", depth)), out)
+        files.append(out)
+    table = pipeline.metrics_csv(files, tmp_path / "metrics" / "runs.csv")
+    rows = pipeline.read_tables([table])
+    assert list(rows["study"]) == ["production", "production"]
+    assert list(rows["depth_mm"]) == [30.0, 60.0]
+    png, pdf = pipeline.make_figure(9, {"runs": files}, tmp_path / "figures" / "fig09.png",
+                                    note=pipeline.figure_note(cfg, "smoke"),
+                                    digitised_dir=tmp_path / "no_digitised")
+    assert png.stat().st_size > 0 and pdf.stat().st_size > 0
+
+
+def test_digitised_files_reach_only_their_figure(tmp_path):
+    """A digitised curve (test fixture, not data) becomes an overlay frame of its figure."""
+    (tmp_path / "fig09b_N1_measured.csv").write_text(
+        "# figure: 9\n# panel: b\n# series: measured\n# material: N1\n# depth_mm:\n"
+        "# x_units: mm\n# y_units: bar/ms\nx,y\n30,0.5\n60,0.3\n")
+    frames = pipeline.digitised_frames(tmp_path, 9)
+    assert len(frames) == 1 and list(frames[0]["x"]) == [30.0, 60.0]
+    assert frames[0].attrs["x_unit"] == "mm" and frames[0].attrs["panel"] == "b"
+    assert "depth_mm" not in frames[0].attrs  # empty header values are dropped
+    assert pipeline.digitised_frames(tmp_path, 10) == []
+
+
+# ------------------------------------------------------------------ snakemake
+def test_dry_run_all():
+    rc, out = snakemake("-n", "--forceall", "all")
+    assert rc == 0, out
+    jobs = job_counts(out)
+    assert jobs["simulate"] == 55
+    assert all(jobs.get(f"plot_fig{n:02d}") == 1 for n in pipeline.FIGURE_NUMBERS)
+    assert "results/smoke/" not in out
+
+
+def test_dry_run_smoke():
+    rc, out = snakemake("-n", "--forceall", "smoke")
+    assert rc == 0, out
+    jobs = job_counts(out)
+    assert jobs["simulate"] == 20 and jobs["claims"] == 1
+    assert all(jobs.get(f"plot_fig{n:02d}") == 1 for n in pipeline.FIGURE_NUMBERS)
+    assert " results/runs/" not in out
+
+
+def test_one_figure_builds_only_its_inputs():
+    rc, out = snakemake("-n", "--forceall", "fig07")
+    assert rc == 0, out
+    jobs = job_counts(out)
+    assert set(jobs) == {"simulate", "plot_fig07", "fig07", "total"}
+    assert jobs["simulate"] == 33
+    for other in ("N4_L", "N5_L", "/sweep/", "metrics/"):
+        assert other not in out
+
+
+def test_lint_is_clean():
+    rc, out = snakemake("--lint")
+    assert rc == 0, out
+    assert "Lints for rule" not in out and "Lints for snakefile" not in out, out
+
+
+@pytest.mark.slow
+def test_smoke_runs_end_to_end(tmp_path):
+    """``snakemake -j2 smoke`` for real (incremental: reruns only what is out of date).
+
+    From scratch it takes about a minute on two cores (numba compilation included).
+    Then: a second invocation has nothing to do, and a config change reruns exactly
+    the runs it alters and what depends on them.
+    """
+    start = time.monotonic()
+    rc, out = snakemake("-j2", "smoke", timeout=900)
+    elapsed = time.monotonic() - start
+    assert rc == 0, out[-5000:]
+    root = REPO / "results" / "smoke"
+    for n in pipeline.FIGURE_NUMBERS:
+        for ext in ("png", "pdf"):
+            assert (root / "figures" / f"fig{n:02d}.{ext}").stat().st_size > 0
+    ledger = (root / "claims.csv").read_text().splitlines()
+    assert len(ledger) == 1 + 14 and ledger[0].startswith("id,")
+    assert (root / "claims.md").is_file()
+    # params are stable: a second invocation finds nothing to do
+    rc, out = snakemake("-n", "smoke")
+    assert rc == 0 and "Nothing to be done" in out, out
+    print(f"smoke: {elapsed:.1f} s")
+
+    override = tmp_path / "change.yaml"
+    override.write_text("smoke:\n  permeability_sweep:\n    f_max_mm2: 0.03\n")
+    rc, out = snakemake("-n", "smoke", "--configfile", str(CONFIG), str(override))
+    assert rc == 0, out
+    jobs = job_counts(out)
+    # the sweep's first point (f_min) is unchanged; the others and their dependents rerun
+    assert jobs == {"simulate_sweep": 2, "metrics": 1, "plot_fig03": 1, "claims": 1,
+                    "smoke": 1, "total": 6}, out

@@ -1,0 +1,39 @@
+# Figures 2-13 of the paper. Rule plot_figNN draws {root}/figures/figNN.png (+ .pdf) from
+# only the run files that figure reads (the metrics it plots are computed from them).
+# Rule figNN is the named target for the production root: `snakemake -j2 fig07` builds
+# figure 7 and its inputs and nothing else.
+# Plotting is cheap: it stays on the submitting node under a cluster executor (localrule).
+
+for _n in pipeline.FIGURE_NUMBERS:
+
+    rule:
+        name:
+            f"plot_fig{_n:02d}"
+        input:
+            unpack(partial(figure_job_inputs, number=_n)),
+        output:
+            png=report(f"{{root}}/figures/fig{_n:02d}.png",
+                       caption=f"../report/fig{_n:02d}.rst", category="Figures",
+                       labels={"figure": f"{_n:02d}", "variant": "{root}"}),
+            pdf=f"{{root}}/figures/fig{_n:02d}.pdf",
+        log:
+            f"{{root}}/logs/figures/fig{_n:02d}.log",
+        params:
+            number=_n,
+            note=lambda wildcards: pipeline.figure_note(cfg(wildcards), variant(wildcards)),
+            assumptions=lambda wildcards: pipeline.caption_assumptions(
+                cfg(wildcards), variant(wildcards)),
+            digitised_dir=DIGITISED_DIR,
+        threads: 1
+        localrule: True
+        conda:
+            "../envs/shockbed.yaml"
+        script:
+            "../scripts/figure.py"
+
+    rule:
+        name:
+            f"fig{_n:02d}"
+        input:
+            expand("results/figures/fig{n:02d}.{ext}", n=_n, ext=("png", "pdf")),
+        localrule: True
