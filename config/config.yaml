@@ -40,7 +40,7 @@ scene:
     t_end_ms: 6.0               # 3 ms test time after the reflection, with margin
     sample_us: 2.0              # the paper sampled at 500 kHz
   geometry:
-    column_mm: 1000.0           # gas column above the layer up to the transmissive end
+    column_mm: 1200.0           # gas column above the layer up to the transmissive end
     shock_offset_mm: 5.0
 
 # Figure 3 / claim R1: synthetic layers of the base material with the particle diameter

@@ -87,16 +87,18 @@ def test_traces_are_interpolated_between_steps():
     assert repeats < 0.05
 
 
-def test_far_boundary_does_not_reach_the_probes_in_time():
+@pytest.mark.parametrize("material,depth", [("N1", 22.0), ("N4", 138.0)])
+def test_far_boundary_does_not_reach_the_probes_in_time(material, depth):
     """The default gas column is long enough that the (transmissive) far boundary's
-    spurious reflection reaches G only after 5 ms and T4 not within 6 ms."""
-    base = Scene().with_overrides({"numerics.cells_per_mm": 1.0, "layer.material": "N4",
-                                   "layer.depth_mm": 138.0, "model.heat_exchange": "none"})
+    spurious reflection of the outgoing shock reaches neither G nor T4 within 6 ms
+    (a shallow layer is the worst case for G, a permeable one for T4)."""
+    base = Scene().with_overrides({"numerics.cells_per_mm": 1.0, "layer.material": material,
+                                   "layer.depth_mm": depth, "model.heat_exchange": "none"})
     short = simulate(base)
     long = simulate(base.with_overrides({"geometry.column_mm": 3000.0}))
     diff = np.abs(short.pressure - long.pressure) / short.p5
     assert float(diff.sel(probe="T4").max()) < 1e-3
-    assert float(diff.sel(probe="G").where(short.time < 5.0e-3, drop=True).max()) < 1e-3
+    assert float(diff.sel(probe="G").max()) < 1e-3
 
 
 def test_field_output_on_a_coarse_grid():

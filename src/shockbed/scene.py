@@ -192,7 +192,7 @@ class Geometry:
     probe G at t_start.
     """
 
-    column_mm: float = 1000.0
+    column_mm: float = 1200.0
     shock_offset_mm: float = 5.0
 
     def __post_init__(self):
