@@ -68,6 +68,7 @@ class RunResult:
     steps: int
     wall_time_s: float
     chokes: int
+    compile_s: float = 0.0         # compilation or cache loading before the timed run
     extra: dict = field(default_factory=dict)
 
     @property
@@ -90,6 +91,24 @@ def probe_stencil(x, dx, lo, hi):
     if cell >= hi:
         return hi, 0.0
     return cell, float(weight)
+
+
+_T_STOP = 6   # position of t_stop in the arguments of stepper.advance
+
+
+def _compile(args):
+    """Compile (or load from the cache) the loop on a throw-away copy; return its cost in s.
+
+    With t_stop = 0 the loop returns after one pass over the cells, so the
+    timed run afterwards measures the computation alone.
+    """
+    if stepper.advance.signatures:
+        return 0.0
+    start = time.perf_counter()
+    dry = [a.copy() if isinstance(a, np.ndarray) else a for a in args]
+    dry[_T_STOP] = 0.0
+    stepper.advance(*dry)
+    return time.perf_counter() - start
 
 
 def run(rho, u, p, dx, t_end, *, porous: Porous | None = None, solid_T=None,
@@ -168,9 +187,7 @@ def run(rho, u, p, dx, t_end, *, porous: Porous | None = None, solid_T=None,
         field_stride, field_dt, n_fx, n_ft = 1, 1.0, 0, 0
     field_out = np.zeros((n_ft, n_fx))
 
-    start = time.perf_counter()
-    status, steps, t, bad, chokes = stepper.advance(
-        q0, q1, q2, tp, porous.n_cells, float(dx), float(t_end), float(numerics.cfl),
+    args = [q0, q1, q2, tp, porous.n_cells, float(dx), float(t_end), float(numerics.cfl),
         gamma, r_gas, gas.K_AIR,
         FLUX_CODES[numerics.flux], int(numerics.order), LIMITER_CODES[numerics.limiter],
         INTERFACE_CODES[numerics.interface], TIME_CODES[numerics.time_integration],
@@ -181,7 +198,10 @@ def run(rho, u, p, dx, t_end, *, porous: Porous | None = None, solid_T=None,
         np.asarray(probe_cells, dtype=np.int64), np.asarray(probe_weights, dtype=float),
         float(sample_t0), float(sample_dt), samples,
         int(field_stride), float(field_t0), float(field_dt), field_out, int(max_steps),
-        bool(skip_uniform))
+        bool(skip_uniform)]
+    compile_s = _compile(args)
+    start = time.perf_counter()
+    status, steps, t, bad, chokes = stepper.advance(*args)
     wall = time.perf_counter() - start
 
     if status == stepper.STATUS_NONPHYSICAL:
@@ -210,4 +230,4 @@ def run(rho, u, p, dx, t_end, *, porous: Porous | None = None, solid_T=None,
         sample_times=sample_t0 + sample_dt * np.arange(n_samples),
         field=field_out, field_times=field_t0 + field_dt * np.arange(n_ft),
         field_x=centres[field_stride // 2::field_stride][:n_fx],
-        steps=int(steps), wall_time_s=wall, chokes=int(chokes))
+        steps=int(steps), wall_time_s=wall, chokes=int(chokes), compile_s=compile_s)
