@@ -124,6 +124,7 @@ def simulate(scene: Scene, progress=None) -> xr.Dataset:
         "p2": float(state2.p), "p5": float(state5.p),
         "cells": int(n), "cells_layer": int(n_layer), "dx": float(dx),
         "steps": int(result.steps), "wall_time_s": float(result.wall_time_s),
+        "compile_s": float(result.compile_s),
         "cell_updates_per_s": float(result.cell_updates_per_s),
         "jump_choked_steps": int(result.chokes),
         "probes_not_covered": " ".join(left_out),
