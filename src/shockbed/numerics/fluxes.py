@@ -66,7 +66,9 @@ def hllc(rl, ul, pl, rr, ur, pr, gamma):
     """HLLC flux (Toro, Spruce & Speares 1994) with Davis wave-speed estimates.
 
     Restores the contact wave that HLL smears; exact for isolated contacts and
-    for gas at rest.
+    for gas at rest.  The star-region flux is the physical flux of the star
+    state, F(U*) = (rho* S*, rho* S*^2 + p*, S* (E* + p*)), which equals
+    F_K + S_K (U*_K - U_K) by construction and needs fewer operations.
     """
     sl, sr = _davis_speeds(rl, ul, pl, rr, ur, pr, gamma)
     if sl >= 0.0:
@@ -80,14 +82,12 @@ def hllc(rl, ul, pl, rr, ur, pr, gamma):
         rho, u, p, s, m = rl, ul, pl, sl, ml
     else:
         rho, u, p, s, m = rr, ur, pr, sr, mr
+    p_star = p + m * (sm - u)
+    r_star = m / (s - sm)
     e = p / (gamma - 1.0) + 0.5 * rho * u * u
-    f0, f1, f2 = euler_flux(rho, u, p, gamma)
-    # star state of the side that contains the face
-    rs = m / (s - sm)
-    es = rs * (e / rho + (sm - u) * (sm + p / m))
-    return (f0 + s * (rs - rho),
-            f1 + s * (rs * sm - rho * u),
-            f2 + s * (es - e))
+    e_star = r_star * (e / rho + (sm - u) * (sm + p / m))
+    mass = r_star * sm
+    return mass, mass * sm + p_star, sm * (e_star + p_star)
 
 
 @kernel
