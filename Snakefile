@@ -1,4 +1,4 @@
-"""shockbed: replication of Britan et al. (1997), gas filtration through granular layers.
+"""shockbed: replication of "Gas filtration during the impact of weak shock waves on granular layers" (1997).
 
 The one entry point. Targets:
   all            every production output under results/ (the default)

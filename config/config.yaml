@@ -1,4 +1,4 @@
-# Scientific parameters of the replication of Britan et al. (1997), "Gas filtration
+# Scientific parameters of the replication of the 1997 paper "Gas filtration
 # during the impact of weak shock waves on granular layers". Workflow mechanics (paths,
 # cores, cluster) live in the Snakefile and profiles/, not here.
 # Validated against workflow/schemas/config.schema.yaml before any job runs.

@@ -1,6 +1,6 @@
 """shockbed: weak shock waves filtering through rigid granular layers.
 
-A replication of Britan, Ben-Dor, Levy et al., "Gas filtration during the
+A replication of the 1997 paper "Gas filtration during the
 impact of weak shock waves on granular layers", Int. J. Multiphase Flow (1997).
 """
 
