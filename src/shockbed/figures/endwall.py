@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+from matplotlib.lines import Line2D
 
 from ._common import (PA_PER_BAR, DigitisedOverlay, depths_of, get_run, gid, linear_found,
                       overpressure_bar, runs_row, tangent_line, text_fact)
@@ -56,11 +57,17 @@ def t4_vs_depth(runs_ds: dict, runs, materials, *, depths=None, probe: str = "T4
         else:
             ls = list(depths) if depths is not None else depths_of(runs_ds, mat)
         tangent = None
+        # many depths: label the curves where they pass 55 % of their rise, not in a legend
+        inline = len(ls) > 5
         for depth, c in zip(ls, shades(material_color(mat), len(ls))):
             ds = get_run(runs_ds, mat, depth)
             t, dp = overpressure_bar(ds, probe)
             ax.plot(t, dp, color=c, label=f"computed: L = {depth:g} mm",
                     gid=gid("computed", mat, depth, probe))
+            if inline:
+                k = int(np.argmax(dp >= 0.55 * np.nanmax(dp)))
+                ax.annotate(f"{depth:g}", (t[k], dp[k]), xytext=(2, -1), textcoords="offset points",
+                            fontsize=5, color=c, ha="left", va="top")
             row = runs_row(runs, mat, depth)
             if linear_found(row):
                 tx, ty = tangent_line(row, t, dp)
@@ -72,11 +79,14 @@ def t4_vs_depth(runs_ds: dict, runs, materials, *, depths=None, probe: str = "T4
         # one tangent entry, after the traces
         handles = [h for h in ax.get_legend_handles_labels()[0]
                    if not str(h.get_gid()).startswith("tangent")]
+        if inline:
+            handles = [Line2D([], [], color=material_color(mat),
+                              label=f"computed: {probe}, labelled by L (mm)")]
         if tangent is not None:
             handles.append(tangent)
         if j == 0:
             handles.append(text_fact("paper (text): the linear part\nlengthens with L"))
-        ax.legend(handles=handles, loc="best", fontsize=6)
+        ax.legend(handles=handles, loc="lower right" if inline else "best", fontsize=6)
         ax.set_title(f"{mat}: {probe} at the end-wall")
         ax.set_xlabel(TIME_LABEL)
         if j == 0:
