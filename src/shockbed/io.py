@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import os
 import tempfile
+from contextlib import contextmanager
 from pathlib import Path
 
 import xarray as xr
@@ -47,26 +48,33 @@ def annotate(ds: xr.Dataset) -> xr.Dataset:
     return ds
 
 
-def write_dataset(ds: xr.Dataset, path) -> Path:
-    """Write ``ds`` to netCDF4 at ``path`` atomically.
+@contextmanager
+def atomic_output(path):
+    """Yield a temporary path beside ``path``; move it into place only on success.
 
-    The file is written under a temporary name in the target folder and
-    renamed only when complete, so a killed job never leaves a file that
-    looks finished.
+    Every output of the package is written this way, so a killed or failed
+    job never leaves a file that looks complete: on an exception the
+    temporary file is removed and ``path`` is untouched.
     """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    annotate(ds)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
     os.close(fd)
     try:
-        ds.to_netcdf(tmp, format="NETCDF4", engine="netcdf4")
-        os.chmod(tmp, 0o644)
+        yield Path(tmp)
+        os.chmod(tmp, 0o644)       # mkstemp makes files 0600
         os.replace(tmp, path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
-    return path
+
+
+def write_dataset(ds: xr.Dataset, path) -> Path:
+    """Write ``ds`` to netCDF4 at ``path`` atomically (see :func:`atomic_output`)."""
+    annotate(ds)
+    with atomic_output(path) as tmp:
+        ds.to_netcdf(tmp, format="NETCDF4", engine="netcdf4")
+    return Path(path)
 
 
 def read_dataset(path) -> xr.Dataset:

@@ -14,8 +14,6 @@ state, no GUI, nothing to close.
 from __future__ import annotations
 
 import functools
-import os
-import tempfile
 import textwrap
 from pathlib import Path
 
@@ -25,6 +23,8 @@ from cycler import cycler
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.colors import to_rgb
 from matplotlib.figure import Figure
+
+from ..io import atomic_output
 
 SINGLE_COLUMN_IN = 3.5
 DOUBLE_COLUMN_IN = 7.0
@@ -180,24 +180,6 @@ def save_figure(fig: Figure, path_png, dpi: int = DPI) -> tuple[Path, Path]:
     return png, pdf
 
 
-def _umask() -> int:
-    mask = os.umask(0)
-    os.umask(mask)
-    return mask
-
-
-# mkstemp creates files 0600; outputs get the usual permissions (0666 minus umask)
-_FILE_MODE = 0o666 & ~_umask()
-
-
 def _atomic_savefig(fig: Figure, target: Path, fmt: str, **kw) -> None:
-    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            fig.savefig(fh, format=fmt, **kw)
-        os.chmod(tmp, _FILE_MODE)
-        os.replace(tmp, target)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.remove(tmp)
-        raise
+    with atomic_output(target) as tmp:
+        fig.savefig(tmp, format=fmt, **kw)
