@@ -22,12 +22,19 @@ include: "workflow/rules/common.smk"
 include: "workflow/rules/simulate.smk"
 include: "workflow/rules/metrics.smk"
 include: "workflow/rules/figures.smk"
+include: "workflow/rules/studies_numerics.smk"
+include: "workflow/rules/studies_model.smk"
 
 
 rule all:
     """Every production output: figures, metrics tables, claims ledger."""
     input:
         pipeline.all_targets(CONFIGS["results"], "results"),
+        study_wp.targets(CONFIGS["results"], "results"),
+        study_stability.targets(CONFIGS["results"], "results"),
+        study_hier.targets(CONFIGS["results"], "results"),
+        study_tube.targets(CONFIGS["results"], "results"),
+        study_unc.targets(CONFIGS["results"], "results"),
     default_target: True
     localrule: True
 
@@ -36,4 +43,9 @@ rule smoke:
     """Every output on the coarse smoke grid, under results/smoke/."""
     input:
         pipeline.all_targets(CONFIGS["results/smoke"], "results/smoke"),
+        study_wp.targets(CONFIGS["results/smoke"], "results/smoke"),
+        study_stability.targets(CONFIGS["results/smoke"], "results/smoke"),
+        study_hier.targets(CONFIGS["results/smoke"], "results/smoke"),
+        study_tube.targets(CONFIGS["results/smoke"], "results/smoke"),
+        study_unc.targets(CONFIGS["results/smoke"], "results/smoke"),
     localrule: True

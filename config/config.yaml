@@ -66,6 +66,133 @@ porosity_study:
   depth_mm: 37
   relative_changes: [-0.10, 0.10]
 
+# Issue 4, numerical studies (not the paper's): speed against accuracy (target work_precision)
+# and where the methods fail (target stability). Outputs under results/studies/ and
+# results/figures/{work_precision,stability}.png. Logic: shockbed.studies.
+numerics_studies:
+  work_precision:
+    materials: [N2, N4]         # a high- and a low-permeability layer
+    depth_mm: 50
+    column_mm: 750.0            # the far-boundary reflection reaches G after t_end (checked)
+    t_end_ms: 3.5               # the 3 ms test time after the reflection at G
+    levels_cells_per_mm: [0.5, 1, 2, 4, 8]   # must contain scene.numerics.cells_per_mm
+    reference_cells_per_mm: 32  # 8x the production grid, production scheme
+    methods:                    # keys left out take the production scene's numerics
+      - {order: 1}              # first-order HLLC (Godunov)
+      - {limiter: minmod}
+      - {}                      # the production scheme (HLLC, MUSCL-Hancock, van Leer)
+      - {limiter: mc}
+      - {limiter: superbee}
+      - {flux: hll}
+      - {flux: rusanov}
+      - {time_integration: ssprk2, cfl: 0.5}
+      - {sources: explicit}
+    sod_cells: [100, 200, 400, 800, 1600, 3200, 6400]
+    timing_repeats: 3           # runs shorter than repeat_below_s: fastest of this many
+    repeat_below_s: 2.0
+    timing_tie_tolerance: 0.25  # cost ratios within 25 % of 1 are ties (shared machine)
+  stability:
+    tv_growth_max: 0.25         # Sod: TV(v)/TV(v_exact) - 1 above this is oscillating
+    overshoot_max: 0.05         # Sod: excursion beyond the exact range, fraction of it
+    trace_tv_excess_max: 0.02   # sources: TV excess of in-layer traces over exact sources
+    spurious_velocity_max: 1.0e-6   # gas at rest: max |u| / a above this is a failure
+    cfl:
+      values: [0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0, 1.1, 1.2]
+      sod_cells: 1600
+      fluxes: [hllc, hll, rusanov]
+      reconstructions: [o1, minmod, vanleer, mc, superbee]
+      time_integrations: [hancock, ssprk2]
+    sources:                    # synthetic layers: the diameter sets the source stiffness
+      material: N4
+      depth_mm: 30
+      column_mm: 200.0
+      t_end_ms: 0.6
+      entry_probe: T1           # moved just below the surface: the largest in-layer speed
+      entry_probe_depth_mm: 0.5
+      d_mm: [0.01, 0.02, 0.05, 0.1, 0.2, 0.45, 1.0, 2.0, 5.0, 10.0, 20.0]
+      cells_per_mm: [0.5, 2, 4]
+    interface:
+      interfaces: [wellbalanced, naive]
+      rest_eps: [0.3, 0.4, 0.6, 0.8]   # closed 0.4 m tube at rest, layer in its first part
+      rest_cells: 400
+      rest_layer_fraction: 0.375
+      rest_t_end_ms: 8.0
+      materials: [N2, N4]       # the shock scene: spurious velocity before t = 0, C_R
+      depth_mm: 50
+      column_mm: 300.0
+      t_end_ms: 1.0
+      shock_offset_mm: 100.0    # 0.2 ms of rest before the shock arrives
+      entry_probe: T1
+      entry_probe_depth_mm: 1.0
+      cells_per_mm: [1, 2, 4, 8]
+    mach:
+      materials: [N2, N4]
+      interfaces: [wellbalanced, naive]
+      ms: [1.05, 1.3, 1.6, 2.0, 2.5, 3.0, 4.0, 5.0]
+      depth_mm: 30
+      column_mm: 200.0
+      t_end_ms: 0.6
+      cells_per_mm: 2
+
+# Issue 5, model studies (not figures of the paper). Targets model_hierarchy, shock_tube_study,
+# uncertainty_study; outputs under results/studies/ and results/figures/. Logic: shockbed.studies.
+# The hierarchy study is a checkpoint: its per-figure choice (results/studies/model_choice.csv)
+# decides the model level of every figure's runs.
+model_studies:
+  cells_per_mm: 2.0             # study grid (tests/test_hierarchy.py: same decisions as 4 cells/mm)
+  materials: [N1, N2, N3, N4, N5]
+  depths_mm: [22, 37, 84, 138]  # figures 2-5's depths; figures 7-13 are judged on these
+  levels:                       # the hierarchy, as scene overrides; `full` (the paper's model) is the reference
+    full: {}
+    adiabatic: {model.heat_exchange: none}
+    isothermal: {model.heat_exchange: isothermal}
+    darcy: {model.drag: darcy}
+    filtration: {model.equations: filtration}
+  alternatives:                 # modelling choices of physics.md: reported, never chosen
+    energy_paper: {model.energy_source: paper}
+    ergun_B4: {model.ergun_B: 4.0}
+    nusselt_2: {model.nusselt_floor: "2"}
+    nusselt_wakao: {model.nusselt_floor: wakao}
+  alternative_depths_mm: [37, 138]   # the alternatives' depths (on report_materials)
+  # Levels studied on every material (the candidates of the choice). The Euler levels save
+  # 8-20 % of a run (measured, results/studies/model_hierarchy_summary.csv): less than their
+  # own validation would cost, so they and the alternatives are reported on report_materials.
+  full_coverage: [filtration]
+  report_materials: [N2]
+  tolerances:                   # fixed before the study: a level is used only within all of them
+    trace: 0.01                 # mean |p - p_full| over a trace, fraction of p5 - p1
+    C_R: 0.01                   # absolute (1 % of the P6 - P2 scale it is normalised by)
+    C_E: 0.01                   # absolute (1 % of P6)
+    slope: 0.01                 # relative, linear part of T4
+    origin_s: 3.0e-5            # 1 % of the 3 ms test time
+
+# The full tube of section 2 against the short scene, on one grid: when do they part by more
+# than `threshold` at G and T4 (the end of the test time)? Diaphragm ratio: ideal relation.
+shock_tube:
+  cases: [[N2, 37], [N2, 138]]  # R2's depth and R3's, S2's (N2: the earliest T4 departure)
+  cells_per_mm: 2.0
+  t_end_ms: 8.0                 # past the end of the test time
+  threshold: 0.005
+  sustain_us: 50.0              # a departure lasts this long (not a shock one sample early)
+  geometry: {channel_mm: 1500.0, driver_mm: 800.0}
+
+# Input uncertainty: one-at-a-time perturbations on a coarse grid, deltas added to the
+# production values (bands on figures 3, 5, 9-13) and ranked (results/studies/sensitivity.csv).
+uncertainty:
+  cells_per_mm: 1.0             # tests/test_uncertainty.py: B's effect within 20 % of 2 cells/mm
+  materials: [N1, N2, N3, N4, N5]
+  depths_mm: [37, 138]          # figure 3's depth and figure 5's; bands on figures 9-13 at both
+  trace_cases: [[N2, 138], [N4, 138]]   # figure 5's traces
+  trace_probes: [T3, T4]
+  inputs:
+    ergun_B: [4.0]              # the text's 1.8 against eq. [14]'s 4.0
+    eps_abs: [-0.01, 0.01]      # Table 1 gives eps to 0.01
+    d_mm_abs:                   # N1-N3: d to 0.01 mm; N4, N5: ASSUMED sieve half-width 0.05 mm
+      {N1: 0.01, N2: 0.01, N3: 0.01, N4: 0.05, N5: 0.05}
+    p1_Pa: [0.99e+5, 1.02e+5]   # ASSUMED laboratory range of the ambient pressure
+    T1_K: [288.0, 298.0]        # ASSUMED laboratory range (15-25 C)
+    probe_shift_mm: [-5.0, 5.0] # G, T1, T2, T3 moved together (T4 is on the end-wall)
+
 # `snakemake smoke`: merged over the sections above (lists replaced), outputs under
 # results/smoke/. A coarse grid that exercises every rule in well under two minutes.
 smoke:
@@ -80,3 +207,30 @@ smoke:
   porosity_study:
     materials: [N2]
     relative_changes: [0.10]
+  numerics_studies:
+    work_precision:
+      levels_cells_per_mm: [0.5, 1]
+      reference_cells_per_mm: 2
+      methods: [{order: 1}, {}, {time_integration: ssprk2, cfl: 0.5}, {sources: explicit}]
+      sod_cells: [100, 200, 400]
+      timing_repeats: 1
+    stability:
+      cfl: {values: [0.4, 0.8, 1.2], sod_cells: 200, fluxes: [hllc],
+            reconstructions: [o1, vanleer]}
+      sources: {d_mm: [0.01, 0.45], cells_per_mm: [0.5]}
+      interface: {rest_eps: [0.4], rest_cells: 100, rest_t_end_ms: 2.0, materials: [N4],
+                  cells_per_mm: [1]}
+      mach: {materials: [N4], interfaces: [wellbalanced], ms: [1.3, 3.0], cells_per_mm: 1}
+  model_studies:
+    cells_per_mm: 1.0
+    materials: [N2, N4]
+    depths_mm: [37, 138]
+    alternative_depths_mm: [138]
+    report_materials: [N2]
+  shock_tube:
+    cases: [[N2, 37]]
+    cells_per_mm: 1.0
+  uncertainty:
+    cells_per_mm: 0.5
+    materials: [N2, N4]
+    depths_mm: [37, 138]

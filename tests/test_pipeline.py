@@ -219,30 +219,52 @@ def test_digitised_files_reach_only_their_figure(tmp_path):
 
 
 # ------------------------------------------------------------------ snakemake
-def test_dry_run_all():
+# The model level of every figure's runs comes from the checkpoint model_choice (issue 5):
+# a dry run from scratch (--forceall) shows the model-hierarchy study and the checkpoint;
+# the simulations behind it appear once the checkpoint has run. What they will be is
+# checked through the same functions the input functions call (all full: the choice of a
+# study where no cheaper level meets its tolerance).
+def _full_choice():
+    return {n: "full" for n in pipeline.FIGURE_NUMBERS}
+
+
+def test_dry_run_all(config):
+    from shockbed.studies import hierarchy
+
     rc, out = snakemake("-n", "--forceall", "all")
     assert rc == 0, out
     jobs = job_counts(out)
-    assert jobs["simulate"] == 55
+    assert jobs["model_hierarchy_material"] == 5 and jobs["model_choice"] == 1
     assert all(jobs.get(f"plot_fig{n:02d}") == 1 for n in pipeline.FIGURE_NUMBERS)
     assert "results/smoke/" not in out
+    sets = hierarchy.run_sets(pipeline.variant_config(config), "results", _full_choice())
+    assert len(set(sets["runs"])) == 55 and all(p.startswith("results/runs/") for p in sets["runs"])
 
 
-def test_dry_run_smoke():
+def test_dry_run_smoke(config):
+    from shockbed.studies import hierarchy
+
     rc, out = snakemake("-n", "--forceall", "smoke")
     assert rc == 0, out
     jobs = job_counts(out)
-    assert jobs["simulate"] == 20 and jobs["claims"] == 1
+    assert jobs["model_choice"] == 1 and jobs["claims"] == 1
     assert all(jobs.get(f"plot_fig{n:02d}") == 1 for n in pipeline.FIGURE_NUMBERS)
     assert " results/runs/" not in out
+    sets = hierarchy.run_sets(pipeline.variant_config(config, "smoke"), "results/smoke",
+                              _full_choice())
+    assert len(set(sets["runs"])) == 20
 
 
-def test_one_figure_builds_only_its_inputs():
+def test_one_figure_builds_only_its_inputs(config):
+    from shockbed.studies import hierarchy
+
     rc, out = snakemake("-n", "--forceall", "fig07")
     assert rc == 0, out
     jobs = job_counts(out)
-    assert set(jobs) == {"simulate", "plot_fig07", "fig07", "total"}
-    assert jobs["simulate"] == 33
+    assert set(jobs) == {"model_hierarchy_material", "model_choice", "plot_fig07", "fig07",
+                         "total"}
+    sets = hierarchy.run_sets(pipeline.variant_config(config), "results", _full_choice())
+    assert len(sets["figures"][7]["runs"]) == 33
     for other in ("N4_L", "N5_L", "/sweep/", "metrics/"):
         assert other not in out
 

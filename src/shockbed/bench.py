@@ -4,11 +4,29 @@ Prints one JSON line per case: case, cells, steps, wall_s (fastest of
 ``repeat`` runs, compilation excluded), mcups (million cell updates per
 second), and l1_density where an exact solution exists.  The first call's
 extra time is reported once as ``compile_s``.
+
+Cases: ``sod`` (the standard Sod problem, 3200 cells, t = 0.2, HLLC +
+MUSCL-Hancock, CFL 0.8), ``full`` (N4, L = 84 mm, the production grid) and
+``full_4x`` (the same on a 4x finer grid).
+
+If ``clawpack`` is importable, a ``pyclaw_sod`` line follows the ``sod`` case:
+PyClaw (Roe solver with entropy fix, MC limiter, Fortran kernels) on the
+identical Sod problem, on the grid whose L1 density error matches shockbed's,
+with its throughput and ``time_ratio`` = PyClaw wall time / shockbed wall
+time at that equal accuracy (above 1: shockbed is faster).  Installing it
+needs a Fortran compiler::
+
+    apt-get install gfortran      # Debian/Ubuntu
+    pip install clawpack
 """
 
 from __future__ import annotations
 
 import json
+import math
+import os
+import shutil
+import tempfile
 import time
 
 import numpy as np
@@ -17,15 +35,48 @@ from . import exact, solver
 from .scene import Numerics, Scene
 from .simulate import simulate
 
+#: the Sod problem on [0, 1] (gamma 1.4, R = 1): left and right states, end time
+SOD_LEFT = (1.0, 0.0, 1.0)
+SOD_RIGHT = (0.125, 0.0, 0.1)
+SOD_T_END = 0.2
+SOD_CELLS = 3200
+#: PyClaw grids tried to locate the one of equal accuracy
+PYCLAW_PROBE_CELLS = (800, 1600, 3200, 6400)
 
-def sod(cells=3200, numerics=Numerics()):
-    """The standard Sod problem on [0, 1] to t = 0.2 (gamma 1.4, R = 1)."""
+
+def sod_exact(cells):
+    """Exact (rho, u, p) of the Sod problem at the cell centres of a uniform grid at t = 0.2."""
+    x = (np.arange(cells) + 0.5) / cells
+    return exact.sample(SOD_LEFT, SOD_RIGHT, (x - 0.5) / SOD_T_END)
+
+
+def sod(cells=SOD_CELLS, numerics=Numerics()):
+    """The standard Sod problem on [0, 1] to t = 0.2 (gamma 1.4, R = 1).
+
+    Parameters
+    ----------
+    cells : int
+        Number of cells.
+    numerics : Numerics
+        Scheme options (CFL, flux, reconstruction, time integration).
+
+    Returns
+    -------
+    (RunResult, float)
+        The run and the L1 error of the density, mean |rho - rho_exact|.
+
+    Raises
+    ------
+    SimulationError
+        When the scheme produces a non-physical state (stability studies).
+    """
     dx = 1.0 / cells
     x = (np.arange(cells) + 0.5) * dx
     left = x < 0.5
-    result = solver.run(np.where(left, 1.0, 0.125), np.zeros(cells), np.where(left, 1.0, 0.1),
-                        dx, 0.2, bc_left="transmissive", numerics=numerics, r_gas=1.0)
-    rho_exact, _, _ = exact.sample((1.0, 0.0, 1.0), (0.125, 0.0, 0.1), (x - 0.5) / 0.2)
+    result = solver.run(np.where(left, SOD_LEFT[0], SOD_RIGHT[0]), np.zeros(cells),
+                        np.where(left, SOD_LEFT[2], SOD_RIGHT[2]), dx, SOD_T_END,
+                        bc_left="transmissive", numerics=numerics, r_gas=1.0)
+    rho_exact, _, _ = sod_exact(cells)
     return result, float(np.mean(np.abs(result.rho - rho_exact)))
 
 
@@ -44,16 +95,184 @@ def _sod_case():
 CASES = {"sod": _sod_case, "full": lambda: _full(1), "full_4x": lambda: _full(4)}
 
 
-def main(cases=None, repeat=3):
-    """Run the cases and print their JSON lines."""
+# ------------------------------------------------------------------ PyClaw
+def _import_pyclaw():
+    """``(pyclaw, riemann)``, imported so that PyClaw leaves no files behind.
+
+    Importing ``clawpack.pyclaw`` opens a log file ``pyclaw.log`` in the
+    working directory; the import runs in a temporary directory, removed
+    right after, and PyClaw's loggers are limited to warnings.
+    """
+    import logging
+    import sys
+
+    if "clawpack.pyclaw" not in sys.modules:
+        here = os.getcwd()
+        scratch = tempfile.mkdtemp(prefix="shockbed-pyclaw-")
+        os.chdir(scratch)
+        try:
+            from clawpack import pyclaw  # noqa: F401
+        finally:
+            os.chdir(here)
+            shutil.rmtree(scratch, ignore_errors=True)   # the open log file goes with it
+        for name in ("pyclaw", "pyclaw.io", "pyclaw.solution", "pyclaw.controller",
+                     "pyclaw.solver", "pyclaw.limiters"):
+            logging.getLogger(name).setLevel(logging.WARNING)
+    from clawpack import pyclaw, riemann
+    return pyclaw, riemann
+
+
+def pyclaw_available() -> bool:
+    """True when ``clawpack.pyclaw`` and its Fortran Riemann solvers import."""
+    try:
+        _import_pyclaw()
+    except ImportError:
+        return False
+    return True
+
+
+def pyclaw_sod(cells, cfl=0.8):
+    """The same Sod problem with PyClaw: Roe + entropy fix, MC limiter, Fortran kernels.
+
+    Parameters
+    ----------
+    cells : int
+        Number of cells on [0, 1].
+    cfl : float
+        Desired Courant number (PyClaw's ``cfl_desired``; ``cfl_max`` 1).
+
+    Returns
+    -------
+    dict
+        ``cells, steps, wall_s`` (time of ``Controller.run``) and ``l1_density``
+        (mean |rho - rho_exact|, as :func:`sod`).
+    """
+    pyclaw, riemann = _import_pyclaw()
+    gamma = 1.4
+    claw_solver = pyclaw.ClawSolver1D(riemann.euler_with_efix_1D)
+    claw_solver.kernel_language = "Fortran"
+    claw_solver.limiters = pyclaw.limiters.tvd.MC
+    claw_solver.bc_lower[0] = pyclaw.BC.extrap
+    claw_solver.bc_upper[0] = pyclaw.BC.extrap
+    claw_solver.cfl_desired = cfl
+    claw_solver.cfl_max = 1.0
+    domain = pyclaw.Domain([pyclaw.Dimension(0.0, 1.0, int(cells), name="x")])
+    state = pyclaw.State(domain, 3)
+    state.problem_data["gamma"] = gamma
+    state.problem_data["gamma1"] = gamma - 1.0
+    xc = state.grid.x.centers
+    left = xc < 0.5
+    state.q[0, :] = np.where(left, SOD_LEFT[0], SOD_RIGHT[0])
+    state.q[1, :] = 0.0
+    state.q[2, :] = np.where(left, SOD_LEFT[2], SOD_RIGHT[2]) / (gamma - 1.0)
+    claw = pyclaw.Controller()
+    claw.tfinal = SOD_T_END
+    claw.solution = pyclaw.Solution(state, domain)
+    claw.solver = claw_solver
+    claw.num_output_times = 1
+    claw.output_format = None
+    claw.keep_copy = True
+    claw.verbosity = 0
+    start = time.perf_counter()
+    claw.run()
+    wall = time.perf_counter() - start
+    rho = np.asarray(claw.frames[-1].q[0, :])
+    rho_exact, _, _ = sod_exact(int(cells))
+    return {"cells": int(cells), "steps": int(claw_solver.status["numsteps"]), "wall_s": wall,
+            "l1_density": float(np.mean(np.abs(rho - rho_exact)))}
+
+
+def matching_cells(cells, errors, target):
+    """Grid whose error matches ``target``, by a power law fitted through measured errors.
+
+    Parameters
+    ----------
+    cells, errors : sequence of float
+        Measured (grid, error) pairs (at least two, errors > 0).
+    target : float
+        The error to match.
+
+    Returns
+    -------
+    int
+        The interpolated (or extrapolated) number of cells, rounded to an even
+        number (at least 2) so that the Sod discontinuity at x = 0.5 lies on a
+        face, as on the grids of :func:`sod`.
+    """
+    lc, le = np.log(np.asarray(cells, float)), np.log(np.asarray(errors, float))
+    slope, icpt = np.polyfit(lc, le, 1)
+    if not slope < 0:
+        raise ValueError(f"errors {list(errors)} do not fall with refinement: no matching grid")
+    return max(2, 2 * int(round(0.5 * math.exp((math.log(target) - icpt) / slope))))
+
+
+def pyclaw_case(target_l1, shockbed_wall, repeat=3, probe_cells=PYCLAW_PROBE_CELLS):
+    """The ``pyclaw_sod`` line: PyClaw on the grid of equal L1 density error.
+
+    Parameters
+    ----------
+    target_l1 : float
+        shockbed's L1 density error on the ``sod`` case.
+    shockbed_wall : float
+        shockbed's wall time on that case (s).
+    repeat : int
+        PyClaw runs on the matched grid; the fastest counts.
+    probe_cells : sequence of int
+        Grids run once to fit error against cells.
+
+    Returns
+    -------
+    dict
+        ``case, cells, steps, wall_s, mcups, l1_density, shockbed_l1_density,
+        time_ratio``.
+    """
+    probes = [pyclaw_sod(n) for n in probe_cells]
+    cells = matching_cells([r["cells"] for r in probes], [r["l1_density"] for r in probes],
+                           target_l1)
+    best = None
+    for _ in range(max(1, repeat)):
+        r = pyclaw_sod(cells)
+        best = r if best is None or r["wall_s"] < best["wall_s"] else best
+    return {"case": "pyclaw_sod", "cells": best["cells"], "steps": best["steps"],
+            "wall_s": round(best["wall_s"], 4),
+            "mcups": round(best["cells"] * best["steps"] / best["wall_s"] / 1e6, 2),
+            "l1_density": best["l1_density"], "shockbed_l1_density": target_l1,
+            "time_ratio": round(best["wall_s"] / shockbed_wall, 3)}
+
+
+def main(cases=None, repeat=3, pyclaw=None):
+    """Run the cases and print their JSON lines.
+
+    Parameters
+    ----------
+    cases : list of str, optional
+        Case names (default: all).
+    repeat : int
+        Runs per case; the fastest counts.
+    pyclaw : bool, optional
+        Compare with PyClaw after the ``sod`` case; default: when clawpack is
+        importable.
+
+    Returns
+    -------
+    list of dict
+        The printed lines.
+    """
     names = cases or list(CASES)
     unknown = set(names) - set(CASES)
     if unknown:
         raise ValueError(f"unknown bench case(s) {sorted(unknown)}; valid: {sorted(CASES)}")
+    if pyclaw is None:
+        pyclaw = pyclaw_available()
+    lines = []
+
+    def emit(line):
+        print(json.dumps(line), flush=True)
+        lines.append(line)
+
     start = time.perf_counter()
     _sod_case()                       # compiles (or loads the cache)
-    print(json.dumps({"case": "compile", "compile_s": round(time.perf_counter() - start, 3)}),
-          flush=True)
+    emit({"case": "compile", "compile_s": round(time.perf_counter() - start, 3)})
     for name in names:
         best = None
         for _ in range(max(1, repeat)):
@@ -63,4 +282,7 @@ def main(cases=None, repeat=3):
                 "mcups": round(cells * steps / best / 1e6, 2)}
         if l1 is not None:
             line["l1_density"] = l1
-        print(json.dumps(line), flush=True)
+        emit(line)
+        if name == "sod" and pyclaw:
+            emit(pyclaw_case(l1, best, repeat=repeat))
+    return lines

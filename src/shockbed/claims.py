@@ -49,6 +49,7 @@ __all__ = [
     "check_R3", "check_S1", "check_S2", "check_E1", "check_E2", "check_M1",
     "check_M2", "check_X1",
     "evaluate_claims",
+    "apply_test_windows",
     "write_ledger",
     "load_digitised",
     "score_digitised",
@@ -181,9 +182,107 @@ def _at_depth(runs: pd.DataFrame, depth: float) -> pd.DataFrame:
     return runs[np.abs(runs["depth_mm"].astype(float) - depth) <= DEPTH_TOL]
 
 
+def _with_values(runs: pd.DataFrame, cols) -> tuple[pd.DataFrame, int]:
+    """Rows with every column of ``cols`` present, and how many were left out.
+
+    A run computed at a cheaper model level carries only the metrics the model-hierarchy
+    study validated for it; the others are blank, and a claim does not count them.
+    """
+    keep = runs[list(cols)].notna().all(axis=1)
+    return runs[keep], int((~keep).sum())
+
+
+def _true(values: pd.Series) -> pd.Series:
+    """Booleans of a column that may have come back from a CSV as text."""
+    return values.map(lambda v: v is True or str(v).strip().lower() in ("true", "1", "1.0"))
+
+
 def _strictly(values: np.ndarray, increasing: bool) -> bool:
     d = np.diff(np.asarray(values, dtype=float))
     return bool(np.all(d > 0) if increasing else np.all(d < 0))
+
+
+# ------------------------------------------------- the test time of the full tube
+def _windowed(r: pd.DataFrame, col: str, claim: str) -> tuple[pd.Series, str]:
+    """Values of ``col`` within the claim's test-time window, and a note saying which.
+
+    :func:`apply_test_windows` adds ``{col}_tw`` (the value within the window the full
+    shock tube leaves) and ``tw_note_{claim}``; without them the 3 ms window holds.
+    """
+    if f"{col}_tw" in r and r[f"{col}_tw"].notna().all() and len(r):
+        note = str(r[f"tw_note_{claim}"].iloc[0]) if f"tw_note_{claim}" in r else ""
+        return r[f"{col}_tw"].astype(float), note
+    return r[col].astype(float), ""
+
+
+def apply_test_windows(runs: pd.DataFrame, windows: pd.DataFrame, datasets, levels=None):
+    """Recompute the levels of claims R2, R3, S2 within the test time of the full tube.
+
+    Parameters
+    ----------
+    runs : pandas.DataFrame
+        Metrics table.
+    windows : pandas.DataFrame
+        :func:`shockbed.studies.shock_tube.claim_windows`: per claim and probe the
+        window end, the departure of the short scene from the tube, ``short_enough``
+        and ``test_time_s`` (the window the tube leaves, at most 3 ms).
+    datasets : sequence of xarray.Dataset
+        The production runs (the rows' traces).
+    levels : sequence of str, optional
+        Their model levels; only full-model runs are recomputed.
+
+    Returns
+    -------
+    pandas.DataFrame
+        ``runs`` with ``C_E_tw`` (rows at 37 and 138 mm), ``dp_T3_max_Pa_tw``,
+        ``dp_T4_max_Pa_tw`` (rows at 138 mm) and the notes ``tw_note_R2``,
+        ``tw_note_R3``, ``tw_note_dp_T3``/``T4`` (the S2 window) added. Within the
+        window the short scene equals the tube to the study's threshold, so these
+        are the full tube's values to that accuracy.
+    """
+    from .metrics import max_overpressure, reflection_metrics
+
+    out = runs.copy()
+    if windows is None or windows.empty or out.empty:
+        return out
+    levels = list(levels) if levels is not None else ["full"] * len(list(datasets))
+    by_key = {(ds.attrs["material"], float(ds.attrs["depth_mm"])): ds
+              for ds, lv in zip(datasets, levels) if lv == "full"}
+    prod = _study(out).isin(["", "production"]) if "study" in out else pd.Series(True, out.index)
+
+    def note(row):
+        dep = float(row["departure_s"])
+        if bool(row["short_enough"]):
+            return (f"full shock tube: the short scene agrees with it (0.5 %) over the whole "
+                    f"window at {row['probe']} (they part at {dep * 1e3:.2f} ms, window ends "
+                    f"{float(row['window_end_s']) * 1e3:.2f} ms)")
+        return (f"full shock tube: it parts from the short scene at {dep * 1e3:.2f} ms at "
+                f"{row['probe']}, before the window ends ({float(row['window_end_s']) * 1e3:.2f}"
+                f" ms): evaluated within the {float(row['test_time_s']) * 1e3:.2f} ms the tube "
+                "leaves, where the short scene is the tube to 0.5 %")
+
+    for claim, depth in (("R2", DEPTH_R), ("R3", DEPTH_DEEP)):
+        w = windows[(windows["claim"] == claim) & (windows["probe"] == "G")]
+        if w.empty:
+            continue
+        w = w.iloc[0]
+        rows = out.index[prod & (np.abs(out["depth_mm"].astype(float) - depth) <= DEPTH_TOL)]
+        for i in rows:
+            ds = by_key.get((out.at[i, "material"], float(out.at[i, "depth_mm"])))
+            if ds is not None:
+                out.loc[i, "C_E_tw"] = reflection_metrics(ds, float(w["test_time_s"]))["C_E"]
+        out[f"tw_note_{claim}"] = note(w)
+    w = windows[windows["claim"] == "S2"]
+    rows = out.index[prod & (np.abs(out["depth_mm"].astype(float) - DEPTH_DEEP) <= DEPTH_TOL)]
+    for _, wr in w.iterrows():
+        col = f"dp_{wr['probe']}_max_Pa"
+        for i in rows:
+            ds = by_key.get((out.at[i, "material"], float(out.at[i, "depth_mm"])))
+            if ds is not None:
+                out.loc[i, f"{col}_tw"] = max_overpressure(ds, wr["probe"],
+                                                           float(wr["test_time_s"]))
+        out[f"tw_note_{wr['probe']}"] = note(wr)
+    return out
 
 
 # ------------------------------------------------------------- Table 1 claims
@@ -287,10 +386,10 @@ def check_G1(runs: pd.DataFrame) -> dict:
     cols = ["material", "depth_mm", "P_R", "P_e", "P6", "max_drop_frac", "reflection_found"]
     if _need(runs, cols):
         return _missing_row("G1", test, f"missing columns {_need(runs, cols)}")
-    r = production_runs(runs)
+    r, left_out = _with_values(production_runs(runs), cols[2:])
     if r.empty:
         return _missing_row("G1", test, "no runs")
-    found = r["reflection_found"].astype(bool)
+    found = _true(r["reflection_found"])
     ok = (found & (r["P_R"] < r["P6"]) & (r["P_e"] > r["P_R"])
           & (r["max_drop_frac"] <= 0.02))
     bad = r[~ok]
@@ -299,8 +398,10 @@ def check_G1(runs: pd.DataFrame) -> dict:
                       f"drop={_fmt(x)}" for m, d, a, b, c, x in
                       zip(bad["material"], bad["depth_mm"], bad["P_R"], bad["P_e"],
                           bad["P6"], bad["max_drop_frac"]))
-    return _row("G1", sim, test, REPRODUCED if bool(ok.all()) else NOT_REPRODUCED,
-                ("failing: " + notes) if notes else "")
+    extra = (f"{left_out} runs at a model level not validated for the G trace not counted"
+             if left_out else "")
+    notes = "; ".join(x for x in (("failing: " + notes) if notes else "", extra) if x)
+    return _row("G1", sim, test, REPRODUCED if bool(ok.all()) else NOT_REPRODUCED, notes)
 
 
 def check_G2(runs: pd.DataFrame) -> dict:
@@ -410,15 +511,18 @@ def check_R2(runs: pd.DataFrame) -> dict:
     cols = ["material", "depth_mm", "C_E"]
     if _need(runs, cols):
         return _missing_row("R2", test, f"missing columns {_need(runs, cols)}")
-    r = _at_depth(production_runs(runs), DEPTH_R)
+    r, left_out = _with_values(_at_depth(production_runs(runs), DEPTH_R), ["C_E"])
     if r.empty:
         return _missing_row("R2", test, "no run at L = 37 +- 2 mm")
-    ok = bool(((r["C_E"] >= C_E_BAND[0]) & (r["C_E"] <= C_E_BAND[1])).all())
-    notes = ""
-    if "test_time_complete" in r and not r["test_time_complete"].astype(bool).all():
-        notes = "some traces end before t_R + 3 ms"
-    sim = ", ".join(f"{m} {_fmt(c, '.4f')}" for m, c in zip(r["material"], r["C_E"]))
-    return _row("R2", sim, test, REPRODUCED if ok else NOT_REPRODUCED, notes)
+    ce, window_note = _windowed(r, "C_E", "R2")
+    ok = bool(((ce >= C_E_BAND[0]) & (ce <= C_E_BAND[1])).all())
+    notes = [window_note] if window_note else []
+    if "test_time_complete" in r and not _true(r["test_time_complete"]).all():
+        notes.append("some traces end before t_R + 3 ms")
+    if left_out:
+        notes.append(f"{left_out} runs without a validated C_E not counted")
+    sim = ", ".join(f"{m} {_fmt(c, '.4f')}" for m, c in zip(r["material"], ce))
+    return _row("R2", sim, test, REPRODUCED if ok else NOT_REPRODUCED, "; ".join(notes))
 
 
 def check_R3(runs: pd.DataFrame) -> dict:
@@ -439,13 +543,14 @@ def check_R3(runs: pd.DataFrame) -> dict:
     cols = ["material", "depth_mm", "f_mm2", "C_E"]
     if _need(runs, cols):
         return _missing_row("R3", test, f"missing columns {_need(runs, cols)}")
-    r = _at_depth(production_runs(runs), DEPTH_DEEP)
-    low = r[r["f_mm2"] < LOW_F_MM2]
-    if low.empty:
+    r, _ = _with_values(_at_depth(production_runs(runs), DEPTH_DEEP), ["C_E"])
+    ce, window_note = _windowed(r, "C_E", "R3")
+    low = r["f_mm2"] < LOW_F_MM2
+    if not low.any():
         return _missing_row("R3", test, "no low-permeability run at L = 138 +- 2 mm")
-    ok = bool((low["C_E"] < C_E_BAND[0]).all())
-    sim = ", ".join(f"{m} {_fmt(c, '.4f')}" for m, c in zip(r["material"], r["C_E"]))
-    return _row("R3", sim, test, REPRODUCED if ok else NOT_REPRODUCED)
+    ok = bool((ce[low] < C_E_BAND[0]).all())
+    sim = ", ".join(f"{m} {_fmt(c, '.4f')}" for m, c in zip(r["material"], ce))
+    return _row("R3", sim, test, REPRODUCED if ok else NOT_REPRODUCED, window_note)
 
 
 # ---------------------------------------------------------- inside the layer
@@ -506,14 +611,19 @@ def check_S2(runs: pd.DataFrame) -> dict:
     n2, n4 = r.loc["N2"], r.loc["N4"]
     ref = float(n2["p5"] - n2["p1"])
     ok, parts = True, []
+    window_notes = []
     for c in ("dp_T3_max_Pa", "dp_T4_max_Pa"):
         a, b = float(n2[c]), float(n4[c])
+        if f"{c}_tw" in r and pd.notna(n2.get(f"{c}_tw")) and pd.notna(n4.get(f"{c}_tw")):
+            a, b = float(n2[f"{c}_tw"]), float(n4[f"{c}_tw"])
+            window_notes.append(str(n2.get(f"tw_note_{c[3:5]}", "")))
         ratio = b / a if a else math.nan
         ok = ok and abs(a / ref - 1.0) <= S2_N2_TOL and S2_RATIO[0] <= ratio <= S2_RATIO[1]
         parts.append(f"{c[3:5]}: N2 {a / 1e5:.3f} bar ({a / ref:.2f} of p5-p1), "
                      f"N4 {b / 1e5:.3f} bar, N4/N2 {_fmt(ratio, '.2f')}")
-    return _row("S2", "; ".join(parts), test, REPRODUCED if ok else NOT_REPRODUCED,
-                f"p5 - p1 = {ref / 1e5:.3f} bar; the paper's 2.3 bar read as overpressure")
+    notes = f"p5 - p1 = {ref / 1e5:.3f} bar; the paper's 2.3 bar read as overpressure"
+    notes = "; ".join([notes] + [n for n in dict.fromkeys(window_notes) if n])
+    return _row("S2", "; ".join(parts), test, REPRODUCED if ok else NOT_REPRODUCED, notes)
 
 
 # ------------------------------------------------------------ end-wall (T4)
@@ -535,17 +645,19 @@ def check_E1(runs: pd.DataFrame) -> dict:
     cols = ["material", "depth_mm", "duration_s", "linear_found"]
     if _need(runs, cols):
         return _missing_row("E1", test, f"missing columns {_need(runs, cols)}")
-    r = production_runs(runs)
+    r, left_out = _with_values(production_runs(runs), ["linear_found"])
     parts, verdicts, notes = [], [], []
+    if left_out:
+        notes.append(f"{left_out} runs at a model level not validated for T4 not counted")
     for mat, g in r.groupby("material"):
-        nf = g[~g["linear_found"].astype(bool)]
+        nf = g[~_true(g["linear_found"])]
         if len(nf):
             notes.append(f"{mat}: no linear section at L = "
                          + ", ".join(f"{d:g}" for d in nf["depth_mm"]) + " mm")
-        g = g[g["linear_found"].astype(bool)].sort_values("depth_mm")
-        if "linear_truncated" in g and g["linear_truncated"].astype(bool).any():
+        g = g[_true(g["linear_found"])].sort_values("depth_mm")
+        if "linear_truncated" in g and _true(g["linear_truncated"]).any():
             notes.append(f"{mat}: section reaches the end of the trace at L = " + ", ".join(
-                f"{d:g}" for d in g.loc[g["linear_truncated"].astype(bool), "depth_mm"])
+                f"{d:g}" for d in g.loc[_true(g["linear_truncated"]), "depth_mm"])
                 + " mm (duration is a lower bound)")
         if len(g) < 2:
             continue
@@ -595,8 +707,8 @@ def check_E2(runs: pd.DataFrame, digitised: list | None = None) -> dict:
     cols = ["material", "depth_mm", "slope_Pa_s", "linear_found"]
     if _need(runs, cols):
         return _missing_row("E2", test, f"missing columns {_need(runs, cols)}")
-    r = production_runs(runs)
-    r = r[r["linear_found"].astype(bool)].sort_values(["material", "depth_mm"])
+    r, _ = _with_values(production_runs(runs), ["linear_found"])
+    r = r[_true(r["linear_found"])].sort_values(["material", "depth_mm"])
     sim = "; ".join(f"{m}: " + ", ".join(f"{d:g} mm {s:.3g} Pa/s" for d, s in
                                           zip(g["depth_mm"], g["slope_Pa_s"]))
                     for m, g in r.groupby("material"))
@@ -660,11 +772,14 @@ def check_M1(runs: pd.DataFrame) -> dict:
     if _need(runs, cols):
         return _missing_row("M1", test, f"missing columns {_need(runs, cols)}")
     base = production_runs(runs)
+    if "level" in base.columns:     # the porosity runs are full-model runs: so the baseline
+        base = base[base["level"].fillna("full") == "full"]
     if "study" in runs.columns:
         pert = runs[_study(runs) == "porosity"]
     else:
         pert = runs.drop(index=base.index)
     parts, verdicts = [], []
+    largest = {"C_R": 0.0, "C_E": 0.0, "slope": 0.0}
     for _, p in pert.iterrows():
         b = base[(base["material"] == p["material"]) & (base["depth_mm"] == p["depth_mm"])]
         if b.empty:
@@ -680,13 +795,28 @@ def check_M1(runs: pd.DataFrame) -> dict:
         if math.isfinite(d_sl):
             checks.append(abs(d_sl) <= M1_TOL["slope_Pa_s"])
         verdicts.append(all(checks))
-        parts.append(f"{p['material']} L={p['depth_mm']:g} eps {rel_eps:+.0%}: dC_R "
-                     f"{d_cr:+.3f}, dC_E {d_ce:+.1%}, dslope {_fmt(d_sl * 100, '+.1f')} %")
+        for key, v in (("C_R", d_cr), ("C_E", d_ce), ("slope", d_sl)):
+            if math.isfinite(v) and abs(v) > abs(largest[key]):
+                largest[key] = v
+        f_ratio = (float(p["f_mm2"]) / float(b["f_mm2"]) - 1.0
+                   if "f_mm2" in p and float(b.get("f_mm2", 0) or 0) else math.nan)
+        parts.append(f"{p['material']} L={p['depth_mm']:g} eps {float(b['eps']):.3f} -> "
+                     f"{float(p['eps']):.3f} ({rel_eps:+.1%}; f {_fmt(f_ratio * 100, '+.0f')} %): "
+                     f"C_R {float(b['C_R']):.4f} -> {float(p['C_R']):.4f} (dC_R {d_cr:+.3f}), "
+                     f"C_E {float(b['C_E']):.4f} -> {float(p['C_E']):.4f} (dC_E {d_ce:+.1%}), "
+                     f"slope {_fmt(b['slope_Pa_s'])} -> {_fmt(p['slope_Pa_s'])} Pa/s "
+                     f"(dslope {_fmt(d_sl * 100, '+.1f')} %)")
     if not verdicts:
         return _missing_row("M1", test, "no porosity-perturbed runs (5-15 %) with a baseline")
-    return _row("M1", "; ".join(parts), test,
+    summary = (f"largest changes: |dC_R| {abs(largest['C_R']):.4f} (limit {M1_TOL['C_R']}), "
+               f"|dC_E/C_E| {abs(largest['C_E']):.2%} (limit {M1_TOL['C_E']:.0%}), "
+               f"|dslope/slope| {abs(largest['slope']):.1%} (limit {M1_TOL['slope_Pa_s']:.0%})")
+    return _row("M1", summary + "; " + "; ".join(parts), test,
                 REPRODUCED if all(verdicts) else NOT_REPRODUCED,
-                "slope NaN = no linear section in one of the pair (not counted)")
+                "the Table 1 porosity scaled by 1 +- 10 % at fixed d, so the Carman-Kozeny "
+                "permeability changes too (by the f percentage shown); full-model runs on the "
+                "production grid; slope NaN = no linear section in one of the pair (not "
+                "counted)")
 
 
 def _model_section(ds) -> dict | None:
@@ -697,7 +827,8 @@ def _model_section(ds) -> dict | None:
     return scene.get("model") if isinstance(scene, dict) else None
 
 
-def check_M2(runs: pd.DataFrame | None = None, datasets: Iterable | None = None) -> dict:
+def check_M2(runs: pd.DataFrame | None = None, datasets: Iterable | None = None,
+             levels: Iterable | None = None) -> dict:
     """M2: one model configuration (no per-material or per-depth knobs) for all runs.
 
     Parameters
@@ -707,6 +838,9 @@ def check_M2(runs: pd.DataFrame | None = None, datasets: Iterable | None = None)
     datasets : iterable of xarray.Dataset, optional
         The production runs; their ``attrs["scene"]`` JSON ``model`` sections are
         compared.
+    levels : iterable of str, optional
+        The model level of each dataset (default: all full); the sections are compared
+        within each level.
 
     Returns
     -------
@@ -720,14 +854,27 @@ def check_M2(runs: pd.DataFrame | None = None, datasets: Iterable | None = None)
     models = [_model_section(ds) for ds in dss]
     if any(m is None for m in models):
         return _missing_row("M2", test, "some datasets carry no scene 'model' section")
-    keys = sorted({json.dumps(m, sort_keys=True) for m in models})
-    sim = f"{len(dss)} runs, {len(keys)} distinct model configuration(s)"
-    notes = ""
-    if len(keys) > 1:
-        flat = [json.loads(k) for k in keys]
-        differing = sorted({k for m in flat for k in m if any(m.get(k) != o.get(k) for o in flat)})
-        notes = "differing keys: " + ", ".join(differing)
-    return _row("M2", sim, test, REPRODUCED if len(keys) == 1 else NOT_REPRODUCED, notes)
+    levels = list(levels) if levels is not None else ["full"] * len(dss)
+    by_level = {}
+    for lv, m in zip(levels, models):
+        by_level.setdefault(lv, set()).add(json.dumps(m, sort_keys=True))
+    n_keys = {lv: len(v) for lv, v in by_level.items()}
+    sim = f"{len(dss)} runs, " + ", ".join(
+        f"{n} distinct model configuration(s) at level {lv}" for lv, n in sorted(n_keys.items()))
+    notes = []
+    for lv, keys in sorted(by_level.items()):
+        if len(keys) > 1:
+            flat = [json.loads(k) for k in keys]
+            differing = sorted({k for m in flat for k in m
+                                if any(m.get(k) != o.get(k) for o in flat)})
+            notes.append(f"level {lv}, differing keys: " + ", ".join(differing))
+    if len(by_level) > 1:
+        notes.append("the model level is chosen per figure by the model-hierarchy study "
+                     "(a tolerance on the figure's observables), never per material or depth")
+    ok = all(n == 1 for n in n_keys.values())
+    return _row("M2", sim, test.replace("every production run", "every production run of "
+                                        "one model level"),
+                REPRODUCED if ok else NOT_REPRODUCED, "; ".join(notes))
 
 
 def check_X1(runs: pd.DataFrame) -> dict:
@@ -762,6 +909,7 @@ def evaluate_claims(
     datasets: Iterable | None = None,
     materials=None,
     digitised: list | None = None,
+    levels: Iterable | None = None,
 ) -> list[dict]:
     """Evaluate every claim, in the order of :data:`CLAIMS`.
 
@@ -775,6 +923,8 @@ def evaluate_claims(
         Table 1 rows (claims T1, T2).
     digitised : list of DigitisedSet, optional
         Digitised points (claim E2).
+    levels : iterable of str, optional
+        Model level of each dataset (claim M2 compares the model within a level).
 
     Returns
     -------
@@ -785,7 +935,7 @@ def evaluate_claims(
         check_T1(materials), check_T2(materials), check_G1(runs), check_G2(runs),
         check_R1(runs), check_R2(runs), check_R3(runs), check_S1(runs), check_S2(runs),
         check_E1(runs), check_E2(runs, digitised), check_M1(runs),
-        check_M2(runs, datasets), check_X1(runs),
+        check_M2(runs, datasets, levels), check_X1(runs),
     ]
 
 

@@ -25,6 +25,8 @@ __all__ = [
     "GasState",
     "normal_shock",
     "reflected_shock",
+    "diaphragm_pressure_ratio",
+    "shock_mach_from_ratio",
 ]
 
 GAMMA = 1.4
@@ -217,3 +219,91 @@ def reflected_shock(
     speed = m_r * s2.a - s2.u
     state5 = GasState(p=s2.p * p_ratio, T=s2.T * p_ratio / rho_ratio, u=0.0)
     return state5, speed, m_r
+
+
+def diaphragm_pressure_ratio(ms: float, T1: float = 293.0, T4: float | None = None,
+                             gamma: float = GAMMA) -> float:
+    """Driver-to-channel pressure ratio p4/p1 that gives the shock Mach number ``ms``.
+
+    The ideal shock-tube relation (same gas on both sides, inviscid, instant
+    diaphragm opening, planar shock; e.g. Anderson, *Modern Compressible
+    Flow*, eq. 7.94):
+
+    ``p4/p1 = p2/p1 * [1 - (g-1)/(g+1) (a1/a4) (ms - 1/ms)]^(-2g/(g-1))``.
+
+    Parameters
+    ----------
+    ms : float
+        Incident shock Mach number, ``ms > 1``.
+    T1 : float, optional
+        Channel gas temperature, K.
+    T4 : float, optional
+        Driver gas temperature, K (default ``T1``).
+    gamma : float, optional
+        Ratio of specific heats of both gases.
+
+    Returns
+    -------
+    float
+        p4/p1.
+
+    Raises
+    ------
+    ValueError
+        If ``ms`` cannot be reached by any driver pressure with this sound-speed
+        ratio (the bracket is not positive).
+
+    Examples
+    --------
+    >>> round(diaphragm_pressure_ratio(1.3), 3)
+    3.452
+    """
+    ms = float(ms)
+    _check_inputs(ms, 1.0, T1)
+    T4 = T1 if T4 is None else float(T4)
+    a_ratio = math.sqrt(T1 / T4)
+    p21, _ = _shock_jump(ms, gamma)
+    bracket = 1.0 - (gamma - 1.0) / (gamma + 1.0) * a_ratio * (ms - 1.0 / ms)
+    if not bracket > 0.0:
+        raise ValueError(f"ms = {ms} is beyond the limit of an ideal shock tube with "
+                         f"a4/a1 = {1.0 / a_ratio:.4g}")
+    return p21 * bracket ** (-2.0 * gamma / (gamma - 1.0))
+
+
+def shock_mach_from_ratio(p41: float, T1: float = 293.0, T4: float | None = None,
+                          gamma: float = GAMMA) -> float:
+    """Inverse of :func:`diaphragm_pressure_ratio`: the ideal Ms of a pressure ratio.
+
+    Parameters
+    ----------
+    p41 : float
+        Driver-to-channel pressure ratio, ``> 1``.
+    T1, T4, gamma : float, optional
+        As in :func:`diaphragm_pressure_ratio`.
+
+    Returns
+    -------
+    float
+        Incident shock Mach number (bisection to 1e-12 relative).
+
+    Examples
+    --------
+    >>> round(shock_mach_from_ratio(5.5), 3)   # 0.55 MPa (absolute) into 1 bar
+    1.43
+    """
+    if not (math.isfinite(p41) and p41 > 1.0):
+        raise ValueError(f"p41 must be finite and > 1, got {p41!r}")
+    T4 = T1 if T4 is None else float(T4)
+    lo = 1.0 + 1e-12
+    # the largest reachable Ms (bracket -> 0), then bisection below it
+    a = (gamma - 1.0) / (gamma + 1.0) * math.sqrt(T1 / T4)
+    hi = (1.0 / a + math.sqrt(1.0 / a ** 2 + 4.0)) / 2.0 * (1.0 - 1e-12)
+    for _ in range(200):
+        mid = 0.5 * (lo + hi)
+        if diaphragm_pressure_ratio(mid, T1, T4, gamma) < p41:
+            lo = mid
+        else:
+            hi = mid
+        if hi - lo <= 1e-12 * mid:
+            break
+    return 0.5 * (lo + hi)

@@ -17,6 +17,9 @@ scene_for, sweep_scene(s), field_scene, porosity_scene(s), scene_json
     Validated scene dicts (:class:`shockbed.scene.Scene`) for every run.
 run_targets, sweep_targets, field_targets, porosity_targets, figure_inputs, all_targets
     File lists for the rules.
+at_level, level_of_path
+    Run files of a model level (``{root}/runs_<level>/``; the levels and the per-figure
+    choice: :mod:`shockbed.studies.hierarchy`).
 run_one, metrics_csv, claims_ledger, make_figure
     The work of the simulation, metrics, claims and figure rules.
 figure_note, caption_assumptions
@@ -276,12 +279,45 @@ def porosity_targets(cfg: dict, root: str) -> list[str]:
     return [f"{root}/porosity/{m}_L{d:03d}_eps{tag}.nc" for m, tag in porosity_scenes(cfg)]
 
 
-def figure_inputs(cfg: dict, root: str, number: int) -> dict:
+def at_level(path: str, level: str) -> str:
+    """The run file of ``path`` (``{root}/runs/...`` or ``{root}/sweep/...``) at a model level.
+
+    The full model keeps the paths as they are; another level ``X`` lives under
+    ``{root}/runs_X/`` and ``{root}/sweep_X/`` (the field runs are always full).
+    """
+    if level == "full":
+        return path
+    head, _, name = path.rpartition("/")
+    base, _, kind = head.rpartition("/")
+    if kind not in ("runs", "sweep"):
+        raise ValueError(f"{path}: only runs and sweep files exist at model levels")
+    return f"{base}/{kind}_{level}/{name}"
+
+
+def level_of_path(path: str) -> str:
+    """The model level of a run file from its folder (see :func:`at_level`)."""
+    folder = str(path).replace("\\", "/").rsplit("/", 2)[-2]
+    return folder.split("_", 1)[1] if "_" in folder else "full"
+
+
+def figure_inputs(cfg: dict, root: str, number: int, level: str = "full") -> dict:
     """Named inputs of one figure: only the run files that figure reads.
 
     The figures that plot metrics (3, 7-13) compute them from these runs with
     :func:`shockbed.metrics.metrics_table`, rather than reading the full table, so
     that one figure never waits for runs it does not show.
+
+    Parameters
+    ----------
+    cfg : dict
+        A variant config.
+    root : str
+        Output root.
+    number : int
+        Paper figure number.
+    level : str
+        Model level of the figure's runs (:mod:`shockbed.studies.hierarchy`); the
+        field runs of figure 6 are always full.
 
     Returns
     -------
@@ -289,6 +325,14 @@ def figure_inputs(cfg: dict, root: str, number: int) -> dict:
         ``runs`` (run files) and, for figure 3, ``sweep`` (sweep runs); for
         figure 6, ``field`` (field runs). Each a list of paths.
     """
+    out = _figure_inputs(cfg, root, number)
+    if level != "full":
+        out = {k: ([at_level(p, level) for p in v] if k in ("runs", "sweep") else v)
+               for k, v in out.items()}
+    return out
+
+
+def _figure_inputs(cfg: dict, root: str, number: int) -> dict:
     if number == 2:
         return {"runs": [run_path(root, m, d) for m, d in FIG02_CASES]}
     if number == 3:
@@ -381,7 +425,7 @@ def _atomic_csv(df, path) -> Path:
     return path
 
 
-def metrics_csv(nc_paths, out_csv, study: str = "production") -> Path:
+def metrics_csv(nc_paths, out_csv, study: str = "production", valid: dict | None = None) -> Path:
     """Tabulate :func:`shockbed.metrics.run_metrics` over run files into a CSV.
 
     Parameters
@@ -393,16 +437,37 @@ def metrics_csv(nc_paths, out_csv, study: str = "production") -> Path:
     study : str
         Value of the added ``study`` column (``production``, ``f_sweep`` or
         ``porosity``; :func:`shockbed.claims.production_runs` reads it).
+    valid : dict, optional
+        ``level -> observables`` the model-hierarchy study validated that level for;
+        the columns of other observables are blanked in rows of that level
+        (:func:`shockbed.studies.hierarchy.blank_unvalidated`). The ``level`` column
+        comes from the run file's folder.
 
     Returns
     -------
     pathlib.Path
     """
-    from .io import read_dataset
-    from .metrics import metrics_table
+    import pandas as pd
 
-    df = metrics_table(read_dataset(p) for p in nc_paths)
-    df.insert(0, "study", study)
+    from .io import read_dataset
+    from .metrics import run_metrics
+
+    rows = [{"study": study, "level": level_of_path(p), **run_metrics(read_dataset(p))}
+            for p in nc_paths]
+    df = pd.DataFrame(rows)
+    if not df.empty:
+        df = df.sort_values(["material", "depth_mm"], kind="stable").reset_index(drop=True)
+    if valid is None and not df.empty and (df["level"] != "full").any():
+        # rows at another model level: blank what the hierarchy study did not validate
+        # (the choice file is an input of the rule that builds this table)
+        from .studies.hierarchy import read_choice, validated
+
+        choice = Path(out_csv).parent.parent / "studies" / "model_choice.csv"
+        valid = validated(read_choice(choice))
+    if valid:
+        from .studies.hierarchy import blank_unvalidated
+
+        df = blank_unvalidated(df, valid)
     print(f"{len(df)} runs ({study}) -> {out_csv}")
     return _atomic_csv(df, out_csv)
 
@@ -421,9 +486,13 @@ def claims_ledger(tables, run_files, table1, digitised_dir, out_csv, out_md) -> 
     Parameters
     ----------
     tables : sequence of path-like
-        Metrics CSVs (runs, sweep, porosity).
+        Metrics CSVs (runs, sweep, porosity) and, optionally, the shock-tube study's
+        claim windows (a table with a ``claim`` column:
+        :func:`shockbed.studies.shock_tube.claim_windows`), which set the window of
+        claims R2, R3 and S2.
     run_files : sequence of path-like
-        Production run files (claim M2 compares their model sections).
+        Production run files (claim M2 compares their model sections, per model
+        level; the windowed claims recompute their levels from them).
     table1 : path-like
         Table 1 CSV (claims T1, T2).
     digitised_dir : path-like
@@ -436,13 +505,22 @@ def claims_ledger(tables, run_files, table1, digitised_dir, out_csv, out_md) -> 
     list of dict
         The ledger rows.
     """
-    from .claims import evaluate_claims, load_digitised, write_ledger
+    import pandas as pd
+
+    from .claims import apply_test_windows, evaluate_claims, load_digitised, write_ledger
     from .io import read_dataset
 
-    runs = read_tables(tables)
-    datasets = [read_dataset(p) for p in run_files]
+    frames = [pd.read_csv(p) for p in tables]
+    windows = [f for f in frames if "claim" in f.columns]     # shock-tube study
+    frames = [f for f in frames if "claim" not in f.columns]
+    runs = pd.concat(frames, ignore_index=True) if frames else pd.DataFrame()
+    files = list(run_files)
+    datasets = [read_dataset(p) for p in files]
+    levels = [level_of_path(p) for p in files]
+    if windows:
+        runs = apply_test_windows(runs, windows[0], datasets, levels)
     rows = evaluate_claims(runs, datasets=datasets, materials=str(table1),
-                           digitised=load_digitised(digitised_dir))
+                           digitised=load_digitised(digitised_dir), levels=levels)
     write_ledger(rows, out_csv, out_md)
     for r in rows:
         print(f"{r['id']}: {r['outcome']}")
@@ -481,6 +559,9 @@ def make_figure(number: int, inputs: dict, out_png, note: str = "", digitised_di
         As :func:`figure_inputs` returns: ``runs``, ``sweep``, ``field`` lists of
         run files (only those the figure needs). The metrics rows figures 3 and
         7-13 plot are computed from them (:func:`shockbed.metrics.metrics_table`).
+        Optionally ``bands`` (the uncertainty-bands CSV) and ``trace_bands``
+        (figure 5), drawn by :func:`shockbed.figures.model_studies.add_bands`;
+        other keys (``choice``) are ignored.
     out_png : path-like
         Target PNG; the PDF is written next to it.
     note : str
@@ -506,16 +587,28 @@ def make_figure(number: int, inputs: dict, out_png, note: str = "", digitised_di
           "digitised": digitised_frames(digitised_dir, number) if digitised_dir else None}
 
     func = FIGURES[number]
+    table = metrics_table(runs) if number in (3, 7, 8, 9, 10, 11, 12, 13) else None
     if number in (2, 4, 5):
         fig = func(runs_ds, **kw)
     elif number == 3:
-        fig = func(metrics_table(runs), metrics_table(load("sweep")), **kw)
+        fig = func(table, metrics_table(load("sweep")), **kw)
     elif number == 6:
         fig = func({ds.attrs["material"]: ds for ds in load("field")}, **kw)
     elif number in (7, 8):
-        fig = func(runs_ds, metrics_table(runs), **kw)
+        fig = func(runs_ds, table, **kw)
     else:
-        fig = func(metrics_table(runs), **kw)
+        fig = func(table, **kw)
+    if inputs.get("bands"):
+        import pandas as pd
+        import xarray as xr
+
+        from .figures.model_studies import add_bands
+
+        bands_file = inputs["bands"]
+        bands = pd.read_csv(bands_file[0] if isinstance(bands_file, (list, tuple)) else bands_file)
+        traces = [xr.load_dataset(p) for p in inputs.get("trace_bands", []) or []]
+        n = add_bands(fig, number, bands=bands, trace_bands=traces, runs=table, runs_ds=runs_ds)
+        print(f"figure {number}: {n} uncertainty bands")
     written = save_figure(fig, out_png)
     print(f"figure {number} -> {', '.join(map(str, written))}")
     return written

@@ -20,7 +20,7 @@ from .materials import MATERIALS, get_material
 from .numerics.fluxes import FLUX_CODES
 from .numerics.porosity_jump import INTERFACE_CODES
 from .numerics.reconstruction import LIMITER_CODES
-from .numerics.sources import DRAG_CODES, ENERGY_CODES, HEAT_CODES, SOURCE_CODES
+from .numerics.sources import DRAG_CODES, ENERGY_CODES, HEAT_CODES, NUSSELT_CODES, SOURCE_CODES
 from .numerics.stepper import TIME_CODES
 
 MAX_DEPTH_MM = 140.0   # the test section is 0.14 m long
@@ -115,15 +115,32 @@ class Probes:
         return {f.name[:-3]: getattr(self, f.name) for f in fields(self)}
 
 
+EQUATIONS = ("euler", "filtration")
+
+
 @dataclass(frozen=True)
 class Model:
-    """Physical model options (defaults: the paper's model, consistent energy)."""
+    """Physical model options (defaults: the paper's model, consistent energy).
+
+    ``equations`` selects the level of the model hierarchy: ``euler`` (the
+    paper's gas dynamics in the pores and the column, with the drag and heat
+    options below) or ``filtration`` (:mod:`shockbed.reduced`: the
+    Darcy-Forchheimer pressure equation in the layer, implicit in time,
+    coupled at the surface to the gas column through the wave relation of the
+    incident state).  ``heat_exchange``: ``colburn`` (the paper's [8]-[12]),
+    ``none`` (adiabatic gas), ``isothermal`` (instant equilibrium with the
+    solid, energy conserved).  ``nusselt_floor`` (``none``, ``2``, ``wakao``)
+    puts a floor under the Colburn coefficient, which vanishes in stagnant
+    gas; it applies to ``colburn`` only.
+    """
 
     drag: str = "ergun"
     heat_exchange: str = "colburn"
     energy_source: str = "consistent"
     ergun_A: float = 180.0
     ergun_B: float = 1.8
+    nusselt_floor: str = "none"
+    equations: str = "euler"
 
     def __post_init__(self):
         _check_choice("model.drag", self.drag, DRAG_CODES)
@@ -131,6 +148,20 @@ class Model:
         _check_choice("model.energy_source", self.energy_source, ENERGY_CODES)
         _check_range("model.ergun_A", self.ergun_A, 0.0, 1e4)
         _check_range("model.ergun_B", self.ergun_B, 0.0, 100.0)
+        _check_choice("model.nusselt_floor", self.nusselt_floor, NUSSELT_CODES)
+        _check_choice("model.equations", self.equations, EQUATIONS)
+        if self.nusselt_floor != "none" and self.heat_exchange != "colburn":
+            raise ValueError(f"model.nusselt_floor = {self.nusselt_floor!r} applies to "
+                             f"model.heat_exchange = 'colburn' only (got "
+                             f"{self.heat_exchange!r}); set model.nusselt_floor = 'none'")
+        if self.equations == "filtration":
+            if self.drag == "none":
+                raise ValueError("model.equations = 'filtration' needs a drag law: "
+                                 "model.drag must be 'ergun' or 'darcy'")
+            if self.energy_source != "consistent" or self.nusselt_floor != "none":
+                raise ValueError("model.equations = 'filtration' has no energy equation: "
+                                 "model.energy_source must be 'consistent' and "
+                                 "model.nusselt_floor 'none'")
 
 
 @dataclass(frozen=True)
@@ -146,6 +177,7 @@ class Numerics:
     sources: str = "exact"
     time_integration: str = "hancock"
     allow_unstable_cfl: bool = False   # only for stability studies that probe the limit
+    filtration_dt_us: float = 5.0      # time step of the implicit filtration level
 
     def __post_init__(self):
         _check_range("numerics.cells_per_mm", self.cells_per_mm, 0.05, 100.0)
@@ -161,6 +193,7 @@ class Numerics:
             raise ValueError(f"numerics.cfl = {self.cfl!r} is above the stable limit of "
                              f"{self.time_integration} at order {self.order}: allowed (0, {limit}]")
         _check_range("numerics.cfl", self.cfl, 0.0, 10.0, lo_open=True)
+        _check_range("numerics.filtration_dt_us", self.filtration_dt_us, 0.01, 1000.0, unit="us")
 
 
 @dataclass(frozen=True)
@@ -183,21 +216,40 @@ class Output:
         _check_range("output.field_x_max_mm", self.field_x_max_mm, 1.0, 1.0e5, unit="mm")
 
 
+TUBES = ("column", "shock_tube")
+
+
 @dataclass(frozen=True)
 class Geometry:
-    """The gas column ahead of the layer.
+    """The gas ahead of the layer.
 
-    ``column_mm`` is the distance from the layer surface to the transmissive
-    far boundary; ``shock_offset_mm`` places the incident shock that far above
-    probe G at t_start.
+    ``tube = "column"`` (the default, the short scene): a gas column of
+    ``column_mm`` from the layer surface to a transmissive far boundary, the
+    incident shock started ``shock_offset_mm`` above probe G with the ideal
+    post-shock state behind it (an unlimited test time).  ``tube =
+    "shock_tube"``: the full tube of the paper's section 2, a channel of
+    ``channel_mm`` from the end-wall (layer included) to the diaphragm and a
+    driver of ``driver_mm`` closed at its end; the driver holds the same gas at
+    T1 and the pressure ratio ``diaphragm_ratio`` (None: the ideal shock-tube
+    relation for ``ms``, :func:`shockbed.gas.diaphragm_pressure_ratio`).
     """
 
     column_mm: float = 1200.0
     shock_offset_mm: float = 5.0
+    tube: str = "column"
+    channel_mm: float = 1500.0
+    driver_mm: float = 800.0
+    diaphragm_ratio: float | None = None
 
     def __post_init__(self):
         _check_range("geometry.column_mm", self.column_mm, 10.0, 1.0e5, unit="mm")
         _check_range("geometry.shock_offset_mm", self.shock_offset_mm, 0.0, 1.0e4, unit="mm")
+        _check_choice("geometry.tube", self.tube, TUBES)
+        _check_range("geometry.channel_mm", self.channel_mm, 10.0, 1.0e5, unit="mm")
+        _check_range("geometry.driver_mm", self.driver_mm, 10.0, 1.0e5, unit="mm")
+        if self.diaphragm_ratio is not None:
+            _check_range("geometry.diaphragm_ratio", self.diaphragm_ratio, 1.0, 1.0e4,
+                         lo_open=True)
 
 
 _SECTIONS = {"layer": Layer, "ambient": Ambient, "probes": Probes, "model": Model,
@@ -226,11 +278,21 @@ class Scene:
         if self.probes.T4_mm > depth:
             raise ValueError(f"probes.T4_mm = {self.probes.T4_mm} lies deeper than the layer "
                              f"allows: it must be within [0, {depth}] mm (T4 is the end-wall probe)")
-        top = depth + self.geometry.column_mm
-        start = self.probes.G_mm + self.geometry.shock_offset_mm
-        if start >= top - 5.0:
-            raise ValueError(f"the incident shock starts at {start} mm, beyond the domain "
-                             f"(0, {top}] mm: raise geometry.column_mm above {start - depth + 5.0}")
+        geo = self.geometry
+        if geo.tube == "shock_tube":
+            if self.probes.G_mm >= geo.channel_mm - 5.0:
+                raise ValueError(f"probes.G_mm = {self.probes.G_mm} must lie inside the "
+                                 f"channel (geometry.channel_mm = {geo.channel_mm})")
+            if self.model.equations != "euler":
+                raise ValueError("geometry.tube = 'shock_tube' needs model.equations = 'euler' "
+                                 "(the filtration level has no gas column)")
+        else:
+            top = depth + geo.column_mm
+            start = self.probes.G_mm + geo.shock_offset_mm
+            if start >= top - 5.0:
+                raise ValueError(f"the incident shock starts at {start} mm, beyond the domain "
+                                 f"(0, {top}] mm: raise geometry.column_mm above "
+                                 f"{start - depth + 5.0}")
 
     # -- construction -------------------------------------------------------
     @classmethod

@@ -17,7 +17,7 @@ from .numerics import stepper
 from .numerics.fluxes import FLUX_CODES
 from .numerics.porosity_jump import INTERFACE_CODES
 from .numerics.reconstruction import LIMITER_CODES
-from .numerics.sources import DRAG_CODES, ENERGY_CODES, HEAT_CODES, SOURCE_CODES
+from .numerics.sources import DRAG_CODES, ENERGY_CODES, HEAT_CODES, NUSSELT_CODES, SOURCE_CODES
 from .numerics.stepper import TIME_CODES
 from .scene import Model, Numerics
 
@@ -198,7 +198,7 @@ def run(rho, u, p, dx, t_end, *, porous: Porous | None = None, solid_T=None,
         np.asarray(probe_cells, dtype=np.int64), np.asarray(probe_weights, dtype=float),
         float(sample_t0), float(sample_dt), samples,
         int(field_stride), float(field_t0), float(field_dt), field_out, int(max_steps),
-        bool(skip_uniform)]
+        bool(skip_uniform), NUSSELT_CODES[model.nusselt_floor]]
     compile_s = _compile(args)
     start = time.perf_counter()
     status, steps, t, bad, chokes = stepper.advance(*args)

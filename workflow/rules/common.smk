@@ -1,4 +1,5 @@
 # Included first: config validation, the two output roots, code inputs, input functions.
+import json
 import os
 from functools import partial
 from pathlib import Path
@@ -51,11 +52,16 @@ def _rel(path):
 PKG = Path(shockbed.__file__).resolve().parent
 _POST = {"metrics.py", "claims.py", "pipeline.py", "cli.py", "bench.py"}
 SIM_CODE = sorted(_rel(str(p)) for p in PKG.rglob("*.py")
-                  if "figures" not in p.relative_to(PKG).parts and p.name not in _POST)
+                  if not {"figures", "studies"} & set(p.relative_to(PKG).parts)
+                  and p.name not in _POST)
+# the study jobs also run the study modules (and the metrics they compare)
+STUDY_CODE = SIM_CODE + [_rel(str(PKG / "metrics.py"))] + \
+    sorted(_rel(str(p)) for p in (PKG / "studies").glob("*.py"))
 _PIPELINE = _rel(str(PKG / "pipeline.py"))
 METRICS_CODE = [_rel(str(PKG / "metrics.py")), _PIPELINE]
 CLAIMS_CODE = [_rel(str(PKG / "claims.py")), _PIPELINE]
 FIGURE_CODE = sorted(_rel(str(p)) for p in (PKG / "figures").glob("*.py")) + METRICS_CODE
+MODEL_FIGURE_CODE = [_rel(str(PKG / "studies" / n)) for n in ("hierarchy.py", "uncertainty.py")]
 TABLE1 = _rel(str(pipeline.table1_path()))
 DIGITISED_DIR = "data/digitised"
 DIGITISED = sorted(str(p) for p in Path(DIGITISED_DIR).glob("*.csv")) + \
@@ -97,20 +103,109 @@ def scene_porosity(wildcards):
         cfg(wildcards), wildcards.material, wildcards.tag, int(wildcards.depth)))
 
 
-_RUN_LISTS = {
-    "runs": pipeline.run_targets,
-    "sweep": pipeline.sweep_targets,
-    "porosity": pipeline.porosity_targets,
-}
+# ---- model levels (issue 5). The hierarchy study's checkpoint `model_choice` writes
+# {root}/studies/model_choice.csv (one model level per figure, chosen from the study's
+# numbers by shockbed.studies.hierarchy.choose); the figures, the metrics tables and the
+# claims take their run files from it. Run files of a level other than the full model
+# live under {root}/runs_{level}/ and {root}/sweep_{level}/ (rules in studies_model.smk).
+from shockbed.studies import hierarchy as study_hier
+from shockbed.studies import shock_tube as study_tube
+from shockbed.studies import uncertainty as study_unc
+
+
+def model_choice_path(root):
+    return f"{root}/studies/model_choice.csv"
+
+
+def model_choice(wildcards):
+    """(figure -> level, choice file) of the job's root, through the checkpoint."""
+    path = checkpoints.model_choice.get(root=wildcards.root).output.choice
+    return study_hier.read_choice(path), path
+
+
+def run_sets(wildcards):
+    choice, path = model_choice(wildcards)
+    return study_hier.run_sets(cfg(wildcards), wildcards.root, choice), path
 
 
 def metrics_inputs(wildcards):
-    """Inputs of the metrics rule (the run files of one study and the metrics code)."""
-    return {"runs": _RUN_LISTS[wildcards.study](cfg(wildcards), wildcards.root),
-            "code": METRICS_CODE}
+    """Inputs of the metrics rule (the run files of one study, the metrics code and, for
+    the runs and the sweep, the model choice that picked their levels)."""
+    if wildcards.study == "porosity":
+        return {"runs": pipeline.porosity_targets(cfg(wildcards), wildcards.root),
+                "code": METRICS_CODE}
+    sets, path = run_sets(wildcards)
+    return {"runs": sets[wildcards.study], "choice": path,
+            "code": METRICS_CODE + [_rel(str(PKG / "studies" / "hierarchy.py"))]}
+
+
+def claims_inputs(wildcards):
+    """Inputs of the claims rule: metrics tables, the runs they came from, Table 1, the
+    digitised points, the shock-tube windows of claims R2, R3, S2, and the code."""
+    sets, path = run_sets(wildcards)
+    root = wildcards.root
+    return {"tables": [f"{root}/metrics/{s}.csv" for s in pipeline.STUDIES]
+            + [study_tube.claims_path(root)],
+            "runs": sets["runs"], "table1": TABLE1, "digitised": DIGITISED,
+            "choice": path, "code": CLAIMS_CODE}
 
 
 def figure_job_inputs(wildcards, number):
-    """Inputs of the plot_figNN rules (runs that figure reads, code, digitised points)."""
-    return {**pipeline.figure_inputs(cfg(wildcards), wildcards.root, number),
-            "code": FIGURE_CODE, "digitised": DIGITISED}
+    """Inputs of the plot_figNN rules (runs that figure reads at its model level, the
+    model choice, the uncertainty bands of figures 3, 5, 9-13, code, digitised points)."""
+    sets, path = run_sets(wildcards)
+    out = {**sets["figures"][number], "choice": path, "code": FIGURE_CODE + MODEL_FIGURE_CODE,
+           "digitised": DIGITISED}
+    out.update(study_unc.band_inputs(cfg(wildcards), wildcards.root, number))
+    return out
+
+
+def figure_model_text(wildcards, number):
+    """params.model of plot_figNN: the figure's model level and why (read when the job is
+    scheduled, after the checkpoint; a dry run before it says so)."""
+    return study_hier.choice_text(model_choice_path(wildcards.root), number)
+
+
+def figure_note_text(wildcards, number):
+    """params.note of plot_figNN: the assumptions and the figure's model level."""
+    return " ".join((pipeline.figure_note(cfg(wildcards), variant(wildcards)),
+                     figure_model_text(wildcards, number)))
+
+
+# ---- params of the model-study rules (studies_model.smk)
+from shockbed.scene import Scene as SceneClass
+
+
+def model_spec(func, *keys):
+    """params.spec: canonical JSON of func(config of the job's root, *wildcard values)."""
+    return lambda wildcards: json.dumps(
+        func(cfg(wildcards), *(getattr(wildcards, k) for k in keys)), sort_keys=True)
+
+
+def _study_note(wildcards, section):
+    """The figure note of a model study, with the study's own grid."""
+    c = pipeline._merge(cfg(wildcards), {"scene": {"numerics": {
+        "cells_per_mm": cfg(wildcards)[section]["cells_per_mm"]}}})
+    return f"Model study (not a figure of the paper). {pipeline.figure_note(c, variant(wildcards))}"
+
+
+def model_combine_spec(wildcards):
+    return json.dumps({"cfg": study_hier.choice_spec(cfg(wildcards)),
+                       "note": _study_note(wildcards, "model_studies")}, sort_keys=True)
+
+
+def model_note_spec(wildcards, section):
+    return json.dumps({"note": _study_note(wildcards, section)}, sort_keys=True)
+
+
+def level_scene_json(wildcards):
+    """params.scene of rule simulate_level."""
+    return pipeline.scene_json(study_hier.level_scene(
+        cfg(wildcards), wildcards.material, int(wildcards.depth), wildcards.level))
+
+
+def level_sweep_json(wildcards):
+    """params.scene of rule simulate_sweep_level."""
+    base = pipeline.sweep_scene(cfg(wildcards), int(wildcards.index))
+    over = study_hier.all_levels(cfg(wildcards))[wildcards.level]
+    return pipeline.scene_json(SceneClass.from_dict(base).with_overrides(over).to_dict())

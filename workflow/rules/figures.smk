@@ -3,6 +3,8 @@
 # Rule figNN is the named target for the production root: `snakemake -j2 fig07` builds
 # figure 7 and its inputs and nothing else.
 # Plotting is cheap: it stays on the submitting node under a cluster executor (localrule).
+# Each figure's runs are at the model level the checkpoint `model_choice` gives it (the
+# cheapest level within the tolerances, else the full model); its note and caption say so.
 
 for _n in pipeline.FIGURE_NUMBERS:
 
@@ -20,7 +22,8 @@ for _n in pipeline.FIGURE_NUMBERS:
             f"{{root}}/logs/figures/fig{_n:02d}.log",
         params:
             number=_n,
-            note=lambda wildcards: pipeline.figure_note(cfg(wildcards), variant(wildcards)),
+            note=partial(figure_note_text, number=_n),
+            model=partial(figure_model_text, number=_n),
             assumptions=lambda wildcards: pipeline.caption_assumptions(
                 cfg(wildcards), variant(wildcards)),
             digitised_dir=DIGITISED_DIR,

@@ -23,11 +23,9 @@ rule metrics:
 rule claims:
     """The claims ledger: each checkable statement of the paper against the runs."""
     input:
-        tables=expand("{{root}}/metrics/{study}.csv", study=pipeline.STUDIES),
-        runs=lambda wildcards: pipeline.run_targets(cfg(wildcards), wildcards.root),
-        table1=TABLE1,
-        digitised=DIGITISED,
-        code=CLAIMS_CODE,
+        # metrics tables + the shock-tube windows, the runs of the model levels the
+        # model choice picked, Table 1, digitised points, code (common.smk)
+        unpack(claims_inputs),
     output:
         csv=report("{root}/claims.csv", caption="../report/claims.rst", category="Claims"),
         md="{root}/claims.md",

@@ -51,10 +51,12 @@ $defs:
         additionalProperties: false
         properties:
           drag: {type: string, enum: [ergun, darcy, none]}
-          heat_exchange: {type: string, enum: [colburn, none]}
+          heat_exchange: {type: string, enum: [colburn, none, isothermal]}
           energy_source: {type: string, enum: [consistent, paper]}
           ergun_A: {type: number, minimum: 0, maximum: 1.0e+4}
           ergun_B: {type: number, minimum: 0, maximum: 100}
+          nusselt_floor: {type: string, enum: [none, "2", wakao]}
+          equations: {type: string, enum: [euler, filtration]}
       numerics:
         type: object
         additionalProperties: false
@@ -67,6 +69,7 @@ $defs:
           interface: {type: string, enum: [wellbalanced, naive]}
           sources: {type: string, enum: [exact, explicit]}
           time_integration: {type: string, enum: [hancock, ssprk2]}
+          filtration_dt_us: {type: number, minimum: 0.01, maximum: 1000}
       output:
         type: object
         additionalProperties: false
@@ -83,6 +86,10 @@ $defs:
         properties:
           column_mm: {type: number, minimum: 10, maximum: 1.0e+5}
           shock_offset_mm: {type: number, minimum: 0, maximum: 1.0e+4}
+          tube: {type: string, enum: [column, shock_tube]}
+          channel_mm: {type: number, minimum: 10, maximum: 1.0e+5}
+          driver_mm: {type: number, minimum: 10, maximum: 1.0e+5}
+          diaphragm_ratio: {type: [number, "null"], exclusiveMinimum: 1, maximum: 1.0e+4}
 
   permeability_sweep:
     description: figure 3 / claim R1, log-spaced Carman-Kozeny f of synthetic layers
@@ -123,6 +130,227 @@ $defs:
         uniqueItems: true
         items: {type: number, minimum: -0.5, maximum: 0.5, not: {const: 0}}
 
+  # ---- numerics_studies (issue 4): work-precision and stability studies
+  scheme:
+    description: a method of the work-precision study; keys left out take the scene's numerics
+    type: object
+    additionalProperties: false
+    properties:
+      flux: {type: string, enum: [hllc, hll, rusanov]}
+      order: {type: integer, enum: [1, 2]}
+      limiter: {type: string, enum: [minmod, vanleer, mc, superbee]}
+      time_integration: {type: string, enum: [hancock, ssprk2]}
+      sources: {type: string, enum: [exact, explicit]}
+      cfl: {type: number, exclusiveMinimum: 0, maximum: 1}
+  positive_list:
+    type: array
+    items: {$ref: "#/$defs/positive"}
+    minItems: 1
+  work_precision:
+    type: object
+    additionalProperties: false
+    properties:
+      materials: {$ref: "#/$defs/materials"}
+      depth_mm: {$ref: "#/$defs/depth"}
+      column_mm: {type: number, minimum: 10, maximum: 1.0e+5}
+      t_end_ms: {type: number, exclusiveMinimum: 0, maximum: 100}
+      levels_cells_per_mm:
+        type: array
+        items: {type: number, minimum: 0.05, maximum: 100}
+        minItems: 2
+        uniqueItems: true
+      reference_cells_per_mm: {type: number, minimum: 0.05, maximum: 100}
+      methods:
+        type: array
+        items: {$ref: "#/$defs/scheme"}
+        minItems: 1
+      sod_cells:
+        type: array
+        items: {type: integer, minimum: 8, maximum: 1000000}
+        minItems: 2
+        uniqueItems: true
+      timing_repeats: {type: integer, minimum: 1, maximum: 20}
+      repeat_below_s: {type: number, minimum: 0}
+      timing_tie_tolerance: {type: number, minimum: 0, maximum: 10}
+  stability:
+    type: object
+    additionalProperties: false
+    properties:
+      tv_growth_max: {$ref: "#/$defs/positive"}
+      overshoot_max: {$ref: "#/$defs/positive"}
+      trace_tv_excess_max: {$ref: "#/$defs/positive"}
+      spurious_velocity_max: {$ref: "#/$defs/positive"}
+      cfl:
+        type: object
+        additionalProperties: false
+        properties:
+          values:
+            type: array
+            items: {type: number, exclusiveMinimum: 0, maximum: 10}
+            minItems: 1
+          sod_cells: {type: integer, minimum: 8, maximum: 1000000}
+          fluxes:
+            type: array
+            items: {type: string, enum: [hllc, hll, rusanov]}
+            minItems: 1
+          reconstructions:
+            type: array
+            items: {type: string, enum: [o1, minmod, vanleer, mc, superbee]}
+            minItems: 1
+          time_integrations:
+            type: array
+            items: {type: string, enum: [hancock, ssprk2]}
+            minItems: 1
+      sources:
+        type: object
+        additionalProperties: false
+        properties:
+          material: {$ref: "#/$defs/material"}
+          depth_mm: {$ref: "#/$defs/depth"}
+          column_mm: {type: number, minimum: 10, maximum: 1.0e+5}
+          t_end_ms: {type: number, exclusiveMinimum: 0, maximum: 100}
+          entry_probe: {type: string, enum: [T1, T2, T3]}
+          entry_probe_depth_mm: {type: number, minimum: 0}
+          d_mm:
+            type: array
+            items: {type: number, exclusiveMinimum: 0, maximum: 20}
+            minItems: 1
+          cells_per_mm: {$ref: "#/$defs/positive_list"}
+      interface:
+        type: object
+        additionalProperties: false
+        properties:
+          materials: {$ref: "#/$defs/materials"}
+          depth_mm: {$ref: "#/$defs/depth"}
+          column_mm: {type: number, minimum: 10, maximum: 1.0e+5}
+          t_end_ms: {type: number, exclusiveMinimum: 0, maximum: 100}
+          entry_probe: {type: string, enum: [T1, T2, T3]}
+          entry_probe_depth_mm: {type: number, minimum: 0}
+          interfaces:
+            type: array
+            items: {type: string, enum: [wellbalanced, naive]}
+            minItems: 1
+            uniqueItems: true
+          rest_eps:
+            type: array
+            items: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
+            minItems: 1
+          rest_cells: {type: integer, minimum: 8, maximum: 100000}
+          rest_layer_fraction: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
+          rest_t_end_ms: {type: number, exclusiveMinimum: 0, maximum: 1000}
+          shock_offset_mm: {type: number, minimum: 0, maximum: 1.0e+4}
+          cells_per_mm: {$ref: "#/$defs/positive_list"}
+      mach:
+        type: object
+        additionalProperties: false
+        properties:
+          materials: {$ref: "#/$defs/materials"}
+          depth_mm: {$ref: "#/$defs/depth"}
+          column_mm: {type: number, minimum: 10, maximum: 1.0e+5}
+          t_end_ms: {type: number, exclusiveMinimum: 0, maximum: 100}
+          interfaces:
+            type: array
+            items: {type: string, enum: [wellbalanced, naive]}
+            minItems: 1
+            uniqueItems: true
+          ms:
+            type: array
+            items: {type: number, exclusiveMinimum: 1, maximum: 5}
+            minItems: 1
+          cells_per_mm: {$ref: "#/$defs/positive"}
+  numerics_studies:
+    description: issue 4, work-precision and stability studies of the numerics
+    type: object
+    additionalProperties: false
+    properties:
+      work_precision: {$ref: "#/$defs/work_precision"}
+      stability: {$ref: "#/$defs/stability"}
+
+  overrides:
+    description: scene overrides of a model level, dotted keys (model.drag, ...)
+    type: object
+    propertyNames: {pattern: "^(ms|[a-z]+[.][a-zA-Z_0-9]+)$"}
+
+  case:
+    description: a (material, integer depth in mm) pair
+    type: array
+    prefixItems: [{$ref: "#/$defs/material"}, {$ref: "#/$defs/depth"}]
+    minItems: 2
+    maxItems: 2
+
+  model_studies:
+    description: issue 5, the model hierarchy and the per-figure model choice
+    type: object
+    additionalProperties: false
+    properties:
+      cells_per_mm: {type: number, minimum: 0.05, maximum: 100}
+      materials: {$ref: "#/$defs/materials"}
+      depths_mm: {$ref: "#/$defs/depths"}
+      levels:
+        type: object
+        propertyNames: {pattern: "^[a-z][a-z0-9]*$"}
+        additionalProperties: {$ref: "#/$defs/overrides"}
+      alternatives:
+        type: object
+        propertyNames: {pattern: "^[a-z][a-zA-Z0-9_]*$"}
+        additionalProperties: {$ref: "#/$defs/overrides"}
+      alternative_depths_mm: {$ref: "#/$defs/depths"}
+      full_coverage: {type: array, items: {type: string}, uniqueItems: true}
+      report_materials: {$ref: "#/$defs/materials"}
+      tolerances:
+        type: object
+        additionalProperties: false
+        properties:
+          trace: {$ref: "#/$defs/positive"}
+          C_R: {$ref: "#/$defs/positive"}
+          C_E: {$ref: "#/$defs/positive"}
+          slope: {$ref: "#/$defs/positive"}
+          origin_s: {$ref: "#/$defs/positive"}
+
+  shock_tube:
+    description: issue 5, the full shock tube against the short scene
+    type: object
+    additionalProperties: false
+    properties:
+      cases: {type: array, items: {$ref: "#/$defs/case"}, minItems: 1}
+      cells_per_mm: {type: number, minimum: 0.05, maximum: 100}
+      t_end_ms: {type: number, exclusiveMinimum: 0, maximum: 100}
+      threshold: {type: number, exclusiveMinimum: 0, maximum: 0.1}
+      sustain_us: {type: number, minimum: 0, maximum: 1.0e+4}
+      geometry:
+        type: object
+        additionalProperties: false
+        properties:
+          channel_mm: {type: number, minimum: 10, maximum: 1.0e+5}
+          driver_mm: {type: number, minimum: 10, maximum: 1.0e+5}
+          diaphragm_ratio: {type: [number, "null"], exclusiveMinimum: 1, maximum: 1.0e+4}
+
+  uncertainty:
+    description: issue 5, one-at-a-time input uncertainty and the bands
+    type: object
+    additionalProperties: false
+    properties:
+      cells_per_mm: {type: number, minimum: 0.05, maximum: 100}
+      materials: {$ref: "#/$defs/materials"}
+      depths_mm: {$ref: "#/$defs/depths"}
+      trace_cases: {type: array, items: {$ref: "#/$defs/case"}}
+      trace_probes:
+        type: array
+        items: {type: string, enum: [G, T1, T2, T3, T4]}
+      inputs:
+        type: object
+        additionalProperties: false
+        properties:
+          ergun_B: {type: array, items: {type: number, minimum: 0, maximum: 100}}
+          eps_abs: {type: array, items: {type: number, minimum: -0.2, maximum: 0.2}}
+          d_mm_abs:
+            type: object
+            propertyNames: {pattern: "^N[1-5]$"}
+            additionalProperties: {type: number, minimum: 0, maximum: 5}
+          p1_Pa: {type: array, items: {type: number, minimum: 1.0e+3, maximum: 1.0e+7}}
+          T1_K: {type: array, items: {type: number, minimum: 150, maximum: 1000}}
+          probe_shift_mm: {type: array, items: {type: number, minimum: -50, maximum: 50}}
+
   depths:
     type: array
     items: {$ref: "#/$defs/depth"}
@@ -131,7 +359,8 @@ $defs:
 
 type: object
 additionalProperties: false
-required: [materials, depths_mm, scene, permeability_sweep, field_runs, porosity_study]
+required: [materials, depths_mm, scene, permeability_sweep, field_runs, porosity_study,
+           numerics_studies, model_studies, shock_tube, uncertainty]
 properties:
   materials: {$ref: "#/$defs/materials"}
   depths_mm: {$ref: "#/$defs/depths"}
@@ -151,6 +380,33 @@ properties:
     allOf:
       - {$ref: "#/$defs/porosity_study"}
       - required: [materials, depth_mm, relative_changes]
+  numerics_studies:
+    allOf:
+      - {$ref: "#/$defs/numerics_studies"}
+      - required: [work_precision, stability]
+      - properties:
+          work_precision:
+            required: [materials, depth_mm, column_mm, t_end_ms, levels_cells_per_mm,
+                       reference_cells_per_mm, methods, sod_cells, timing_repeats, repeat_below_s,
+                       timing_tie_tolerance]
+          stability:
+            required: [tv_growth_max, overshoot_max, trace_tv_excess_max, spurious_velocity_max, cfl,
+                       sources, interface, mach]
+  model_studies:
+    allOf:
+      - {$ref: "#/$defs/model_studies"}
+      - required: [cells_per_mm, materials, depths_mm, levels, alternatives,
+                   alternative_depths_mm, full_coverage, report_materials, tolerances]
+      - properties:
+          tolerances: {required: [trace, C_R, C_E, slope, origin_s]}
+  shock_tube:
+    allOf:
+      - {$ref: "#/$defs/shock_tube"}
+      - required: [cases, cells_per_mm, t_end_ms, threshold, sustain_us, geometry]
+  uncertainty:
+    allOf:
+      - {$ref: "#/$defs/uncertainty"}
+      - required: [cells_per_mm, materials, depths_mm, trace_cases, trace_probes, inputs]
   smoke:
     description: overrides for `snakemake smoke` (merged over the sections above)
     type: object
@@ -162,3 +418,7 @@ properties:
       permeability_sweep: {$ref: "#/$defs/permeability_sweep"}
       field_runs: {$ref: "#/$defs/field_runs"}
       porosity_study: {$ref: "#/$defs/porosity_study"}
+      numerics_studies: {$ref: "#/$defs/numerics_studies"}
+      model_studies: {$ref: "#/$defs/model_studies"}
+      shock_tube: {$ref: "#/$defs/shock_tube"}
+      uncertainty: {$ref: "#/$defs/uncertainty"}

@@ -5,6 +5,11 @@ Each step acts on one porous cell with its coefficients frozen over the step
 With frozen coefficients both ODEs have closed-form solutions, used by the
 ``exact`` integrators: they are stable and bounded for any step.  The
 ``explicit`` (forward Euler) integrators exist to show where that matters.
+
+Heat-exchange levels: ``colburn`` (the paper's [8]-[12], optionally with a
+Nusselt floor), ``none`` (adiabatic gas) and ``isothermal`` (infinitely fast
+exchange: gas and solid share the temperature that conserves their joint
+internal energy, so the gas stays at the solid temperature).
 """
 
 import math
@@ -18,7 +23,14 @@ DRAG_CODES = {"none": DRAG_NONE, "darcy": DRAG_DARCY, "ergun": DRAG_ERGUN}
 
 HEAT_NONE = 0
 HEAT_COLBURN = 1
-HEAT_CODES = {"none": HEAT_NONE, "colburn": HEAT_COLBURN}
+HEAT_ISOTHERMAL = 2
+HEAT_CODES = {"none": HEAT_NONE, "colburn": HEAT_COLBURN, "isothermal": HEAT_ISOTHERMAL}
+
+# Nusselt floor under the Colburn correlation (which vanishes in stagnant gas)
+NUSSELT_NONE = 0
+NUSSELT_TWO = 1      # Nu >= 2: conduction from an isolated sphere
+NUSSELT_WAKAO = 2    # Nu >= 2 + 1.1 Re_p^0.6 Pr^(1/3) (Wakao & Kaguei 1982)
+NUSSELT_CODES = {"none": NUSSELT_NONE, "2": NUSSELT_TWO, "wakao": NUSSELT_WAKAO}
 
 ENERGY_CONSISTENT = 0
 ENERGY_PAPER = 1
@@ -71,26 +83,38 @@ def drag_velocity(u0, alpha, beta, dt, method):
 
 
 @kernel
-def heat_conductance(rho, u, log_mu, eps, d, cp, k_gas):
+def heat_conductance(rho, u, log_mu, eps, d, cp, k_gas, nusselt=NUSSELT_NONE):
     """Volumetric gas-solid conductance K = h 6 (1-eps)/d in W/(m^3 K).
 
     Colburn j-factor, eqs. [9]-[12]: h = j c_p G Pr^(-2/3) with the gas c_p
     (OCR errata, see README), G = rho eps |u|, j = 0.91 Re_j^-0.51 below
     Re_j = 50 and 0.61 Re_j^-0.41 above.  Written as one exp of logs because
     this runs in every porous cell four times a step.  h vanishes with G:
-    the printed correlation has no conduction floor.
+    the printed correlation has no conduction floor.  ``nusselt`` adds one
+    (an option, not the paper's model): h >= Nu k / d with Nu = 2
+    (``NUSSELT_TWO``) or the Wakao-Kaguei Nu = 2 + 1.1 Re_p^0.6 Pr^(1/3),
+    Re_p = G d / mu (``NUSSELT_WAKAO``).
     """
     g = rho * eps * abs(u)
-    if g == 0.0:
-        return 0.0
-    log_g = math.log(g)
-    log_re = log_g + math.log(d / (6.0 * (1.0 - eps))) - log_mu
-    if log_re < math.log(50.0):
-        log_j = math.log(0.91) - 0.51 * log_re
-    else:
-        log_j = math.log(0.61) - 0.41 * log_re
-    log_pr = math.log(cp / k_gas) + log_mu
-    return 6.0 * (1.0 - eps) / d * cp * math.exp(log_j + log_g - 2.0 / 3.0 * log_pr)
+    area = 6.0 * (1.0 - eps) / d
+    h = 0.0
+    if g > 0.0:
+        log_g = math.log(g)
+        log_re = log_g + math.log(d / (6.0 * (1.0 - eps))) - log_mu
+        if log_re < math.log(50.0):
+            log_j = math.log(0.91) - 0.51 * log_re
+        else:
+            log_j = math.log(0.61) - 0.41 * log_re
+        log_pr = math.log(cp / k_gas) + log_mu
+        h = cp * math.exp(log_j + log_g - 2.0 / 3.0 * log_pr)
+    if nusselt == NUSSELT_NONE:
+        return area * h
+    nu = 2.0
+    if nusselt == NUSSELT_WAKAO and g > 0.0:
+        log_re_p = math.log(g * d) - log_mu
+        log_pr = math.log(cp / k_gas) + log_mu
+        nu += 1.1 * math.exp(0.6 * log_re_p + log_pr / 3.0)
+    return area * max(h, nu * k_gas / d)
 
 
 @kernel
@@ -110,3 +134,13 @@ def exchange_temperatures(tg, tp, cg, cs, conductance, dt, method):
     t_eq = (cg * tg + cs * tp) / total
     diff = (tp - tg) * math.exp(-conductance * (1.0 / cg + 1.0 / cs) * dt)
     return t_eq - cs / total * diff, t_eq + cg / total * diff
+
+
+@kernel
+def equilibrium_temperature(tg, tp, cg, cs):
+    """Common temperature of gas and solid after infinitely fast exchange.
+
+    ``cg`` and ``cs`` as in :func:`exchange_temperatures`; cg*tg + cs*tp is
+    conserved exactly (the isothermal-gas level).
+    """
+    return (cg * tg + cs * tp) / (cg + cs)

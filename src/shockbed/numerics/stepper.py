@@ -22,8 +22,9 @@ from ._jit import kernel
 from .fluxes import riemann_flux
 from .porosity_jump import NAIVE, naive_fluxes, well_balanced_fluxes
 from .reconstruction import hancock_predictor, limited_slope
-from .sources import (DRAG_NONE, ENERGY_PAPER, HEAT_NONE, drag_rates, drag_velocity,
-                      exchange_temperatures, heat_conductance, log_viscosity)
+from .sources import (DRAG_NONE, ENERGY_PAPER, HEAT_ISOTHERMAL, HEAT_NONE, drag_rates,
+                      drag_velocity, equilibrium_temperature, exchange_temperatures,
+                      heat_conductance, log_viscosity)
 
 BC_WALL = 0
 BC_TRANSMISSIVE = 1
@@ -43,11 +44,13 @@ NG = 2  # ghost cells on each side
 
 @kernel
 def _apply_sources(q0, q1, q2, tp, n_layer, h, eps, d, solid_capacity, drag, heat,
-                   energy, method, ergun_a, ergun_b, gamma, r_gas, k_gas):
+                   energy, method, ergun_a, ergun_b, gamma, r_gas, k_gas, nusselt):
     """Source step of length h in every porous cell: drag(h/2) heat(h) drag(h/2).
 
     The symmetric composition is second order in h, so that consecutive steps
-    can be merged.  Viscosity is frozen over the step (evaluated once).
+    can be merged.  Viscosity is frozen over the step (evaluated once).  The
+    isothermal level replaces the heat step by the equilibrium projection (a
+    projection composes with itself, so merging stays exact).
     """
     cv = r_gas / (gamma - 1.0)
     cp = cv + r_gas
@@ -65,8 +68,13 @@ def _apply_sources(q0, q1, q2, tp, n_layer, h, eps, d, solid_capacity, drag, hea
                 u = q1[i] / m
                 temp = (q2[i] / m - 0.5 * u * u) / cv
                 cg = m * cv
-                k = heat_conductance(rho, u, log_mu, eps, d, cp, k_gas)
-                t_new, tp[i] = exchange_temperatures(temp, tp[i], cg, solid_capacity, k, h, method)
+                if heat == HEAT_ISOTHERMAL:
+                    t_new = equilibrium_temperature(temp, tp[i], cg, solid_capacity)
+                    tp[i] = t_new
+                else:
+                    k = heat_conductance(rho, u, log_mu, eps, d, cp, k_gas, nusselt)
+                    t_new, tp[i] = exchange_temperatures(temp, tp[i], cg, solid_capacity, k, h,
+                                                         method)
                 q2[i] += cg * (t_new - temp)
             else:
                 if drag == DRAG_NONE:
@@ -237,7 +245,7 @@ def advance(q0, q1, q2, tp, n_layer, dx, t_stop, cfl, gamma, r_gas, k_gas,
             eps, d, solid_capacity, drag, heat, energy, method, ergun_a, ergun_b,
             bc_left, bc_right, rho_res, p_res,
             probe_cell, probe_weight, sample_t0, sample_dt, samples,
-            field_stride, field_t0, field_dt, field, max_steps, skip_uniform):
+            field_stride, field_t0, field_dt, field, max_steps, skip_uniform, nusselt):
     """Advance the state from t = 0 to ``t_stop`` in place.
 
     Parameters
@@ -279,6 +287,8 @@ def advance(q0, q1, q2, tp, n_layer, dx, t_stop, cfl, gamma, r_gas, k_gas,
     skip_uniform : bool
         Skip the cells that still hold the uniform far state (exact; off only
         to test that it is).
+    nusselt : int
+        Nusselt floor of the Colburn heat exchange (``sources.NUSSELT_*``).
 
     Returns
     -------
@@ -353,7 +363,7 @@ def advance(q0, q1, q2, tp, n_layer, dx, t_stop, cfl, gamma, r_gas, k_gas,
                or (next_field < n_field_t and field_t0 + next_field * field_dt <= t_next * (1.0 + 1e-14)))
         if due and pending > 0.0:
             _apply_sources(q0, q1, q2, tp, n_layer, pending, eps, d, solid_capacity, drag,
-                           heat, energy, method, ergun_a, ergun_b, gamma, r_gas, k_gas)
+                           heat, energy, method, ergun_a, ergun_b, gamma, r_gas, k_gas, nusselt)
             pending = 0.0
             bad, _ = _primitives(q0, q1, q2, r, u, p, n, n_layer, eps, gamma, 0, n_layer)
             if bad >= 0:
@@ -383,7 +393,7 @@ def advance(q0, q1, q2, tp, n_layer, dx, t_stop, cfl, gamma, r_gas, k_gas,
 
         if has_sources:
             _apply_sources(q0, q1, q2, tp, n_layer, pending + 0.5 * dt, eps, d, solid_capacity,
-                           drag, heat, energy, method, ergun_a, ergun_b, gamma, r_gas, k_gas)
+                           drag, heat, energy, method, ergun_a, ergun_b, gamma, r_gas, k_gas, nusselt)
             bad, _ = _primitives(q0, q1, q2, r, u, p, n, n_layer, eps, gamma, 0, n_layer)
             if bad >= 0:
                 return STATUS_NONPHYSICAL, steps, t, bad, chokes

@@ -1,0 +1,598 @@
+"""The model hierarchy: how far each cheaper model is from the full one, per figure, and at what cost.
+
+Levels (``model_studies.levels`` of the config, each a set of scene overrides):
+``full`` (Ergun drag, Colburn heat exchange, solid temperature: the paper's
+model), ``adiabatic`` (no heat exchange), ``isothermal`` (gas in instant
+equilibrium with the solid), ``darcy`` (no Forchheimer term) and
+``filtration`` (:mod:`shockbed.reduced`).  The modelling alternatives of
+physics.md (printed energy source, B = 4.0, Nusselt floors) are studied the
+same way but are never chosen: they are other models, not cheaper ones.
+
+For every case (material, depth) a level is run on the study grid and its
+observables are compared with the full model on the same grid:
+
+* traces at G, T1-T4: the mean over the whole trace of |p - p_full|,
+  divided by p5 - p1 (a trace's visible difference; a shock arriving one
+  sample earlier does not dominate it as a maximum would);
+* C_R, C_E: absolute differences;
+* the linear part of T4: relative difference of the slope, absolute
+  difference of the origin (s).
+
+Both sides lacking a value (no linear part, probe not covered) agree; one
+side lacking it is an infinite difference.
+
+Each figure declares the observables it draws (:data:`FIGURE_OBSERVABLES`).
+The choice for a figure is the cheapest level whose differences stay within
+the tolerances (``model_studies.tolerances``) on every study case the figure
+shows, that is cheaper than the full model on those cases, and that the
+study covers on all of them; otherwise the full model.  :func:`choose` makes
+it from the study table alone; the workflow writes it as a checkpoint that
+the figure rules read.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import time
+
+import numpy as np
+import pandas as pd
+
+REFERENCE = "full"
+PROBES = ("G", "T1", "T2", "T3", "T4")
+SCALARS = ("C_R", "C_E", "slope", "origin")
+OBSERVABLES = PROBES + SCALARS
+
+#: what each paper figure draws (figure 6 also draws the pressure field); figure 2's G
+#: traces show the reflected jump (C_R) and the level it rises to (C_E), so both count
+FIGURE_OBSERVABLES = {
+    2: ("G", "C_R", "C_E"), 3: ("C_R", "C_E"), 4: ("T1", "T2", "T3"), 5: ("T3", "T4"),
+    6: ("G", "T1", "T2", "T3", "T4"),
+    7: ("T4", "slope", "origin"), 8: ("T4", "slope", "origin"),
+    9: ("slope", "origin"), 10: ("slope", "origin"), 11: ("slope", "origin"),
+    12: ("slope", "origin"), 13: ("slope", "origin"),
+}
+#: figures that need the Euler model whatever the differences (the field p(x, t))
+EULER_ONLY = {6: "draws the pressure field p(x, t) of the whole tube"}
+
+TOLERANCE_KEY = {**{p: "trace" for p in PROBES}, "C_R": "C_R", "C_E": "C_E",
+                 "slope": "slope", "origin": "origin_s"}
+
+
+# ------------------------------------------------------------------ config
+def study_config(cfg: dict) -> dict:
+    """The ``model_studies`` section of a variant config (KeyError names what is missing)."""
+    ms = cfg["model_studies"]
+    for key in ("cells_per_mm", "depths_mm", "materials", "levels", "alternatives",
+                "alternative_depths_mm", "full_coverage", "report_materials", "tolerances"):
+        if key not in ms:
+            raise KeyError(f"model_studies.{key} is missing")
+    return ms
+
+
+def all_levels(cfg: dict) -> dict:
+    """Every studied model: the levels, then the alternatives (name -> scene overrides)."""
+    ms = study_config(cfg)
+    return {**ms["levels"], **ms["alternatives"]}
+
+
+def check(cfg: dict) -> None:
+    """Checks the schema cannot express; builds every study scene once.
+
+    Raises
+    ------
+    ValueError
+        Naming the key.
+    """
+    ms = study_config(cfg)
+    if REFERENCE not in ms["levels"] or ms["levels"][REFERENCE]:
+        raise ValueError(f"model_studies.levels must hold '{REFERENCE}' with no overrides")
+    clash = set(ms["levels"]) & set(ms["alternatives"])
+    if clash:
+        raise ValueError(f"model_studies: {sorted(clash)} both a level and an alternative")
+    unknown = set(ms["full_coverage"]) - set(ms["levels"])
+    if unknown:
+        raise ValueError(f"model_studies.full_coverage names unknown levels {sorted(unknown)}")
+    for key in ("trace", "C_R", "C_E", "slope", "origin_s"):
+        if key not in ms["tolerances"]:
+            raise ValueError(f"model_studies.tolerances.{key} is missing")
+    for material in ms["materials"]:
+        for level in levels_for(cfg, material):
+            for depth in depths_for(cfg, level):
+                study_scene(cfg, material, depth, level)
+    for level in ms["levels"]:           # the production runs a figure may switch to
+        level_scene(cfg, ms["materials"][0], ms["depths_mm"][0], level)
+    extra = set(ms["alternative_depths_mm"]) - set(ms["depths_mm"])
+    if extra:
+        raise ValueError(f"model_studies.alternative_depths_mm {sorted(extra)} are not study depths")
+
+
+def levels_for(cfg: dict, material: str) -> list[str]:
+    """Models studied on one material: all of them on the report materials, else the
+    reference and the ``full_coverage`` levels."""
+    ms = study_config(cfg)
+    if material in ms["report_materials"]:
+        return list(all_levels(cfg))
+    return [REFERENCE] + [lv for lv in ms["full_coverage"] if lv != REFERENCE]
+
+
+def depths_for(cfg: dict, level: str) -> list[int]:
+    """Study depths of a model: all of them for the levels, ``alternative_depths_mm`` for
+    the alternatives (they are reported, never chosen)."""
+    ms = study_config(cfg)
+    key = "alternative_depths_mm" if level in ms["alternatives"] else "depths_mm"
+    return [int(d) for d in ms[key]]
+
+
+def study_scene(cfg: dict, material: str, depth_mm: float, level: str) -> dict:
+    """Scene dict of one study run: the production scene on the study grid, at ``level``."""
+    from .. import pipeline
+    from ..scene import Scene
+
+    levels = all_levels(cfg)
+    if level not in levels:
+        raise ValueError(f"model level {level!r} is not defined; choose one of {sorted(levels)}")
+    base = pipeline.scene_for(cfg, material, depth_mm)
+    sc = Scene.from_dict(base).with_overrides(
+        {"numerics.cells_per_mm": float(study_config(cfg)["cells_per_mm"]), **levels[level]})
+    return sc.to_dict()
+
+
+def level_scene(cfg: dict, material: str, depth_mm: float, level: str) -> dict:
+    """Scene dict of a production run at ``level`` (the production grid)."""
+    from .. import pipeline
+    from ..scene import Scene
+
+    base = pipeline.scene_for(cfg, material, depth_mm)
+    if level == REFERENCE:
+        return base
+    return Scene.from_dict(base).with_overrides(all_levels(cfg)[level]).to_dict()
+
+
+# ------------------------------------------------------------------ comparison
+def scalar_observables(ds) -> dict:
+    """C_R, C_E, slope (Pa/s) and origin (s) of the linear part of T4, of one run."""
+    from ..metrics import linear_section, reflection_metrics
+
+    refl = reflection_metrics(ds) if "G" in [str(p) for p in ds.probe.values] else {}
+    lin = linear_section(ds, "T4")
+    return {"C_R": float(refl.get("C_R", math.nan)), "C_E": float(refl.get("C_E", math.nan)),
+            "slope": float(lin["slope_Pa_s"]), "origin": float(lin["origin_s"])}
+
+
+def _has(ds, probe):
+    return probe in [str(p) for p in ds.probe.values]
+
+
+def trace_difference(ref, ds, probe: str) -> float:
+    """Mean |p - p_ref| over the trace at ``probe``, divided by p5 - p1.
+
+    NaN when neither run has the probe, inf when one of them lacks it.
+    """
+    a, b = _has(ref, probe), _has(ds, probe)
+    if not (a or b):
+        return math.nan
+    if not (a and b):
+        return math.inf
+    pr = np.asarray(ref.pressure.sel(probe=probe).values, dtype=float)
+    pl = np.asarray(ds.pressure.sel(probe=probe).values, dtype=float)
+    if pr.shape != pl.shape or not np.allclose(ref.time.values, ds.time.values, atol=1e-12):
+        raise ValueError(f"runs to compare have different time grids at {probe}")
+    return float(np.mean(np.abs(pl - pr)) / (float(ref.attrs["p5"]) - float(ref.attrs["p1"])))
+
+
+def scalar_difference(name: str, ref: float, value: float) -> float:
+    """Difference of one scalar observable (relative for the slope, absolute otherwise)."""
+    if not (math.isfinite(ref) or math.isfinite(value)):
+        return 0.0
+    if not (math.isfinite(ref) and math.isfinite(value)):
+        return math.inf
+    if name == "slope":
+        return abs(value / ref - 1.0) if ref != 0 else math.inf
+    return abs(value - ref)
+
+
+def compare(ref, ds, ref_scalars=None, scalars=None) -> dict:
+    """Differences of every observable of ``ds`` from the reference run ``ref``."""
+    ref_scalars = ref_scalars or scalar_observables(ref)
+    scalars = scalars or scalar_observables(ds)
+    out = {f"d_{p}": trace_difference(ref, ds, p) for p in PROBES}
+    for name in SCALARS:
+        out[f"d_{name}"] = scalar_difference(name, ref_scalars[name], scalars[name])
+    return out
+
+
+# ------------------------------------------------------------------ the study
+def spec_material(cfg: dict, material: str) -> dict:
+    """Everything one study job needs: the scenes of one material at every level and depth."""
+    ms = study_config(cfg)
+    return {"material": material, "depths_mm": [int(d) for d in ms["depths_mm"]],
+            "levels": levels_for(cfg, material),
+            "scenes": {lv: {str(d): study_scene(cfg, material, d, lv) for d in depths_for(cfg, lv)}
+                       for lv in levels_for(cfg, material)}}
+
+
+def run_material(spec: dict, progress=print) -> pd.DataFrame:
+    """Run every level of one material at every study depth and compare with the full model.
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per (level, depth): cost (wall_s of the compiled loop, total_s of the
+        call), the observables and their differences (``d_*``) from the full model.
+    """
+    from ..scene import Scene
+    from ..simulate import simulate
+
+    rows = []
+    for depth in spec["depths_mm"]:
+        ref = None
+        for level in [REFERENCE] + [lv for lv in spec["levels"] if lv != REFERENCE]:
+            if str(depth) not in spec["scenes"][level]:
+                continue
+            scene = Scene.from_dict(spec["scenes"][level][str(depth)])
+            start = time.perf_counter()
+            ds = simulate(scene)
+            total = time.perf_counter() - start
+            scalars = scalar_observables(ds)
+            if level == REFERENCE:
+                ref, ref_scalars = ds, scalars
+            row = {"level": level, "material": spec["material"], "depth_mm": float(depth),
+                   "wall_s": float(ds.attrs["wall_time_s"]), "total_s": float(total),
+                   "steps": int(ds.attrs["steps"]), "cells": int(ds.attrs["cells"]),
+                   **scalars, **compare(ref, ds, ref_scalars, scalars)}
+            rows.append(row)
+            if progress:
+                progress(f"{spec['material']} L={depth} {level}: wall {row['wall_s']:.3f} s, "
+                         + ", ".join(f"{k}={v:.3g}" for k, v in row.items() if k.startswith("d_")))
+    return pd.DataFrame(rows)
+
+
+def choice_spec(cfg: dict) -> dict:
+    """What :func:`choose` needs of a variant config, and nothing else (the params of the
+    checkpoint: a change elsewhere in the config does not redo the choice)."""
+    from .. import pipeline
+
+    return {"model_studies": study_config(cfg),
+            "figure_cases": {str(n): [list(c) for c in figure_cases(cfg, n)]
+                             for n in pipeline.FIGURE_NUMBERS}}
+
+
+def figure_cases(cfg: dict, number: int) -> list[tuple[str, float]]:
+    """(material, depth) of the production runs figure ``number`` draws.
+
+    ``cfg`` is a variant config or a :func:`choice_spec`.
+    """
+    from .. import pipeline
+
+    if "figure_cases" in cfg:
+        return [(str(m), float(d)) for m, d in cfg["figure_cases"][str(number)]]
+    inputs = pipeline.figure_inputs(cfg, "x", number)
+    cases = []
+    for path in inputs.get("runs", []) + inputs.get("field", []):
+        stem = path.rsplit("/", 1)[-1][:-3]
+        material, depth = stem.split("_L")
+        cases.append((material, float(depth)))
+    return cases
+
+
+def _judged_cases(cfg: dict, number: int, study_cases: set) -> list:
+    """The study cases a figure is judged on: its cases at the study depths.
+
+    Empty (so no cheaper level can be chosen) when the study leaves out one of the
+    figure's materials: a level is never chosen for a material it was not tried on.
+    """
+    cases = figure_cases(cfg, number)
+    studied = {m for m, _ in study_cases}
+    if not cases or {m for m, _ in cases} - studied:
+        return []
+    return sorted(set(cases) & study_cases)
+
+
+def _worst(sub: pd.DataFrame, observables, tolerances: dict) -> tuple[float, str]:
+    """Largest difference/tolerance over the rows and observables, and which one."""
+    worst, which = 0.0, ""
+    for name in observables:
+        vals = sub[f"d_{name}"].to_numpy(dtype=float)
+        vals = vals[~np.isnan(vals)]
+        if not vals.size:
+            continue
+        ratio = float(np.max(vals)) / float(tolerances[TOLERANCE_KEY[name]])
+        if ratio > worst or not which:
+            worst, which = ratio, name
+    return worst, which
+
+
+def choose(study: pd.DataFrame, cfg: dict) -> pd.DataFrame:
+    """The model level of every figure, from the study table alone.
+
+    Parameters
+    ----------
+    study : pandas.DataFrame
+        Rows of :func:`run_material` for all materials.
+    cfg : dict
+        A variant config (tolerances, levels, figure cases).
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per figure: ``figure, level, reason, observables, n_cases`` and, per
+        studied level, ``worst_<level>`` (largest difference/tolerance over the
+        figure's study cases and observables, the observable in ``worst_obs_<level>``)
+        and ``cost_<level>`` (summed wall time over those cases relative to the full
+        model). A level qualifies when it covers every case, worst <= 1 and cost < 1.
+    """
+    from .. import pipeline
+
+    ms = study_config(cfg)
+    tol = ms["tolerances"]
+    levels = list(ms["levels"])
+    alternatives = list(ms["alternatives"])
+    study_cases = {(m, float(d)) for m in ms["materials"] for d in ms["depths_mm"]}
+    rows = []
+    for number in pipeline.FIGURE_NUMBERS:
+        obs = FIGURE_OBSERVABLES[number]
+        cases = _judged_cases(cfg, number, study_cases)
+        row = {"figure": number, "observables": " ".join(obs), "n_cases": len(cases)}
+        ref = study[(study["level"] == REFERENCE)]
+        key = list(zip(ref["material"], ref["depth_mm"].astype(float)))
+        ref_cost = float(ref[[k in cases for k in key]]["wall_s"].sum())
+        best, best_cost = REFERENCE, 1.0
+        near = None
+        for level in levels + alternatives:
+            if level == REFERENCE:
+                continue
+            sub = study[study["level"] == level]
+            k = list(zip(sub["material"], sub["depth_mm"].astype(float)))
+            sub = sub[[c in cases for c in k]]
+            if len(sub) < len(cases) or not cases:
+                row[f"worst_{level}"], row[f"cost_{level}"] = math.nan, math.nan
+                row[f"worst_obs_{level}"] = "not covered"
+                continue
+            worst, which = _worst(sub, obs, tol)
+            cost = float(sub["wall_s"].sum()) / ref_cost if ref_cost > 0 else math.nan
+            row[f"worst_{level}"], row[f"worst_obs_{level}"] = worst, which
+            row[f"cost_{level}"] = cost
+            if level in alternatives:
+                continue
+            if number in EULER_ONLY and level in _non_euler(cfg):
+                continue
+            if near is None or worst < near[1]:
+                near = (level, worst, which, cost)
+            if worst <= 1.0 and cost < best_cost:
+                best, best_cost = level, cost
+        row["level"] = best
+        if best != REFERENCE:
+            row["reason"] = (f"{best} is within the tolerances on all {len(cases)} study cases "
+                             f"(worst {row[f'worst_{best}']:.2f} of the tolerance, "
+                             f"{row[f'worst_obs_{best}']}) at {best_cost:.2g} of the cost")
+        elif number in EULER_ONLY and near is None:
+            row["reason"] = f"full model: the figure {EULER_ONLY[number]}"
+        elif near is None:
+            row["reason"] = ("full model: no cheaper level studied on the figure's cases (all "
+                             "its materials, at the study depths)")
+        else:
+            row["reason"] = (f"full model: no cheaper level within the tolerances; nearest "
+                             f"{near[0]} at {near[1]:.2g} x the tolerance on {near[2]}")
+            if number in EULER_ONLY:
+                row["reason"] += f" (and the figure {EULER_ONLY[number]})"
+        rows.append(row)
+    cols = ["figure", "level", "reason", "observables", "n_cases"]
+    out = pd.DataFrame(rows)
+    return out[cols + [c for c in out.columns if c not in cols]]
+
+
+def violations(study: pd.DataFrame, choice: pd.DataFrame, cfg: dict) -> list[str]:
+    """Figures whose chosen level misses a tolerance (or a case) in the study table.
+
+    Recomputed from the study table, independently of the worst_* columns of the
+    choice. An empty list is the only acceptable answer; the checkpoint refuses any other.
+    """
+    ms = study_config(cfg)
+    tol = ms["tolerances"]
+    study_cases = {(m, float(d)) for m in ms["materials"] for d in ms["depths_mm"]}
+    bad = []
+    for _, row in choice.iterrows():
+        number, level = int(row["figure"]), str(row["level"])
+        if level == REFERENCE:
+            continue
+        if level not in ms["levels"]:
+            bad.append(f"figure {number}: {level} is not a level of the hierarchy")
+            continue
+        if number in EULER_ONLY and level in _non_euler(cfg):
+            bad.append(f"figure {number}: {level} cannot draw it ({EULER_ONLY[number]})")
+        cases = set(_judged_cases(cfg, number, study_cases))
+        sub = study[study["level"] == level]
+        have = set(zip(sub["material"], sub["depth_mm"].astype(float)))
+        if not cases or not cases <= have:
+            bad.append(f"figure {number}: {level} not studied on all its cases")
+            continue
+        sub = sub[[c in cases for c in zip(sub["material"], sub["depth_mm"].astype(float))]]
+        for name in FIGURE_OBSERVABLES[number]:
+            vals = sub[f"d_{name}"].to_numpy(float)
+            vals = vals[~np.isnan(vals)]
+            limit = float(tol[TOLERANCE_KEY[name]])
+            if vals.size and float(vals.max()) > limit:
+                bad.append(f"figure {number}: {level} misses the {name} tolerance "
+                           f"({float(vals.max()):.3g} > {limit:g})")
+    return bad
+
+
+def _non_euler(cfg: dict) -> set:
+    return {lv for lv, ov in all_levels(cfg).items() if ov.get("model.equations", "euler") != "euler"}
+
+
+def read_choice(path) -> dict:
+    """{figure number: level} from a model-choice CSV written by :func:`choose`."""
+    df = pd.read_csv(path)
+    return {int(f): str(lv) for f, lv in zip(df["figure"], df["level"])}
+
+
+def choice_text(path, number: int) -> str:
+    """One sentence for a figure's caption: its model level and why."""
+    try:
+        df = pd.read_csv(path)
+    except (OSError, ValueError):
+        return "Model level: from the model-hierarchy study (not yet run)."
+    row = df[df["figure"] == int(number)]
+    if row.empty:
+        return "Model level: full (not in the model-choice table)."
+    r = row.iloc[0]
+    return f"Model level: {r['level']} ({r['reason']})."
+
+
+# ------------------------------------------------------------------ tables and task
+def summary(study: pd.DataFrame, cfg: dict) -> pd.DataFrame:
+    """Per level: worst difference/tolerance of each observable over all its cases, cost."""
+    ms = study_config(cfg)
+    tol = ms["tolerances"]
+    rows = []
+    ref = study[study["level"] == REFERENCE].set_index(["material", "depth_mm"])
+    for level, sub in study.groupby("level", sort=False):
+        if level == REFERENCE:
+            continue
+        row = {"level": level, "kind": "level" if level in ms["levels"] else "alternative",
+               "n_cases": len(sub)}
+        for name in OBSERVABLES:
+            vals = sub[f"d_{name}"].to_numpy(float)
+            vals = vals[~np.isnan(vals)]
+            row[f"max_d_{name}"] = float(vals.max()) if vals.size else math.nan
+            row[f"ratio_{name}"] = row[f"max_d_{name}"] / float(tol[TOLERANCE_KEY[name]])
+        keys = list(zip(sub["material"], sub["depth_mm"]))
+        ref_wall = float(ref.loc[keys, "wall_s"].sum())
+        row["cost_ratio"] = float(sub["wall_s"].sum()) / ref_wall if ref_wall else math.nan
+        row["speedup"] = 1.0 / row["cost_ratio"] if row["cost_ratio"] else math.nan
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def combine(case_csvs, cfg: dict, out_study, out_choice, out_summary=None, figure=None,
+            note: str = "") -> pd.DataFrame:
+    """Gather the per-material study tables, choose the levels, write tables and figure."""
+    from ..pipeline import _atomic_csv
+
+    study = pd.concat([pd.read_csv(p) for p in case_csvs], ignore_index=True)
+    _atomic_csv(study, out_study)
+    choice = choose(study, cfg)
+    bad = violations(study, choice, cfg)
+    if bad:
+        raise RuntimeError("model choice misses its tolerances: " + "; ".join(bad))
+    _atomic_csv(choice, out_choice)
+    summ = summary(study, cfg)
+    if out_summary:
+        _atomic_csv(summ, out_summary)
+    if figure:
+        from ..figures.model_studies import hierarchy_figure
+        from ..figures.style import save_figure
+
+        save_figure(hierarchy_figure(study, summ, choice, cfg, note=note), figure)
+    for _, r in choice.iterrows():
+        print(f"figure {r['figure']}: {r['level']} - {r['reason']}")
+    return choice
+
+
+def task(name: str, inputs: dict, outputs: dict, spec: dict) -> None:
+    """Entry point of the workflow's scripts (see workflow/scripts/study_model.py)."""
+    from ..pipeline import _atomic_csv
+
+    if name == "material":
+        _atomic_csv(run_material(spec), outputs["csv"])
+    elif name == "combine":
+        combine(_paths(inputs["cases"]), spec["cfg"], outputs["study"], outputs["choice"],
+                outputs.get("summary"), outputs.get("png"), note=spec.get("note", ""))
+    else:
+        raise ValueError(f"unknown task {name!r} of the hierarchy study")
+
+
+def spec_json(spec: dict) -> str:
+    """Canonical JSON of a spec (params of a rule)."""
+    return json.dumps(spec, sort_keys=True)
+
+
+# ------------------------------------------------------------------ the run sets
+#: metrics-table columns and the observables they rest on (all must be validated)
+COLUMN_OBSERVABLES = {
+    "C_R": ("C_R",), "P_R": ("C_R", "G"), "C_E": ("C_E",), "P_e": ("C_E", "G"),
+    "P2": ("G",), "t_R": ("G",), "reflection_found": ("G",), "test_time_complete": ("C_E",),
+    "rise_time_s": ("G",), "max_rate_after_R_Pa_s": ("G",), "max_drop_frac": ("G",),
+    "slope_Pa_s": ("slope",), "origin_s": ("origin",), "duration_s": ("slope", "origin"),
+    "linear_found": ("slope", "origin"), "linear_end_s": ("slope", "origin"),
+    "linear_truncated": ("slope", "origin"), "min_rise_time_T123_s": ("T1", "T2", "T3"),
+    "dp_T3_max_Pa": ("T3",), "dp_T4_max_Pa": ("T4",), "T4_T3_ratio_max": ("T3", "T4"),
+}
+
+
+def validated(choice: dict) -> dict:
+    """level -> observables validated for it: those of the figures that chose it."""
+    out = {}
+    for number, level in choice.items():
+        out.setdefault(level, set()).update(FIGURE_OBSERVABLES[int(number)])
+    return {k: sorted(v) for k, v in out.items()}
+
+
+def blank_unvalidated(df: pd.DataFrame, valid: dict) -> pd.DataFrame:
+    """Blank (NaN) the metric columns a row's level was not validated for.
+
+    Rows of the full model are kept whole. A claim then sees only numbers that come
+    from a model within the tolerances for them.
+    """
+    df = df.copy()
+    if "level" not in df:
+        return df
+    for level, rows in df.groupby("level").groups.items():
+        if level == REFERENCE:
+            continue
+        ok = set(valid.get(level, ()))
+        for col, needs in COLUMN_OBSERVABLES.items():
+            if col in df and not set(needs) <= ok:
+                df[col] = df[col].astype(object) if df[col].dtype == bool else df[col]
+                df.loc[rows, col] = np.nan
+    return df
+
+
+def figure_levels(cfg: dict, choice: dict | None) -> dict:
+    """{figure: level}; without a choice (model studies off), every figure is full."""
+    from .. import pipeline
+
+    choice = choice or {}
+    return {n: choice.get(n, REFERENCE) for n in pipeline.FIGURE_NUMBERS}
+
+
+def run_sets(cfg: dict, root: str, choice: dict | None) -> dict:
+    """The run files the variant builds, given the per-figure model levels.
+
+    Returns
+    -------
+    dict
+        ``figures``: {figure: inputs dict}; ``runs``: the production run of every
+        (material, depth) for the metrics table (the full run when a full-model
+        figure draws it or none does, else the run at the level of the figures that
+        do); ``sweep``: the sweep runs at figure 3's level.
+    """
+    from .. import pipeline
+
+    levels = figure_levels(cfg, choice)
+    figures = {n: pipeline.figure_inputs(cfg, root, n, levels[n]) for n in pipeline.FIGURE_NUMBERS}
+    used = {}
+    for n in pipeline.FIGURE_NUMBERS:
+        for path in pipeline.figure_inputs(cfg, root, n).get("runs", []):
+            used.setdefault(path, []).append(levels[n])
+    runs = []
+    for path in pipeline.run_targets(cfg, root):
+        lv = used.get(path, [REFERENCE])
+        runs.append(path if REFERENCE in lv else pipeline.at_level(path, sorted(lv)[0]))
+    sweep = [pipeline.at_level(p, levels[3]) for p in pipeline.sweep_targets(cfg, root)]
+    return {"figures": figures, "runs": runs, "sweep": sweep}
+
+
+def targets(cfg: dict, root: str) -> list[str]:
+    """Outputs of the hierarchy study of a variant."""
+    return [f"{root}/studies/model_hierarchy.csv", f"{root}/studies/model_choice.csv",
+            f"{root}/studies/model_hierarchy_summary.csv",
+            f"{root}/figures/model_hierarchy.png", f"{root}/figures/model_hierarchy.pdf"]
+
+
+def _paths(value) -> list:
+    """A named input as a list of paths (a single file comes as a string)."""
+    return [value] if isinstance(value, str) else list(value)

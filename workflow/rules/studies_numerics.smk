@@ -1,0 +1,186 @@
+# Numerical studies of issue 4 (not figures of the paper): work-precision and stability.
+# The logic lives in shockbed.studies (inputs, specs, targets); every rule passes its full
+# spec (scenes included) as canonical JSON params, so that a config change reruns exactly
+# the jobs it alters. Named targets `work_precision` and `stability` build the production
+# outputs. All jobs run workflow/scripts/study_numerics.py, which calls <study>.task().
+from shockbed.studies import stability as study_stability
+from shockbed.studies import work_precision as study_wp
+
+for _root, _cfg in CONFIGS.items():
+    try:
+        study_wp.check(_cfg)
+        study_stability.check(_cfg)
+    except (KeyError, ValueError) as err:
+        raise WorkflowError(f"config ({pipeline.VARIANTS[_root]} variant), numerics_studies: {err}")
+
+# the studies run the solver and read its metrics; their figures use the figure style
+STUDY_RUN_CODE = STUDY_CODE
+STUDY_FIGURE_CODE = [_rel(str(PKG / "figures" / n)) for n in ("studies.py", "style.py")]
+
+
+rule wp_reference:
+    """Work-precision reference of one material: the production scheme on the finest grid."""
+    input:
+        code=STUDY_RUN_CODE,
+        table1=TABLE1,
+    output:
+        nc="{root}/studies/work_precision/reference_{material}.nc",
+    log:
+        "{root}/logs/studies/work_precision/reference_{material}.log",
+    params:
+        study="work_precision",
+        task="reference",
+        spec=lambda w: study_wp.spec_json(study_wp.spec_reference(cfg(w), w.material)),
+    threads: 1
+    resources:
+        runtime=30,
+        mem_mb=2000,
+    conda:
+        "../envs/shockbed.yaml"
+    script:
+        "../scripts/study_numerics.py"
+
+
+rule wp_case:
+    """Every method on every grid of one case (a material, or Sod), errors and wall times."""
+    input:
+        unpack(lambda w: study_wp.case_inputs(w.root, w.case)),
+        code=STUDY_RUN_CODE,
+        table1=TABLE1,
+    output:
+        csv="{root}/studies/work_precision/{case}.csv",
+    log:
+        "{root}/logs/studies/work_precision/{case}.log",
+    wildcard_constraints:
+        case=r"sod|N[1-5]",
+    params:
+        study="work_precision",
+        task="case",
+        spec=lambda w: study_wp.spec_json(study_wp.spec_case(cfg(w), w.case)),
+    threads: 1
+    resources:
+        runtime=40,
+        mem_mb=2000,
+    conda:
+        "../envs/shockbed.yaml"
+    script:
+        "../scripts/study_numerics.py"
+
+
+rule wp_column:
+    """Numerical check of the far-reflection timing: the study's column against the long one."""
+    input:
+        code=STUDY_RUN_CODE,
+        table1=TABLE1,
+    output:
+        json="{root}/studies/work_precision/column_check.json",
+    log:
+        "{root}/logs/studies/work_precision/column_check.log",
+    params:
+        study="work_precision",
+        task="column",
+        spec=lambda w: study_wp.spec_json(study_wp.spec_column(cfg(w))),
+    threads: 1
+    resources:
+        runtime=20,
+        mem_mb=1000,
+    conda:
+        "../envs/shockbed.yaml"
+    script:
+        "../scripts/study_numerics.py"
+
+
+rule wp_combine:
+    """The work-precision table, figure (error against wall time) and summary."""
+    input:
+        unpack(lambda w: study_wp.combine_inputs(cfg(w), w.root)),
+        code=STUDY_RUN_CODE + STUDY_FIGURE_CODE,
+    output:
+        csv=report("{root}/studies/work_precision.csv", caption="../report/work_precision.rst",
+                   category="Numerical studies", labels={"study": "work-precision table",
+                                                         "variant": "{root}"}),
+        md="{root}/studies/work_precision_summary.md",
+        png=report("{root}/figures/work_precision.png", caption="../report/work_precision.rst",
+                   category="Numerical studies", labels={"study": "work-precision",
+                                                         "variant": "{root}"}),
+        pdf="{root}/figures/work_precision.pdf",
+    log:
+        "{root}/logs/studies/work_precision.log",
+    params:
+        study="work_precision",
+        task="combine",
+        spec=lambda w: study_wp.spec_json(study_wp.spec_combine(
+            cfg(w), pipeline.figure_note(cfg(w), variant(w)))),
+    threads: 1
+    localrule: True
+    conda:
+        "../envs/shockbed.yaml"
+    script:
+        "../scripts/study_numerics.py"
+
+
+rule stability_part:
+    """One part of the stability study (cfl, sources, interface, mach): classified runs."""
+    input:
+        code=STUDY_RUN_CODE,
+        table1=TABLE1,
+    output:
+        csv="{root}/studies/stability/{part}.csv",
+    log:
+        "{root}/logs/studies/stability/{part}.log",
+    wildcard_constraints:
+        part="|".join(study_stability.PARTS),
+    params:
+        study="stability",
+        task=lambda wildcards: wildcards.part,
+        spec=lambda w: study_stability.spec_json(study_stability.spec_part(cfg(w), w.part)),
+    threads: 1
+    resources:
+        runtime=30,
+        mem_mb=1000,
+    conda:
+        "../envs/shockbed.yaml"
+    script:
+        "../scripts/study_numerics.py"
+
+
+rule stability_combine:
+    """The stability table and map (stable / oscillating / failed)."""
+    input:
+        parts=expand("{{root}}/studies/stability/{part}.csv", part=study_stability.PARTS),
+        code=STUDY_FIGURE_CODE,
+    output:
+        csv=report("{root}/studies/stability.csv", caption="../report/stability.rst",
+                   category="Numerical studies", labels={"study": "stability table",
+                                                         "variant": "{root}"}),
+        png=report("{root}/figures/stability.png", caption="../report/stability.rst",
+                   category="Numerical studies", labels={"study": "stability",
+                                                         "variant": "{root}"}),
+        pdf="{root}/figures/stability.pdf",
+    log:
+        "{root}/logs/studies/stability.log",
+    params:
+        study="stability",
+        task="combine",
+        spec=lambda w: study_stability.spec_json(study_stability.spec_combine(
+            cfg(w), pipeline.figure_note(cfg(w), variant(w)))),
+    threads: 1
+    localrule: True
+    conda:
+        "../envs/shockbed.yaml"
+    script:
+        "../scripts/study_numerics.py"
+
+
+rule work_precision:
+    """Named target: the production work-precision study."""
+    input:
+        study_wp.targets(CONFIGS["results"], "results"),
+    localrule: True
+
+
+rule stability:
+    """Named target: the production stability study."""
+    input:
+        study_stability.targets(CONFIGS["results"], "results"),
+    localrule: True
