@@ -34,8 +34,6 @@ import contextlib
 import copy
 import json
 import math
-import os
-import tempfile
 import traceback
 from pathlib import Path
 
@@ -411,18 +409,11 @@ def run_one(scene, out_path) -> Path:
 
 
 def _atomic_csv(df, path) -> Path:
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    os.close(fd)
-    try:
+    from .io import atomic_output
+
+    with atomic_output(path) as tmp:
         df.to_csv(tmp, index=False)
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-    return path
+    return Path(path)
 
 
 def metrics_csv(nc_paths, out_csv, study: str = "production", valid: dict | None = None) -> Path:

@@ -28,8 +28,6 @@ the tube to within the threshold).
 from __future__ import annotations
 
 import math
-import os
-import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -170,16 +168,10 @@ def run_case(spec: dict, out_nc, progress=print) -> xr.Dataset:
 
 
 def _write(ds: xr.Dataset, path) -> None:
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    os.close(fd)
-    try:
+    from ..io import atomic_output
+
+    with atomic_output(path) as tmp:
         ds.to_netcdf(tmp)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
 
 
 def case_table(datasets) -> pd.DataFrame:

@@ -22,8 +22,6 @@ input moves which metric most.
 from __future__ import annotations
 
 import math
-import os
-import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -172,16 +170,10 @@ def trace_bands(traces: dict, spec: dict) -> xr.Dataset:
 
 
 def _write(ds: xr.Dataset, path) -> None:
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    os.close(fd)
-    try:
+    from ..io import atomic_output
+
+    with atomic_output(path) as tmp:
         ds.to_netcdf(tmp)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
 
 
 def deltas(table: pd.DataFrame) -> pd.DataFrame:
