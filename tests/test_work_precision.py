@@ -55,7 +55,7 @@ def test_cost_at_error_interpolates_log_log():
 
 
 def test_far_reflection_timing_and_column_check(config):
-    # the README's statement for the default column: G is reached after about 5.5 ms
+    # a 1 m column over an 84 mm layer: the far reflection reaches G after about 5.5 ms
     t = wp.far_reflection_arrival(1.0, 0.084, 0.16, 324.67, 405.6)
     assert 5.0e-3 < t < 5.6e-3
     cfg = pipeline.variant_config(config)
