@@ -7,6 +7,7 @@ closed tubes, rest states and the Darcy limit.
 
 from __future__ import annotations
 
+import inspect
 import time
 from dataclasses import dataclass, field
 
@@ -93,7 +94,8 @@ def probe_stencil(x, dx, lo, hi):
     return cell, float(weight)
 
 
-_T_STOP = 6   # position of t_stop in the arguments of stepper.advance
+# position of t_stop in the arguments of stepper.advance (read from its signature)
+_T_STOP = list(inspect.signature(stepper.advance.py_func).parameters).index("t_stop")
 
 
 def _compile(args):

@@ -2,10 +2,11 @@ $schema: "https://json-schema.org/draft/2020-12/schema"
 title: shockbed workflow config
 description: >
   Scientific parameters of the pipeline (config/config.yaml). Checked with
-  snakemake.utils.validate before any job runs. Types and ranges are checked here;
-  the choices of the model and numerics options (flux, limiter, drag, ...) and the
-  cross-field rules (probe G above the layer, ...) are checked by shockbed.scene.Scene
-  when the workflow builds every scene, also before any job runs.
+  snakemake.utils.validate before any job runs. Types, ranges and the choices of the
+  model and numerics options are checked here (the choices repeat those of
+  shockbed.scene; tests/test_schema_matches_scene.py keeps the two lists equal); the
+  cross-field rules (probe G above the layer, CFL limit of the scheme, ...) are checked
+  by shockbed.scene.Scene when the workflow builds every scene, also before any job runs.
 
 $defs:
   material:

@@ -327,7 +327,7 @@ def advance(q0, q1, q2, tp, n_layer, dx, t_stop, cfl, gamma, r_gas, k_gas,
     field_prev = np.zeros(n_field_x)
 
     # the uniform far state and the extent of the disturbance
-    bad, s_far = _primitives(q0, q1, q2, r, u, p, n, n_layer, eps, gamma, 0, n)
+    bad, _ = _primitives(q0, q1, q2, r, u, p, n, n_layer, eps, gamma, 0, n)
     if bad >= 0:
         return STATUS_NONPHYSICAL, 0, 0.0, bad, 0
     s_far = abs(u[NG + n - 1]) + math.sqrt(gamma * p[NG + n - 1] / r[NG + n - 1])
