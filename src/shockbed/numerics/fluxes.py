@@ -5,7 +5,9 @@ and returns the physical flux per unit open area ``(mass, momentum, energy)``.
 The porosity weighting is applied by the caller.
 """
 
-from ._jit import kernel
+import math
+
+from ._jit import inline_kernel, kernel
 
 HLLC = 0
 HLL = 1
@@ -13,7 +15,7 @@ RUSANOV = 2
 FLUX_CODES = {"hllc": HLLC, "hll": HLL, "rusanov": RUSANOV}
 
 
-@kernel
+@inline_kernel
 def euler_flux(rho, u, p, gamma):
     """Physical Euler flux of a primitive state."""
     m = rho * u
@@ -21,18 +23,35 @@ def euler_flux(rho, u, p, gamma):
     return m, m * u + p, u * (energy + p)
 
 
-@kernel
+@inline_kernel
 def _davis_speeds(rl, ul, pl, rr, ur, pr, gamma):
-    al = (gamma * pl / rl) ** 0.5
-    ar = (gamma * pr / rr) ** 0.5
+    al = math.sqrt(gamma * pl / rl)
+    ar = math.sqrt(gamma * pr / rr)
     return min(ul - al, ur - ar), max(ul + al, ur + ar)
 
 
-@kernel
+@inline_kernel
+def _upwind_if_supersonic(sl, sr, flux, rl, ul, pl, rr, ur, pr, gamma):
+    """``flux``, or the physical flux of the upwind side when both waves leave one side.
+
+    Written with selects, not branches: every face computes both and keeps
+    one, which lets LLVM vectorise the face loop.
+    """
+    left = sl >= 0.0
+    rho = rl if left else rr
+    u = ul if left else ur
+    p = pl if left else pr
+    g0, g1, g2 = euler_flux(rho, u, p, gamma)
+    supersonic = left | (sr <= 0.0)
+    return (g0 if supersonic else flux[0], g1 if supersonic else flux[1],
+            g2 if supersonic else flux[2])
+
+
+@inline_kernel
 def rusanov(rl, ul, pl, rr, ur, pr, gamma):
     """Local Lax-Friedrichs flux with the largest of the two signal speeds."""
-    al = (gamma * pl / rl) ** 0.5
-    ar = (gamma * pr / rr) ** 0.5
+    al = math.sqrt(gamma * pl / rl)
+    ar = math.sqrt(gamma * pr / rr)
     s = max(abs(ul) + al, abs(ur) + ar)
     fl0, fl1, fl2 = euler_flux(rl, ul, pl, gamma)
     fr0, fr1, fr2 = euler_flux(rr, ur, pr, gamma)
@@ -43,51 +62,50 @@ def rusanov(rl, ul, pl, rr, ur, pr, gamma):
             0.5 * (fl2 + fr2) - 0.5 * s * (er - el))
 
 
-@kernel
+@inline_kernel
 def hll(rl, ul, pl, rr, ur, pr, gamma):
     """Harten-Lax-van Leer flux with Davis wave-speed estimates."""
     sl, sr = _davis_speeds(rl, ul, pl, rr, ur, pr, gamma)
-    if sl >= 0.0:
-        return euler_flux(rl, ul, pl, gamma)
-    if sr <= 0.0:
-        return euler_flux(rr, ur, pr, gamma)
     fl0, fl1, fl2 = euler_flux(rl, ul, pl, gamma)
     fr0, fr1, fr2 = euler_flux(rr, ur, pr, gamma)
     el = pl / (gamma - 1.0) + 0.5 * rl * ul * ul
     er = pr / (gamma - 1.0) + 0.5 * rr * ur * ur
     inv = 1.0 / (sr - sl)
-    return ((sr * fl0 - sl * fr0 + sl * sr * (rr - rl)) * inv,
-            (sr * fl1 - sl * fr1 + sl * sr * (rr * ur - rl * ul)) * inv,
-            (sr * fl2 - sl * fr2 + sl * sr * (er - el)) * inv)
+    mixed = ((sr * fl0 - sl * fr0 + sl * sr * (rr - rl)) * inv,
+             (sr * fl1 - sl * fr1 + sl * sr * (rr * ur - rl * ul)) * inv,
+             (sr * fl2 - sl * fr2 + sl * sr * (er - el)) * inv)
+    return _upwind_if_supersonic(sl, sr, mixed, rl, ul, pl, rr, ur, pr, gamma)
 
 
-@kernel
+@inline_kernel
 def hllc(rl, ul, pl, rr, ur, pr, gamma):
     """HLLC flux (Toro, Spruce & Speares 1994) with Davis wave-speed estimates.
 
     Restores the contact wave that HLL smears; exact for isolated contacts and
     for gas at rest.  The star-region flux is the physical flux of the star
     state, F(U*) = (rho* S*, rho* S*^2 + p*, S* (E* + p*)), which equals
-    F_K + S_K (U*_K - U_K) by construction and needs fewer operations.
+    F_K + S_K (U*_K - U_K) by construction and needs fewer operations (two
+    divisions per face: the contact speed and the star state).
     """
     sl, sr = _davis_speeds(rl, ul, pl, rr, ur, pr, gamma)
-    if sl >= 0.0:
-        return euler_flux(rl, ul, pl, gamma)
-    if sr <= 0.0:
-        return euler_flux(rr, ur, pr, gamma)
     ml = rl * (sl - ul)
     mr = rr * (sr - ur)
     sm = (pr - pl + ul * ml - ur * mr) / (ml - mr)
-    if sm >= 0.0:
-        rho, u, p, s, m = rl, ul, pl, sl, ml
-    else:
-        rho, u, p, s, m = rr, ur, pr, sr, mr
+    left = sm >= 0.0
+    rho = rl if left else rr
+    u = ul if left else ur
+    p = pl if left else pr
+    s = sl if left else sr
+    m = ml if left else mr
     p_star = p + m * (sm - u)
-    r_star = m / (s - sm)
+    # rho* = m / (s - sm) and E* = ((s - u) E + (sm - u) (m sm + p)) / (s - sm):
+    # one division for the whole star state
+    inv = 1.0 / (s - sm)
     e = p / (gamma - 1.0) + 0.5 * rho * u * u
-    e_star = r_star * (e / rho + (sm - u) * (sm + p / m))
-    mass = r_star * sm
-    return mass, mass * sm + p_star, sm * (e_star + p_star)
+    e_star = inv * ((s - u) * e + (sm - u) * (m * sm + p))
+    mass = m * inv * sm
+    star = (mass, mass * sm + p_star, sm * (e_star + p_star))
+    return _upwind_if_supersonic(sl, sr, star, rl, ul, pl, rr, ur, pr, gamma)
 
 
 @kernel

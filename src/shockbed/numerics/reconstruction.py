@@ -1,6 +1,6 @@
 """Slope limiters and the MUSCL-Hancock predictor in primitive variables."""
 
-from ._jit import kernel
+from ._jit import inline_kernel
 
 MINMOD = 0
 VANLEER = 1
@@ -9,27 +9,29 @@ SUPERBEE = 3
 LIMITER_CODES = {"minmod": MINMOD, "vanleer": VANLEER, "mc": MC, "superbee": SUPERBEE}
 
 
-@kernel
+@inline_kernel
 def limited_slope(code, a, b):
     """Limited slope from the backward difference ``a`` and the forward one ``b``.
 
     All four limiters are TVD (inside Sweby's region) and return 0 at extrema.
+    Written with selects, not branches (all four are computed, one is kept),
+    so that the reconstruction loop vectorises; the 0/0 of van Leer at a flat
+    point is never selected.
     """
-    if a * b <= 0.0:
-        return 0.0
+    extremum = a * b <= 0.0
     s = 1.0 if a > 0.0 else -1.0
     a = abs(a)
     b = abs(b)
-    if code == MINMOD:
-        return s * min(a, b)
-    if code == VANLEER:
-        return s * 2.0 * a * b / (a + b)
-    if code == MC:
-        return s * min(2.0 * a, 2.0 * b, 0.5 * (a + b))
-    return s * max(min(2.0 * a, b), min(a, 2.0 * b))
+    minmod = min(a, b)
+    vanleer = 2.0 * a * b / (a + b)
+    mc = min(2.0 * minmod, 0.5 * (a + b))
+    superbee = max(min(2.0 * a, b), min(a, 2.0 * b))
+    slope = (minmod if code == MINMOD else vanleer if code == VANLEER
+             else mc if code == MC else superbee)
+    return 0.0 if extremum else s * slope
 
 
-@kernel
+@inline_kernel
 def hancock_predictor(r, u, p, dr, du, dp, half_dt_dx, gamma):
     """Face values of a cell after the MUSCL-Hancock half-step.
 

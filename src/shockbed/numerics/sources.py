@@ -66,20 +66,39 @@ def drag_rates(rho, mu, eps, d, drag, ergun_a, ergun_b):
 
 
 @kernel
+def drag_factors(alpha, dt):
+    """``(decay, reach)`` of the exact drag step of length ``dt``.
+
+    With frozen coefficients, du/dt = -alpha u - beta |u| u (a Bernoulli
+    equation) has the solution u(dt) = u0 decay / (1 + beta |u0| reach),
+    decay = exp(-alpha dt) and reach = (1 - exp(-alpha dt)) / alpha.  The two
+    factors do not depend on u0, so the two drag half-steps of a source step
+    share them.  expm1 keeps ``reach`` accurate when alpha dt is small.
+    """
+    if alpha == 0.0:
+        return 1.0, dt
+    em1 = math.expm1(-alpha * dt)
+    return 1.0 + em1, -em1 / alpha
+
+
+@kernel
+def drag_step(u0, beta, decay, reach):
+    """Velocity after the exact drag step with the factors of :func:`drag_factors`."""
+    return u0 * decay / (1.0 + beta * abs(u0) * reach)
+
+
+@kernel
 def drag_velocity(u0, alpha, beta, dt, method):
     """Velocity after ``dt`` of du/dt = -alpha u - beta |u| u.
 
-    The exact solution (a Bernoulli equation) decays monotonically to 0 and
-    never changes sign; forward Euler overshoots once dt (alpha + beta |u|) > 1
-    and diverges beyond 2.
+    The exact solution decays monotonically to 0 and never changes sign;
+    forward Euler overshoots once dt (alpha + beta |u|) > 1 and diverges
+    beyond 2.
     """
     if method == SOURCES_EXPLICIT:
         return u0 - dt * (alpha + beta * abs(u0)) * u0
-    if alpha == 0.0:
-        return u0 / (1.0 + beta * abs(u0) * dt)
-    # expm1 keeps (1 - exp(-alpha dt)) / alpha accurate when alpha dt is small
-    em1 = math.expm1(-alpha * dt)
-    return u0 * (1.0 + em1) / (1.0 - beta * abs(u0) * em1 / alpha)
+    decay, reach = drag_factors(alpha, dt)
+    return drag_step(u0, beta, decay, reach)
 
 
 @kernel

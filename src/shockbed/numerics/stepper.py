@@ -18,13 +18,14 @@ import math
 
 import numpy as np
 
-from ._jit import kernel
-from .fluxes import riemann_flux
+from ._jit import inline_kernel, kernel
+from .fluxes import HLL, HLLC, hll, hllc, rusanov
 from .porosity_jump import NAIVE, naive_fluxes, well_balanced_fluxes
 from .reconstruction import hancock_predictor, limited_slope
-from .sources import (DRAG_NONE, ENERGY_PAPER, HEAT_ISOTHERMAL, HEAT_NONE, drag_rates,
-                      drag_velocity, equilibrium_temperature, exchange_temperatures,
-                      heat_conductance, log_viscosity)
+from .sources import (DRAG_NONE, ENERGY_PAPER, HEAT_ISOTHERMAL, HEAT_NONE, SOURCES_EXPLICIT,
+                      drag_factors, drag_rates, drag_step, drag_velocity,
+                      equilibrium_temperature, exchange_temperatures, heat_conductance,
+                      log_viscosity)
 
 BC_WALL = 0
 BC_TRANSMISSIVE = 1
@@ -43,50 +44,66 @@ NG = 2  # ghost cells on each side
 
 
 @kernel
+def _drag_half_step(u, alpha, beta, dt, decay, reach, method):
+    """Velocity after one drag half-step of length ``dt``."""
+    if method == SOURCES_EXPLICIT:
+        return drag_velocity(u, alpha, beta, dt, method)
+    return drag_step(u, beta, decay, reach)
+
+
+@kernel
 def _apply_sources(q0, q1, q2, tp, n_layer, h, eps, d, solid_capacity, drag, heat,
                    energy, method, ergun_a, ergun_b, gamma, r_gas, k_gas, nusselt):
     """Source step of length h in every porous cell: drag(h/2) heat(h) drag(h/2).
 
     The symmetric composition is second order in h, so that consecutive steps
-    can be merged.  Viscosity is frozen over the step (evaluated once).  The
-    isothermal level replaces the heat step by the equilibrium projection (a
-    projection composes with itself, so merging stays exact).
+    can be merged.  Density, viscosity and the drag rates are frozen over the
+    step (evaluated once), so the two exact drag half-steps share one
+    exponential.  The isothermal level replaces the heat step by the
+    equilibrium projection (a projection composes with itself, so merging
+    stays exact).
     """
     cv = r_gas / (gamma - 1.0)
     cp = cv + r_gas
+    half = 0.5 * h
+    # alpha scales as mu / rho (eq. [7]); beta does not depend on the state
+    alpha_unit, beta = drag_rates(1.0, 1.0, eps, d, drag, ergun_a, ergun_b)
+    alpha = 0.0
+    decay, reach = 1.0, 0.0
     for i in range(n_layer):
         m = q0[i]
         rho = m / eps
         u = q1[i] / m
         log_mu = log_viscosity((q2[i] / m - 0.5 * u * u) / cv)
         if drag != DRAG_NONE:
-            alpha, beta = drag_rates(rho, math.exp(log_mu), eps, d, drag, ergun_a, ergun_b)
-        for stage in range(3):
-            if stage == 1:
-                if heat == HEAT_NONE:
-                    continue
-                u = q1[i] / m
-                temp = (q2[i] / m - 0.5 * u * u) / cv
-                cg = m * cv
-                if heat == HEAT_ISOTHERMAL:
-                    t_new = equilibrium_temperature(temp, tp[i], cg, solid_capacity)
-                    tp[i] = t_new
-                else:
-                    k = heat_conductance(rho, u, log_mu, eps, d, cp, k_gas, nusselt)
-                    t_new, tp[i] = exchange_temperatures(temp, tp[i], cg, solid_capacity, k, h,
-                                                         method)
-                q2[i] += cg * (t_new - temp)
+            alpha = alpha_unit * math.exp(log_mu) / rho
+            if method != SOURCES_EXPLICIT:
+                decay, reach = drag_factors(alpha, half)
+            u_new = _drag_half_step(u, alpha, beta, half, decay, reach, method)
+            if energy == ENERGY_PAPER:
+                work = 0.5 * m * (u * u - u_new * u_new)
+                q2[i] += work
+                tp[i] -= work / solid_capacity
+            u = u_new
+        if heat != HEAT_NONE:
+            temp = (q2[i] / m - 0.5 * u * u) / cv
+            cg = m * cv
+            if heat == HEAT_ISOTHERMAL:
+                t_new = equilibrium_temperature(temp, tp[i], cg, solid_capacity)
+                tp[i] = t_new
             else:
-                if drag == DRAG_NONE:
-                    continue
-                u = q1[i] / m
-                u_new = drag_velocity(u, alpha, beta, 0.5 * h, method)
-                q1[i] = m * u_new
-                if energy == ENERGY_PAPER:
-                    # printed [4]-[5]: drag work -F.V added to the gas, taken from the solid
-                    work = 0.5 * m * (u * u - u_new * u_new)
-                    q2[i] += work
-                    tp[i] -= work / solid_capacity
+                k = heat_conductance(rho, u, log_mu, eps, d, cp, k_gas, nusselt)
+                t_new, tp[i] = exchange_temperatures(temp, tp[i], cg, solid_capacity, k, h,
+                                                     method)
+            q2[i] += cg * (t_new - temp)
+        if drag != DRAG_NONE:
+            u_new = _drag_half_step(u, alpha, beta, half, decay, reach, method)
+            if energy == ENERGY_PAPER:
+                work = 0.5 * m * (u * u - u_new * u_new)
+                q2[i] += work
+                tp[i] -= work / solid_capacity
+            u = u_new
+        q1[i] = m * u
 
 
 @kernel
@@ -96,18 +113,22 @@ def _primitives(q0, q1, q2, r, u, p, n, n_layer, eps, gamma, lo, hi):
     Returns (bad cell or -1, largest signal speed |u| + a).
     """
     smax = 0.0
+    inv_eps = 1.0 / eps
     for i in range(lo, hi):
-        phi = eps if i < n_layer else 1.0
-        rho = q0[i] / phi
-        vel = q1[i] / q0[i]
-        pres = (gamma - 1.0) * (q2[i] / phi - 0.5 * rho * vel * vel)
+        porous = i < n_layer
+        phi = eps if porous else 1.0
+        inv_phi = inv_eps if porous else 1.0
+        inv_q0 = 1.0 / q0[i]      # the one division per cell
+        rho = q0[i] * inv_phi
+        vel = q1[i] * inv_q0
+        pres = (gamma - 1.0) * (q2[i] - 0.5 * q1[i] * vel) * inv_phi
         if not (rho > 0.0 and pres > 0.0 and math.isfinite(vel)):
             return i, smax
         k = i + NG
         r[k] = rho
         u[k] = vel
         p[k] = pres
-        s = abs(vel) + math.sqrt(gamma * pres / rho)
+        s = abs(vel) + math.sqrt(gamma * pres * phi * inv_q0)
         if s > smax:
             smax = s
     return -1, smax
@@ -144,19 +165,29 @@ def _face_states(r, u, p, rlf, ulf, plf, rrf, urf, prf, k_hi, order, limiter, ha
     """
     for k in range(1, k_hi):
         rk, uk, pk = r[k], u[k], p[k]
-        if order == 1 or k == jump_cell or k == jump_cell + 1:
-            rlf[k], ulf[k], plf[k] = rk, uk, pk
-            rrf[k], urf[k], prf[k] = rk, uk, pk
-            continue
-        dr = limited_slope(limiter, rk - r[k - 1], r[k + 1] - rk)
-        du = limited_slope(limiter, uk - u[k - 1], u[k + 1] - uk)
-        dp = limited_slope(limiter, pk - p[k - 1], p[k + 1] - pk)
+        # selects, not branches, so that the loop vectorises
+        flat = (order == 1) | (k == jump_cell) | (k == jump_cell + 1)
+        dr = 0.0 if flat else limited_slope(limiter, rk - r[k - 1], r[k + 1] - rk)
+        du = 0.0 if flat else limited_slope(limiter, uk - u[k - 1], u[k + 1] - uk)
+        dp = 0.0 if flat else limited_slope(limiter, pk - p[k - 1], p[k + 1] - pk)
         a0, a1, a2, b0, b1, b2 = hancock_predictor(rk, uk, pk, dr, du, dp, half, gamma)
-        if a0 <= 0.0 or a2 <= 0.0 or b0 <= 0.0 or b2 <= 0.0:
-            # positivity fallback: first order in this cell
-            a0, a1, a2, b0, b1, b2 = rk, uk, pk, rk, uk, pk
-        rlf[k], ulf[k], plf[k] = a0, a1, a2
-        rrf[k], urf[k], prf[k] = b0, b1, b2
+        # positivity fallback: first order in this cell
+        bad = (a0 <= 0.0) | (a2 <= 0.0) | (b0 <= 0.0) | (b2 <= 0.0)
+        rlf[k] = rk if bad else a0
+        ulf[k] = uk if bad else a1
+        plf[k] = pk if bad else a2
+        rrf[k] = rk if bad else b0
+        urf[k] = uk if bad else b1
+        prf[k] = pk if bad else b2
+
+
+@inline_kernel
+def _store_flux(f0, f1, f2, f, a0, a1, a2, porous_faces, eps):
+    """Superficial flux of face f: the open-area flux times the face's porosity."""
+    phi = eps if f < porous_faces else 1.0
+    f0[f] = phi * a0
+    f1[f] = phi * a1
+    f2[f] = phi * a2
 
 
 @kernel
@@ -167,17 +198,28 @@ def _fluxes(rlf, ulf, plf, rrf, urf, prf, f0, f1, f2, f_hi, n, n_layer, eps, flu
     Returns (status of the jump solver, jump flux seen from the gas side).
     At the jump face ``f0..f2`` hold the flux seen from the layer side.
     """
+    # one loop per flux (the choice outside the loop, so that it vectorises); the
+    # jump face gets a plain flux here and its own below
+    porous_faces = n_layer if n_layer < n else n + 1   # faces f < porous_faces: phi = eps
+    if flux == HLLC:
+        for f in range(f_hi):
+            kl = f + NG - 1
+            a0, a1, a2 = hllc(rrf[kl], urf[kl], prf[kl], rlf[kl + 1], ulf[kl + 1], plf[kl + 1],
+                              gamma)
+            _store_flux(f0, f1, f2, f, a0, a1, a2, porous_faces, eps)
+    elif flux == HLL:
+        for f in range(f_hi):
+            kl = f + NG - 1
+            a0, a1, a2 = hll(rrf[kl], urf[kl], prf[kl], rlf[kl + 1], ulf[kl + 1], plf[kl + 1],
+                             gamma)
+            _store_flux(f0, f1, f2, f, a0, a1, a2, porous_faces, eps)
+    else:
+        for f in range(f_hi):
+            kl = f + NG - 1
+            a0, a1, a2 = rusanov(rrf[kl], urf[kl], prf[kl], rlf[kl + 1], ulf[kl + 1],
+                                 plf[kl + 1], gamma)
+            _store_flux(f0, f1, f2, f, a0, a1, a2, porous_faces, eps)
     has_jump = 0 < n_layer < n
-    for f in range(f_hi):
-        if has_jump and f == n_layer:
-            continue
-        phi = eps if min(f, n - 1) < n_layer else 1.0   # boundary faces: their cell's phi
-        kl = f + NG - 1
-        a0, a1, a2 = riemann_flux(flux, rrf[kl], urf[kl], prf[kl], rlf[kl + 1], ulf[kl + 1],
-                                  plf[kl + 1], gamma)
-        f0[f] = phi * a0
-        f1[f] = phi * a1
-        f2[f] = phi * a2
     if not has_jump or n_layer >= f_hi:
         return 0, 0.0, 0.0, 0.0
     kl = n_layer + NG - 1
