@@ -89,7 +89,7 @@ numerics_studies:
       - {sources: explicit}
     sod_cells: [100, 200, 400, 800, 1600, 3200, 6400]
     timing_repeats: 3           # runs shorter than repeat_below_s: fastest of this many
-    repeat_below_s: 2.0
+    repeat_below_s: 1.0         # longer runs are timed once: they cost the most
     timing_tie_tolerance: 0.25  # cost ratios within 25 % of 1 are ties (shared machine)
   stability:
     tv_growth_max: 0.25         # Sod: TV(v)/TV(v_exact) - 1 above this is oscillating
@@ -141,7 +141,7 @@ numerics_studies:
 model_studies:
   cells_per_mm: 2.0             # study grid (tests/test_hierarchy.py: same decisions as 4 cells/mm)
   materials: [N1, N2, N3, N4, N5]
-  depths_mm: [22, 37, 84, 138]  # figures 2-5's depths; figures 7-13 are judged on these
+  depths_mm: [10, 15, 22, 30, 37, 50, 65, 84, 100, 120, 138]   # every production depth
   levels:                       # the hierarchy, as scene overrides; `full` (the paper's model) is the reference
     full: {}
     adiabatic: {model.heat_exchange: none}
