@@ -31,6 +31,12 @@ def _davis_speeds(rl, ul, pl, rr, ur, pr, gamma):
 
 
 @inline_kernel
+def _pick(left, rl, ul, pl, rr, ur, pr):
+    """The left state if ``left``, else the right one (selects, not branches)."""
+    return (rl if left else rr, ul if left else ur, pl if left else pr)
+
+
+@inline_kernel
 def _upwind_if_supersonic(sl, sr, flux, rl, ul, pl, rr, ur, pr, gamma):
     """``flux``, or the physical flux of the upwind side when both waves leave one side.
 
@@ -38,9 +44,7 @@ def _upwind_if_supersonic(sl, sr, flux, rl, ul, pl, rr, ur, pr, gamma):
     one, which lets LLVM vectorise the face loop.
     """
     left = sl >= 0.0
-    rho = rl if left else rr
-    u = ul if left else ur
-    p = pl if left else pr
+    rho, u, p = _pick(left, rl, ul, pl, rr, ur, pr)
     g0, g1, g2 = euler_flux(rho, u, p, gamma)
     supersonic = left | (sr <= 0.0)
     return (g0 if supersonic else flux[0], g1 if supersonic else flux[1],
@@ -92,9 +96,7 @@ def hllc(rl, ul, pl, rr, ur, pr, gamma):
     mr = rr * (sr - ur)
     sm = (pr - pl + ul * ml - ur * mr) / (ml - mr)
     left = sm >= 0.0
-    rho = rl if left else rr
-    u = ul if left else ur
-    p = pl if left else pr
+    rho, u, p = _pick(left, rl, ul, pl, rr, ur, pr)
     s = sl if left else sr
     m = ml if left else mr
     p_star = p + m * (sm - u)

@@ -43,12 +43,19 @@ STATUS_MAX_STEPS = 3
 NG = 2  # ghost cells on each side
 
 
-@kernel
-def _drag_half_step(u, alpha, beta, dt, decay, reach, method):
-    """Velocity after one drag half-step of length ``dt``."""
+@inline_kernel
+def _drag_half_step(u, m, alpha, beta, dt, decay, reach, method, energy):
+    """One drag half-step of length ``dt``: the new velocity and the drag work.
+
+    The work is what the printed energy source ([4]-[5]) moves from the solid
+    to the gas, -F.V; 0 with the consistent source.
+    """
     if method == SOURCES_EXPLICIT:
-        return drag_velocity(u, alpha, beta, dt, method)
-    return drag_step(u, beta, decay, reach)
+        u_new = drag_velocity(u, alpha, beta, dt, method)
+    else:
+        u_new = drag_step(u, beta, decay, reach)
+    work = 0.5 * m * (u * u - u_new * u_new) if energy == ENERGY_PAPER else 0.0
+    return u_new, work
 
 
 @kernel
@@ -79,12 +86,9 @@ def _apply_sources(q0, q1, q2, tp, n_layer, h, eps, d, solid_capacity, drag, hea
             alpha = alpha_unit * math.exp(log_mu) / rho
             if method != SOURCES_EXPLICIT:
                 decay, reach = drag_factors(alpha, half)
-            u_new = _drag_half_step(u, alpha, beta, half, decay, reach, method)
-            if energy == ENERGY_PAPER:
-                work = 0.5 * m * (u * u - u_new * u_new)
-                q2[i] += work
-                tp[i] -= work / solid_capacity
-            u = u_new
+            u, work = _drag_half_step(u, m, alpha, beta, half, decay, reach, method, energy)
+            q2[i] += work
+            tp[i] -= work / solid_capacity
         if heat != HEAT_NONE:
             temp = (q2[i] / m - 0.5 * u * u) / cv
             cg = m * cv
@@ -97,13 +101,10 @@ def _apply_sources(q0, q1, q2, tp, n_layer, h, eps, d, solid_capacity, drag, hea
                                                      method)
             q2[i] += cg * (t_new - temp)
         if drag != DRAG_NONE:
-            u_new = _drag_half_step(u, alpha, beta, half, decay, reach, method)
-            if energy == ENERGY_PAPER:
-                work = 0.5 * m * (u * u - u_new * u_new)
-                q2[i] += work
-                tp[i] -= work / solid_capacity
-            u = u_new
-        q1[i] = m * u
+            u, work = _drag_half_step(u, m, alpha, beta, half, decay, reach, method, energy)
+            q2[i] += work
+            tp[i] -= work / solid_capacity
+            q1[i] = m * u
 
 
 @kernel
