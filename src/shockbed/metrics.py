@@ -26,6 +26,7 @@ from collections.abc import Iterable
 import numpy as np
 import pandas as pd
 import xarray as xr
+from numba import njit
 
 __all__ = [
     "reflection_metrics",
@@ -337,37 +338,57 @@ def _not_found(**extra) -> dict:
     return d
 
 
+@njit(cache=True)   # no fast-math: the same arithmetic, in the same order, as numpy
 def _longest_line(tb, yb, tol_abs, min_rise_abs, min_duration, min_points):
     """Longest window of (tb, yb) fitted by a rising line within ``tol_abs``.
 
-    Exhaustive over start/end pairs (vectorised over ends); ties go to the earliest
-    start. Returns (i, j) inclusive indices or None.
+    Exhaustive over start/end pairs: for each start, running sums give every
+    end's least-squares line, and ends are tried from the longest down, so the
+    first one whose line stays within ``tol_abs`` of all its points is that
+    start's best. Ties go to the earliest start. Returns inclusive indices
+    (i, j), or (-1, -1) when no window qualifies.
     """
     n_all = tb.size
-    best_len, best = -1.0, None
+    best_len, best_i, best_j = -1.0, -1, -1
+    x = np.empty(n_all)
+    y = np.empty(n_all)
+    sx = np.empty(n_all)
+    sy = np.empty(n_all)
+    sxx = np.empty(n_all)
+    sxy = np.empty(n_all)
     for i in range(n_all - min_points + 1):
-        if tb[-1] - tb[i] <= best_len:
+        if tb[n_all - 1] - tb[i] <= best_len:
             break                     # no later start can give a longer window
-        x = tb[i:] - tb[i]
-        y = yb[i:] - yb[i]
-        n = np.arange(1, x.size + 1, dtype=float)
-        sx, sy = np.cumsum(x), np.cumsum(y)
-        sxx, sxy = np.cumsum(x * x), np.cumsum(x * y)
-        den = n * sxx - sx * sx
-        with np.errstate(divide="ignore", invalid="ignore"):
-            b = np.where(den > 0, (n * sxy - sx * sy) / den, 0.0)
-        a = (sy - b * sx) / n
-        cand = np.flatnonzero((n >= min_points) & (den > 0) & (b > 0) & (x >= min_duration)
-                              & (b * x >= min_rise_abs) & (x > best_len))
-        if cand.size == 0:
-            continue
-        res = np.abs(y[None, :] - a[cand, None] - b[cand, None] * x[None, :])
-        res[np.arange(x.size)[None, :] > cand[:, None]] = 0.0   # outside each window
-        ok = cand[res.max(axis=1) <= tol_abs]
-        if ok.size:
-            m = int(ok[-1])
-            best_len, best = float(x[m]), (i, i + m)
-    return best
+        size = n_all - i
+        acc_x = acc_y = acc_xx = acc_xy = 0.0
+        for k in range(size):
+            x[k] = tb[i + k] - tb[i]
+            y[k] = yb[i + k] - yb[i]
+            acc_x += x[k]
+            acc_y += y[k]
+            acc_xx += x[k] * x[k]
+            acc_xy += x[k] * y[k]
+            sx[k], sy[k], sxx[k], sxy[k] = acc_x, acc_y, acc_xx, acc_xy
+        for m in range(size - 1, min_points - 2, -1):
+            if x[m] <= best_len:
+                break                 # shorter ends cannot beat the best either
+            n = float(m + 1)
+            den = n * sxx[m] - sx[m] * sx[m]
+            if not den > 0.0:
+                continue
+            b = (n * sxy[m] - sx[m] * sy[m]) / den
+            if not (b > 0.0 and x[m] >= min_duration and b * x[m] >= min_rise_abs):
+                continue
+            a = (sy[m] - b * sx[m]) / n
+            fits = True
+            for k in range(m + 1):
+                if not abs(y[k] - a - b * x[k]) <= tol_abs:
+                    fits = False
+                    break
+            if fits:
+                best_len, best_i, best_j = x[m], i, i + m
+                break
+    return best_i, best_j
 
 
 def _grow(resid, k, step, limit, band, patience=_MEDIAN_SAMPLES):
@@ -488,10 +509,9 @@ def linear_section(
     yb = ps[: nb * per].reshape(nb, per).mean(axis=1)
     bin_dt = float(tb[1] - tb[0])
     tol_abs = tol * amp + noise_k * sigma / math.sqrt(per)
-    win = _longest_line(tb, yb, tol_abs, min_rise * amp, min_duration, min_points=5)
-    if win is None:
+    ib, jb = _longest_line(tb, yb, tol_abs, min_rise * amp, min_duration, 5)
+    if ib < 0:
         return _not_found(amplitude_Pa=amp, arrival_s=t_a, tolerance_Pa=tol_abs)
-    ib, jb = win
 
     # stage 2 at sample resolution (indices into ts/ps)
     k_lo = max(ib * per - per, 0)
