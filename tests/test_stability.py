@@ -1,9 +1,9 @@
 """Stability study (issue 4): the expected failures and survivals of the methods.
 
 A regression in robustness fails here: MUSCL-Hancock above CFL 1, explicit sources
-beyond a stiffness of a few, the naive porosity jump at rest must fail or oscillate;
-the production CFL, exact sources at any stiffness, the well-balanced jump and the shock
-scene up to Ms = 3 must not.
+beyond a stiffness of a few, the naive porosity jump at rest must fail or oscillate, and
+superbee must drift on a long run; the production CFL, exact sources at any stiffness, the
+well-balanced jump, the shock scene up to Ms = 3 and MC on the long run must not.
 """
 
 from __future__ import annotations
@@ -146,3 +146,25 @@ def test_combine_writes_table_and_map(cfg, tmp_path):
     df = st.task("combine", {"parts": parts}, out, st.spec_combine(cfg, "note"))
     assert len(df) == 4 and list(pd.read_csv(out["csv"]).columns) == st.COLUMNS
     assert out["png"].stat().st_size > 0 and (tmp_path / "stability.pdf").exists()
+
+
+# ------------------------------------------------------------------ long runs
+def _g_trace(limiter):
+    """G pressure of a weak shock travelling 0.75 m and back (about 40k steps), and p5 - p1."""
+    from shockbed.scene import Scene
+    from shockbed.simulate import simulate
+
+    run = simulate(Scene().with_overrides({
+        "layer.material": "N2", "layer.depth_mm": 1.0, "geometry.column_mm": 750.0,
+        "output.t_end_ms": 3.5, "numerics.cells_per_mm": 8.0, "numerics.limiter": limiter}))
+    return run.pressure.sel(probe="G").values, run.attrs["p5"] - run.attrs["p1"]
+
+
+def test_superbee_drifts_on_long_runs_mc_does_not():
+    """Superbee passes the short Sod test but not a 40k-step run (README, work-precision):
+    its G trace leaves van Leer's by about 1 % of p5 - p1 while MC stays 500x closer."""
+    reference, scale = _g_trace("vanleer")
+    departure = {lim: float(np.mean(np.abs(_g_trace(lim)[0] - reference))) / scale
+                 for lim in ("superbee", "mc")}
+    assert departure["superbee"] > 5e-3, departure
+    assert departure["mc"] < 2e-4, departure
