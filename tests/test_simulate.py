@@ -1,7 +1,6 @@
 """Whole scenes: timing of the waves, reference levels, probes, output files, failures."""
 
 import json
-import os
 
 import numpy as np
 import pytest

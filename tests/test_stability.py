@@ -16,6 +16,8 @@ import pytest
 import yaml
 
 from shockbed import pipeline
+from shockbed.scene import Scene
+from shockbed.simulate import simulate
 from shockbed.studies import stability as st
 
 CONFIG = Path(__file__).resolve().parents[1] / "config" / "config.yaml"
@@ -150,10 +152,7 @@ def test_combine_writes_table_and_map(cfg, tmp_path):
 
 # ------------------------------------------------------------------ long runs
 def _g_trace(limiter):
-    """G pressure of a weak shock travelling 0.75 m and back (about 40k steps), and p5 - p1."""
-    from shockbed.scene import Scene
-    from shockbed.simulate import simulate
-
+    """G pressure of a weak shock travelling 0.75 m and back (about 19k steps), and p5 - p1."""
     run = simulate(Scene().with_overrides({
         "layer.material": "N2", "layer.depth_mm": 1.0, "geometry.column_mm": 750.0,
         "output.t_end_ms": 3.5, "numerics.cells_per_mm": 8.0, "numerics.limiter": limiter}))
@@ -161,7 +160,7 @@ def _g_trace(limiter):
 
 
 def test_superbee_drifts_on_long_runs_mc_does_not():
-    """Superbee passes the short Sod test but not a 40k-step run (README, work-precision):
+    """Superbee passes the short Sod test but not a 19k-step run (README, work-precision):
     its G trace leaves van Leer's by about 1 % of p5 - p1 while MC stays 500x closer."""
     reference, scale = _g_trace("vanleer")
     departure = {lim: float(np.mean(np.abs(_g_trace(lim)[0] - reference))) / scale

@@ -507,7 +507,6 @@ def linear_section(
         return _not_found(amplitude_Pa=amp, arrival_s=t_a)
     tb = ts[: nb * per].reshape(nb, per).mean(axis=1)
     yb = ps[: nb * per].reshape(nb, per).mean(axis=1)
-    bin_dt = float(tb[1] - tb[0])
     tol_abs = tol * amp + noise_k * sigma / math.sqrt(per)
     ib, jb = _longest_line(tb, yb, tol_abs, min_rise * amp, min_duration, 5)
     if ib < 0:

@@ -138,7 +138,7 @@ def _validated(data: dict) -> dict:
     return Scene.from_dict(data).to_dict()
 
 
-def scene_for(cfg: dict, material: str, depth_mm: float) -> dict:
+def scene_for(cfg: dict, material: str, depth_mm: float, overrides: dict | None = None) -> dict:
     """Scene dict of one run: the config's scene defaults with this layer.
 
     Parameters
@@ -149,14 +149,20 @@ def scene_for(cfg: dict, material: str, depth_mm: float) -> dict:
         Table 1 id, N1..N5.
     depth_mm : float
         Layer depth in mm.
+    overrides : dict, optional
+        Dotted scene fields on top (``{"numerics.cells_per_mm": 2.0}``): the studies'
+        grids, model levels and perturbations.
 
     Returns
     -------
     dict
         The full, validated scene (:meth:`shockbed.scene.Scene.to_dict`).
     """
+    from .scene import Scene
+
     layer = {"material": str(material), "depth_mm": float(depth_mm)}
-    return _validated(_merge(cfg["scene"], {"layer": layer}))
+    scene = Scene.from_dict(_merge(cfg["scene"], {"layer": layer}))
+    return scene.with_overrides(overrides or {}).to_dict()
 
 
 def sweep_diameters(cfg: dict) -> list[float]:

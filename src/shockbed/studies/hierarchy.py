@@ -128,26 +128,19 @@ def depths_for(cfg: dict, level: str) -> list[int]:
 def study_scene(cfg: dict, material: str, depth_mm: float, level: str) -> dict:
     """Scene dict of one study run: the production scene on the study grid, at ``level``."""
     from .. import pipeline
-    from ..scene import Scene
 
     levels = all_levels(cfg)
     if level not in levels:
         raise ValueError(f"model level {level!r} is not defined; choose one of {sorted(levels)}")
-    base = pipeline.scene_for(cfg, material, depth_mm)
-    sc = Scene.from_dict(base).with_overrides(
-        {"numerics.cells_per_mm": float(study_config(cfg)["cells_per_mm"]), **levels[level]})
-    return sc.to_dict()
+    return pipeline.scene_for(cfg, material, depth_mm, {
+        "numerics.cells_per_mm": float(study_config(cfg)["cells_per_mm"]), **levels[level]})
 
 
 def level_scene(cfg: dict, material: str, depth_mm: float, level: str) -> dict:
     """Scene dict of a production run at ``level`` (the production grid)."""
     from .. import pipeline
-    from ..scene import Scene
 
-    base = pipeline.scene_for(cfg, material, depth_mm)
-    if level == REFERENCE:
-        return base
-    return Scene.from_dict(base).with_overrides(all_levels(cfg)[level]).to_dict()
+    return pipeline.scene_for(cfg, material, depth_mm, all_levels(cfg)[level])
 
 
 # ------------------------------------------------------------------ comparison

@@ -28,7 +28,6 @@ the tube to within the threshold).
 from __future__ import annotations
 
 import math
-from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -85,14 +84,14 @@ def cases(cfg: dict) -> list[tuple[str, int]]:
 def scenes(cfg: dict, material: str, depth) -> dict:
     """The short and the full-tube scene of one case (dicts)."""
     from .. import pipeline
-    from ..scene import Scene
 
     st = study_config(cfg)
-    base = Scene.from_dict(pipeline.scene_for(cfg, material, float(depth))).with_overrides(
-        {"numerics.cells_per_mm": float(st["cells_per_mm"]), "output.t_end_ms": float(st["t_end_ms"])})
+    grid = {"numerics.cells_per_mm": float(st["cells_per_mm"]),
+            "output.t_end_ms": float(st["t_end_ms"])}
     geo = {f"geometry.{k}": v for k, v in st["geometry"].items()}
-    tube = base.with_overrides({"geometry.tube": "shock_tube", **geo})
-    return {"short": base.to_dict(), "tube": tube.to_dict()}
+    return {"short": pipeline.scene_for(cfg, material, float(depth), grid),
+            "tube": pipeline.scene_for(cfg, material, float(depth),
+                                       {**grid, "geometry.tube": "shock_tube", **geo})}
 
 
 def check(cfg: dict) -> None:

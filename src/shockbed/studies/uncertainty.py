@@ -22,7 +22,6 @@ input moves which metric most.
 from __future__ import annotations
 
 import math
-from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -79,12 +78,9 @@ def perturbations(cfg: dict, material: str) -> list[tuple[str, float, dict]]:
 def run_scene(cfg: dict, material: str, depth, overrides: dict) -> dict:
     """Scene dict of one uncertainty run (production scene, study grid, overrides)."""
     from .. import pipeline
-    from ..scene import Scene
 
-    uc = study_config(cfg)
-    base = Scene.from_dict(pipeline.scene_for(cfg, material, float(depth)))
-    return base.with_overrides({"numerics.cells_per_mm": float(uc["cells_per_mm"]),
-                                **overrides}).to_dict()
+    return pipeline.scene_for(cfg, material, float(depth), {
+        "numerics.cells_per_mm": float(study_config(cfg)["cells_per_mm"]), **overrides})
 
 
 def check(cfg: dict) -> None:

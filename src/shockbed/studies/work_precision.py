@@ -358,14 +358,13 @@ def study_scene(cfg: dict, material: str, cells_per_mm: float, numerics: dict) -
     numerics : dict
         Scheme fields (:attr:`Method.numerics`).
     """
-    from ..scene import Scene
+    from .. import pipeline
 
     wp = settings(cfg)
-    over = {"layer.material": material, "layer.depth_mm": float(wp["depth_mm"]),
-            "geometry.column_mm": float(wp["column_mm"]), "output.t_end_ms": float(wp["t_end_ms"]),
+    over = {"geometry.column_mm": float(wp["column_mm"]), "output.t_end_ms": float(wp["t_end_ms"]),
             "numerics.cells_per_mm": float(cells_per_mm)}
     over.update({f"numerics.{k}": v for k, v in numerics.items()})
-    return Scene.from_dict(cfg["scene"]).with_overrides(over).to_dict()
+    return pipeline.scene_for(cfg, material, float(wp["depth_mm"]), over)
 
 
 def _shock_speeds(scene: dict):
