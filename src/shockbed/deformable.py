@@ -1,0 +1,307 @@
+"""Run the deformable-skeleton kernel on any 1D problem: arrays in, arrays out.
+
+The level beyond the paper's computations (its section 3.1 model without
+assumptions 9-10): the grains move, drag and heat exchange act on the
+relative velocity, and the skeleton carries the intergranular stress of
+:func:`shockbed.numerics.skeleton.stress` when compressed beyond its
+initial packing.  The equations, the energy balance and the scheme are in
+the docstring of :mod:`shockbed.numerics.skeleton`.  Like
+:func:`shockbed.solver.run`, this is the layer the verification tests call
+directly; scenes come on top of it.
+"""
+
+from __future__ import annotations
+
+import inspect
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from . import gas
+from .numerics import skeleton as kernel
+from .numerics.fluxes import FLUX_CODES
+from .numerics.reconstruction import LIMITER_CODES
+from .numerics.sources import DRAG_CODES, HEAT_CODES, NUSSELT_CODES
+from .numerics.stepper import BC_TRANSMISSIVE, BC_WALL
+from .scene import Model, Numerics
+from .solver import SimulationError
+
+PHI_MAX = 0.64
+"""Limit packing of the stress law: random close packing of equal spheres
+(Scott & Kilgour 1969, J. Phys. D 2; Torquato, Truskett & Debenedetti 2000,
+PRL 84: 0.64).  The stress diverges there."""
+
+DEFAULT_WAVE_SPEED = 200.0
+"""Default dry-skeleton wave speed c_s in m/s (``model.skeleton_wave_speed``).
+An assumption: see :mod:`shockbed.numerics.skeleton` and the docs for the
+sources and the uncertainty (a factor of about 2)."""
+
+BCS = {"wall": BC_WALL, "transmissive": BC_TRANSMISSIVE}
+
+
+@dataclass(frozen=True)
+class Skeleton:
+    """The grains in the cells next to the end-wall.
+
+    Parameters
+    ----------
+    n_cells : int
+        Cells carrying grains (0 .. n_cells-1; all cells: a closed porous box).
+    phi : float or array_like
+        Initial solid volume fraction 1 - eps (per cell or uniform).
+    d : float
+        Grain diameter in m.
+    rho_p : float
+        Grain density in kg/m^3.
+    solid_cp : float
+        Grain heat capacity in J/(kg K).
+    wave_speed : float
+        Dry-skeleton wave speed c_s at the reference packing, m/s.
+    phi0 : float, optional
+        Reference packing of the stress law (zero stress at or looser than
+        it); default the largest initial phi.
+    phi_max : float
+        Limit packing of the law.
+    """
+
+    n_cells: int
+    phi: object
+    d: float
+    rho_p: float
+    solid_cp: float
+    wave_speed: float = DEFAULT_WAVE_SPEED
+    phi0: float | None = None
+    phi_max: float = PHI_MAX
+
+    def phi_array(self):
+        return np.array(self.phi, dtype=float) * np.ones(self.n_cells)
+
+    @property
+    def reference(self) -> float:
+        return float(self.phi0 if self.phi0 is not None else np.max(self.phi_array()))
+
+
+@dataclass
+class DeformableResult:
+    """Final state, probe samples, end-wall samples and cost of one run."""
+
+    rho: np.ndarray
+    u: np.ndarray
+    p: np.ndarray
+    phi: np.ndarray
+    v: np.ndarray
+    solid_T: np.ndarray
+    sigma: np.ndarray
+    conserved: tuple               # q0, q1, q2 (gas; mixture energy in the layer), s0, s1, s2
+    samples: np.ndarray            # (n_probes, 3, n_samples): p, T, u of the gas
+    wall: np.ndarray               # (3, n_samples): T5 = p + sigma, sigma, eps at the end-wall
+    sample_times: np.ndarray
+    field: np.ndarray              # (n_field_times, n_field_x) gas pressure
+    field_eps: np.ndarray          # the same for the porosity
+    field_times: np.ndarray
+    field_x: np.ndarray
+    steps: int
+    substeps: int                  # grain steps (>= steps when sub-cycled)
+    impulse: np.ndarray            # momentum through the end-wall, the far end; lid on grains
+    lid_contacts: int
+    chokes: int
+    wall_time_s: float
+    compile_s: float = 0.0
+    extra: dict = field(default_factory=dict)
+
+
+def check_options(model: Model, numerics: Numerics):
+    """Refuse the options the deformable level does not implement (one line each)."""
+    if model.energy_source != "consistent":
+        raise ValueError(f"model.energy_source = {model.energy_source!r}: the deformable skeleton "
+                         f"implements 'consistent' only (drag work goes to the grains, "
+                         f"dissipation to the gas)")
+    if numerics.sources != "exact":
+        raise ValueError(f"numerics.sources = {numerics.sources!r}: the deformable skeleton "
+                         f"uses 'exact' source steps only")
+    if numerics.time_integration != "hancock":
+        raise ValueError(f"numerics.time_integration = {numerics.time_integration!r}: the "
+                         f"deformable skeleton uses 'hancock' only")
+    if numerics.interface != "wellbalanced":
+        raise ValueError(f"numerics.interface = {numerics.interface!r}: the deformable "
+                         f"skeleton uses 'wellbalanced' only")
+
+
+_T_STOP = list(inspect.signature(kernel.advance.py_func).parameters).index("t_stop")
+
+
+def _compile(args):
+    if kernel.advance.signatures:
+        return 0.0
+    start = time.perf_counter()
+    dry = [a.copy() if isinstance(a, np.ndarray) else a for a in args]
+    dry[_T_STOP] = 0.0
+    kernel.advance(*dry)
+    return time.perf_counter() - start
+
+
+def initial_conserved(rho, u, p, skeleton: Skeleton, solid_v=None, solid_T=None,
+                      gamma=gas.GAMMA, r_gas=gas.R_AIR):
+    """Conserved arrays of the kernel from primitive states (see :func:`run`)."""
+    rho = np.array(rho, dtype=float)
+    n = rho.size
+    u = np.array(u, dtype=float) * np.ones(n)
+    p = np.array(p, dtype=float) * np.ones(n)
+    ns = skeleton.n_cells
+    phi = skeleton.phi_array()
+    v = np.zeros(ns) if solid_v is None else np.array(solid_v, dtype=float) * np.ones(ns)
+    tp = (p[:ns] / (rho[:ns] * r_gas) if solid_T is None
+          else np.array(solid_T, dtype=float) * np.ones(ns))
+    eps = np.ones(n)
+    eps[:ns] = 1.0 - phi
+    q0 = eps * rho
+    q1 = q0 * u
+    q2 = eps * (p / (gamma - 1.0) + 0.5 * rho * u * u)
+    s0 = phi.copy()
+    s1 = skeleton.rho_p * phi * v
+    s2 = skeleton.rho_p * skeleton.solid_cp * phi * tp
+    modulus = skeleton.rho_p * skeleton.wave_speed ** 2
+    elastic = np.array([kernel.elastic_energy(f, skeleton.reference, skeleton.phi_max, modulus)
+                        for f in phi])
+    q2[:ns] += 0.5 * s1 * v + elastic
+    return q0, q1, q2, s0, s1, s2
+
+
+def run(rho, u, p, dx, t_end, *, skeleton: Skeleton, solid_v=None, solid_T=None,
+        model: Model = Model(), numerics: Numerics = Numerics(), bc_right="transmissive",
+        probe_cells=(), probe_weights=(), sample_t0=0.0, sample_dt=None,
+        field_stride=0, field_t0=0.0, field_dt=None, field_cells=None, max_steps=10_000_000,
+        max_sub=64, gamma=gas.GAMMA, r_gas=gas.R_AIR, skip_uniform=True):
+    """Advance gas and grains to ``t_end`` with the compiled loop.
+
+    Parameters
+    ----------
+    rho, u, p : array_like
+        Initial gas state per cell (interstitial velocity in the layer).
+    dx, t_end : float
+        Cell size (m) and end time (s).
+    skeleton : Skeleton
+        The grains next to the end-wall (the left boundary, a wall).
+    solid_v, solid_T : array_like, optional
+        Initial grain velocity (default 0) and temperature (default: the gas's).
+    model, numerics : Model, Numerics
+        Options as in a scene (see :func:`check_options` for what is refused).
+    bc_right : {"wall", "transmissive"}
+        Far boundary (of the grains too when they fill the domain).
+    probe_cells, probe_weights, sample_t0, sample_dt :
+        Gas probes as in :func:`shockbed.solver.run`; the end-wall values are
+        sampled on the same grid.
+    field_stride, field_t0, field_dt, field_cells :
+        Pressure and porosity fields every ``field_stride`` cells (0: off).
+    max_steps, max_sub : int
+        Safety limits: steps, grain sub-cycles per gas step.
+    skip_uniform : bool
+        Leave the undisturbed far gas out of the update (exact).
+
+    Returns
+    -------
+    DeformableResult
+
+    Raises
+    ------
+    SimulationError
+        Non-physical gas, porosity leaving (0, 1), packing beyond the law's
+        limit (with time, cell, position and state), or supersonic flow at
+        the layer surface.
+    ValueError
+        Bad arguments or options this level does not implement.
+    """
+    check_options(model, numerics)
+    rho = np.array(rho, dtype=float)
+    n = rho.size
+    ns = int(skeleton.n_cells)
+    if not 1 <= ns <= n:
+        raise ValueError(f"skeleton.n_cells = {ns} must be in [1, {n}]")
+    if bc_right not in BCS:
+        raise ValueError(f"bc_right = {bc_right!r}; choose one of {sorted(BCS)}")
+    phi = skeleton.phi_array()
+    ref = skeleton.reference
+    if not (np.all(phi > 0.0) and ref < skeleton.phi_max and np.all(phi < skeleton.phi_max)):
+        raise ValueError(f"skeleton packing 1 - eps = {ref:.4g} must lie in (0, phi_max = "
+                         f"{skeleton.phi_max:g}) (the stress law's limit packing)")
+    if not skeleton.wave_speed > 0.0:
+        raise ValueError(f"skeleton.wave_speed = {skeleton.wave_speed!r} must be > 0 m/s")
+    q0, q1, q2, s0, s1, s2 = initial_conserved(rho, u, p, skeleton, solid_v, solid_T, gamma,
+                                               r_gas)
+
+    n_probes = len(probe_cells)
+    if sample_dt is None:
+        n_samples, sample_dt = 0, 1.0
+    else:
+        n_samples = int(np.floor((t_end - sample_t0) / sample_dt * (1 + 1e-12))) + 1
+    samples = np.zeros((n_probes, 3, max(n_samples, 0)))
+    wall = np.zeros((3, max(n_samples, 0)))
+    if field_stride and field_dt:
+        n_fx = min(n, field_cells or n) // field_stride
+        n_ft = int(np.floor((t_end - field_t0) / field_dt * (1 + 1e-12))) + 1
+    else:
+        field_stride, field_dt, n_fx, n_ft = 1, 1.0, 0, 0
+    field_p = np.zeros((n_ft, n_fx))
+    field_e = np.zeros((n_ft, n_fx))
+    impulse = np.zeros(4)
+
+    args = [q0, q1, q2, s0, s1, s2, ns, float(dx), float(t_end), float(numerics.cfl),
+            gamma, r_gas, gas.K_AIR, FLUX_CODES[numerics.flux], int(numerics.order),
+            LIMITER_CODES[numerics.limiter], float(skeleton.d), float(skeleton.rho_p),
+            float(skeleton.solid_cp), ref, float(skeleton.phi_max), float(skeleton.wave_speed),
+            DRAG_CODES[model.drag], HEAT_CODES[model.heat_exchange], float(model.ergun_A),
+            float(model.ergun_B), NUSSELT_CODES[model.nusselt_floor], BCS[bc_right],
+            int(max_sub), np.asarray(probe_cells, dtype=np.int64),
+            np.asarray(probe_weights, dtype=float), float(sample_t0), float(sample_dt), samples,
+            wall, int(field_stride), float(field_t0), float(field_dt), field_p, field_e,
+            int(max_steps), bool(skip_uniform), impulse]
+    compile_s = _compile(args)
+    start = time.perf_counter()
+    status, steps, t, bad, chokes, contacts = kernel.advance(*args)
+    wall_s = time.perf_counter() - start
+
+    eps = np.ones(n)
+    eps[:ns] = 1.0 - s0
+    v = s1 / (skeleton.rho_p * s0)
+    modulus = skeleton.rho_p * skeleton.wave_speed ** 2
+    energy = q2.copy()
+    energy[:ns] -= 0.5 * s1 * v + np.array(
+        [kernel.elastic_energy(f, ref, skeleton.phi_max, modulus) for f in s0])
+    rho_f = q0 / eps
+    u_f = q1 / q0
+    p_f = (gamma - 1.0) * (energy / eps - 0.5 * rho_f * u_f ** 2)
+    if status != kernel.STATUS_OK:
+        _raise(status, t, steps, bad, dx, ns, rho_f, u_f, p_f, s0, v, skeleton, max_steps, t_end)
+    sigma = np.array([kernel.stress(f, ref, skeleton.phi_max, modulus) for f in s0])
+    centres = (np.arange(n) + 0.5) * dx
+    return DeformableResult(
+        rho=rho_f, u=u_f, p=p_f, phi=s0.copy(), v=v, solid_T=s2 / (skeleton.rho_p *
+        skeleton.solid_cp * s0), sigma=sigma, conserved=(q0, q1, q2, s0, s1, s2),
+        samples=samples, wall=wall, sample_times=sample_t0 + sample_dt * np.arange(n_samples),
+        field=field_p, field_eps=field_e, field_times=field_t0 + field_dt * np.arange(n_ft),
+        field_x=centres[field_stride // 2::field_stride][:n_fx], steps=int(steps),
+        substeps=int(impulse[3]), impulse=impulse[:3].copy(), lid_contacts=int(contacts),
+        chokes=int(chokes), wall_time_s=wall_s, compile_s=compile_s)
+
+
+def _raise(status, t, steps, bad, dx, ns, rho, u, p, phi, v, skeleton, max_steps, t_end):
+    if status == kernel.STATUS_MAX_STEPS:
+        raise SimulationError(f"max_steps = {max_steps} reached at t = {t:.6e} s of {t_end:.6e} s")
+    if status == kernel.STATUS_JUMP_UNSUPPORTED:
+        raise SimulationError(f"supersonic flow at the layer surface (face {bad}, x = "
+                              f"{bad * dx:.6g} m) at t = {t:.6e} s: the well-balanced jump solver "
+                              f"handles subsonic and choked entry only")
+    where = f"in cell {bad} (x = {(bad + 0.5) * dx:.6g} m, {'layer' if bad < ns else 'gas'})"
+    if status == kernel.STATUS_PACKING:
+        raise SimulationError(
+            f"packing out of range at t = {t:.6e} s (step {steps}) {where}: solid fraction "
+            f"1 - eps = {phi[bad]:.6g} left (0, {skeleton.phi_max:g}) (eps must stay in (0, 1) "
+            f"and the packing below the stress law's limit); grain velocity {v[bad]:.6g} m/s, "
+            f"gas p = {p[bad]:.6g} Pa; try a smaller numerics.cfl or a stiffer skeleton")
+    solid = (f", solid fraction {phi[bad]:.6g}, grain velocity {v[bad]:.6g} m/s"
+             if bad < ns else "")
+    raise SimulationError(
+        f"non-physical state at t = {t:.6e} s (step {steps}) {where}: rho = {rho[bad]:.6g} "
+        f"kg/m3, u = {u[bad]:.6g} m/s, p = {p[bad]:.6g} Pa{solid}; try a smaller numerics.cfl "
+        f"or a finer grid")
