@@ -165,6 +165,17 @@ def initial_conserved(rho, u, p, skeleton: Skeleton, solid_v=None, solid_T=None,
     elastic = np.array([kernel.elastic_energy(f, skeleton.reference, skeleton.phi_max, modulus)
                         for f in phi])
     q2[:ns] += 0.5 * s1 * v + elastic
+    # nudge the layer energy by ulps until the kernel's pressure is the given one to the
+    # last bit (else a state at rest across the surface is off by an ulp and moves)
+    e_layer = eps[:ns]
+    for _ in range(8):
+        eint = q2[:ns] - 0.5 * s1 * v - elastic - 0.5 * q1[:ns] * (q1[:ns] / q0[:ns])
+        derived = (gamma - 1.0) * eint * (1.0 / e_layer)   # as the kernel computes it
+        off = derived != p[:ns]
+        if not off.any():
+            break
+        q2[:ns] = np.where(off, np.nextafter(q2[:ns], np.where(derived < p[:ns], np.inf, -np.inf)),
+                           q2[:ns])
     return q0, q1, q2, s0, s1, s2
 
 

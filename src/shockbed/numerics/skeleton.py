@@ -129,8 +129,9 @@ def _layer_primitives(q0, q1, q2, s0, s1, s2, r, u, p, ph, vs, sg, tps, n_solid,
         vel = q1[i] / q0[i]
         eint = q2[i] - 0.5 * s1[i] * v - elastic_energy(phi, phi0, phi_max, modulus) \
             - 0.5 * q1[i] * vel
-        rho = q0[i] / eps
-        pres = (gamma - 1.0) * eint / eps
+        inv = 1.0 / eps      # explicit, so that the driver can reproduce p to the bit
+        rho = q0[i] * inv
+        pres = (gamma - 1.0) * eint * inv
         if not (rho > 0.0 and pres > 0.0 and math.isfinite(vel) and math.isfinite(v)):
             return STATUS_NONPHYSICAL, i, s_gas, s_solid
         k = i + NG
@@ -225,6 +226,20 @@ def _gas_nozzle_terms(r, u, p, ph, vs, dph, dvs, rlf, plf, rrf, prf, n_solid, ha
             rrf[k] = b
             plf[k] = c
             prf[k] = d
+
+
+@kernel
+def _wall_face_states(rlf, ulf, plf, rrf, urf, prf, n, n_solid, bc_right):
+    """Ghost face states at the end-wall (and the far end when grains fill the domain).
+
+    The moving-porosity terms change the face states of the first cell, so
+    the ghost's must be its mirror again, or gas would cross the wall.
+    """
+    rrf[NG - 1], urf[NG - 1], prf[NG - 1] = rlf[NG], -ulf[NG], plf[NG]
+    if n_solid == n:
+        k = NG + n - 1
+        sign = -1.0 if bc_right == BC_WALL else 1.0
+        rlf[k + 1], ulf[k + 1], plf[k + 1] = rrf[k], sign * urf[k], prf[k]
 
 
 @kernel
@@ -490,6 +505,7 @@ def advance(q0, q1, q2, s0, s1, s2, n_solid, dx, t_stop, cfl, gamma, r_gas, k_ga
     pf = np.zeros(n_solid + 1)
     pc = np.zeros(n_solid)
     epsf = np.zeros(n_solid + 1)
+    g1 = np.zeros(n_solid + 1)     # momentum flux per open area at the layer's faces
     phf_sum = np.zeros(n_solid + 1)
     ef_sum = np.zeros(n_solid + 1)
     mf_sum = np.zeros(2)
@@ -520,6 +536,7 @@ def advance(q0, q1, q2, s0, s1, s2, n_solid, dx, t_stop, cfl, gamma, r_gas, k_ga
         return status, 0, 0.0, bad, 0, 0
     s_far = abs(u[NG + n - 1]) + math.sqrt(gamma * p[NG + n - 1] / r[NG + n - 1])
     far0, far1, far2 = q0[n - 1], q1[n - 1], q2[n - 1]
+    far_flux = far1 * u[NG + n - 1] + p[NG + n - 1]   # momentum flux of the far gas
     skipping = skip_uniform and bc_right == BC_TRANSMISSIVE and has_top
     extent = _disturbed_extent(q0, q1, q2, n, far0, far1, far2) if skipping else n
     extent = max(extent, n_solid)
@@ -612,6 +629,7 @@ def advance(q0, q1, q2, s0, s1, s2, n_solid, dx, t_stop, cfl, gamma, r_gas, k_ga
                      gamma, jump_cell)
         _gas_nozzle_terms(r, u, p, ph, vs, dph, dvs, rlf, plf, rrf, prf, n_solid, 0.5 * c,
                           gamma, jump_cell)
+        _wall_face_states(rlf, ulf, plf, rrf, urf, prf, n, n_solid, bc_right)
         for i in range(n_solid):
             k = i + NG
             flat = order == 1 or (has_top and i == n_solid - 1)
@@ -623,6 +641,7 @@ def advance(q0, q1, q2, s0, s1, s2, n_solid, dx, t_stop, cfl, gamma, r_gas, k_ga
         # the layer surface: the well-balanced jump between the top cell and the gas
         eps_top = 1.0 - ph[NG + n_solid - 1]
         top_force = 0.0
+        top_gas = 0.0
         j0, j1, j2, a0, a1, a2 = 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
         if has_top:
             kl = n_solid + NG - 1
@@ -633,8 +652,12 @@ def advance(q0, q1, q2, s0, s1, s2, n_solid, dx, t_stop, cfl, gamma, r_gas, k_ga
                 return STATUS_JUMP_UNSUPPORTED, steps, t, n_solid, chokes, contacts
             chokes += jstat
             pt = pc[n_solid - 1]
+            # the top cell's momentum flux minus eps p_i; exactly 0 at rest (as the jump
+            # solver's own rest branch: a fused a1 - eps pt would leave a1's rounding error)
+            at_rest = urf[kl] == 0.0 and ulf[kl + 1] == 0.0 and prf[kl] == plf[kl + 1]
+            top_gas = 0.0 if at_rest else a1 - eps_top * pt
             # force of the gas on the top grains: phi_top p_i minus the jump's reaction
-            top_force = (a1 - eps_top * pt) - (j1 - pt)
+            top_force = top_gas - (j1 - pt)
             pf[n_solid] = pt
 
         # grains, sub-cycled with the gas pressure frozen
@@ -665,6 +688,7 @@ def advance(q0, q1, q2, s0, s1, s2, n_solid, dx, t_stop, cfl, gamma, r_gas, k_ga
         for f in range(min(n_solid + 1, top_face)):
             e = 1.0 - phf_sum[f]
             epsf[f] = e
+            g1[f] = f1[f]
             f0[f] *= e
             f1[f] *= e
             f2[f] *= e
@@ -676,7 +700,7 @@ def advance(q0, q1, q2, s0, s1, s2, n_solid, dx, t_stop, cfl, gamma, r_gas, k_ga
         # mixture momentum through the end-wall and the far end (wall forces)
         impulse[0] += dt * (f1[0] + mf_sum[0] + phf_sum[0] * pf[0])
         if has_top:
-            impulse[1] += dt * f1[n]
+            impulse[1] += dt * (f1[n] if m == n else far_flux)
             impulse[2] += dt * mf_sum[1]
         else:
             impulse[1] += dt * (f1[n] + mf_sum[1] + phf_sum[n] * pf[n])
@@ -688,7 +712,9 @@ def advance(q0, q1, q2, s0, s1, s2, n_solid, dx, t_stop, cfl, gamma, r_gas, k_ga
             if i < n_solid:
                 pi = pc[i]
                 q0[i] -= c * (f0[i + 1] - lo0)
-                q1[i] -= c * ((f1[i + 1] - epsf[i + 1] * pi) - (lo1 - epsf[i] * pi))
+                # eps_f (F - p_i): exactly 0 at rest whatever eps_f
+                up = top_gas if (has_top and i == n_solid - 1) else epsf[i + 1] * (g1[i + 1] - pi)
+                q1[i] -= c * (up - epsf[i] * (g1[i] - pi))
                 q2[i] -= c * (f2[i + 1] + ef_sum[i + 1] - lo2 - ef_sum[i])
             else:
                 q0[i] -= c * (f0[i + 1] - lo0)

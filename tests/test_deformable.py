@@ -1,0 +1,292 @@
+"""Verification of the deformable-skeleton level (shockbed.deformable, numerics.skeleton).
+
+Rest states, round-off conservation in a closed box, the linear skeleton wave
+and its observed order, Biot's dispersion of the fast and slow waves, the
+Rankine-Hugoniot compaction front, the rigid limit and the stops on a bad
+packing.
+"""
+
+import numpy as np
+import pytest
+
+from shockbed import gas
+from shockbed.deformable import PHI_MAX, Skeleton, run
+from shockbed.numerics import skeleton as sk
+from shockbed.scene import Model, Numerics, Scene
+from shockbed.simulate import _initial_state, domain, first_sample, probe_layout, simulate
+from shockbed.solver import SimulationError
+
+P0, T0 = 1.0e5, 293.0
+RHO0 = P0 / (gas.R_AIR * T0)
+NO_SOURCES = Model(drag="none", heat_exchange="none")
+RHO_P, CP_S, D = 960.0, 775.0, 1.67e-3     # N2's grains
+
+
+def test_stress_law_slope_energy_and_limit():
+    phi0, c_s = 0.54, 200.0
+    m0 = RHO_P * c_s ** 2
+    assert sk.stress(phi0, phi0, PHI_MAX, m0) == 0.0 and sk.stress(0.5, phi0, PHI_MAX, m0) == 0.0
+    h = 1e-7
+    assert sk.stress(phi0 + h, phi0, PHI_MAX, m0) / h == pytest.approx(m0, rel=1e-5)
+    assert sk.skeleton_speed(phi0 + 1e-12, phi0, PHI_MAX, c_s) == pytest.approx(c_s, rel=1e-9)
+    assert sk.stress(PHI_MAX - 1e-9, phi0, PHI_MAX, m0) > 1e3 * sk.stress(0.6, phi0, PHI_MAX, m0)
+    # d(rho_p phi e_s)/dphi = rho_p e_s + sigma / phi, with rho_p phi e_s = elastic_energy
+    for phi in (0.5401, 0.55, 0.6, 0.63):
+        e = sk.elastic_energy(phi, phi0, PHI_MAX, m0)
+        de = (sk.elastic_energy(phi + 1e-7, phi0, PHI_MAX, m0)
+              - sk.elastic_energy(phi - 1e-7, phi0, PHI_MAX, m0)) / 2e-7
+        assert de == pytest.approx(e / phi + sk.stress(phi, phi0, PHI_MAX, m0) / phi, rel=1e-6)
+
+
+def _layer_at_rest(phi, n=160, model=Model(), t_end=2e-3):
+    ns = len(phi)
+    skel = Skeleton(ns, phi, D, RHO_P, CP_S, 200.0, phi0=0.54)
+    return run(np.full(n, RHO0), np.zeros(n), np.full(n, P0), 1e-3, t_end, skeleton=skel,
+               model=model, solid_T=T0)
+
+
+def test_uniform_layer_in_uniform_gas_stays_at_rest_exactly():
+    res = _layer_at_rest(np.full(60, 0.54))
+    assert res.steps > 500
+    assert np.all(res.u == 0.0) and np.all(res.v == 0.0) and np.all(res.phi == 0.54)
+    assert np.all(res.p == res.p[0])
+
+
+def test_nonuniform_porosity_at_uniform_pressure_stays_at_rest():
+    # loose everywhere (sigma = 0) but with strong porosity gradients and a surface jump
+    x = np.arange(60)
+    phi = 0.45 + 0.05 * np.sin(0.4 * x) * (x > 10) + 0.03 * (x < 20)   # <= 0.53 < phi0
+    res = _layer_at_rest(phi)
+    # round-off only: p = (gamma-1) E / eps rounds differently in each cell
+    assert np.max(np.abs(res.u)) < 1e-10 and np.max(np.abs(res.v)) < 1e-11
+    assert np.max(np.abs(res.p / P0 - 1.0)) < 1e-13
+    assert np.max(np.abs(res.phi - phi)) < 1e-15
+
+
+@pytest.fixture(scope="module")
+def closed_box():
+    n = 120
+    x = (np.arange(n) + 0.5) / n
+    p = P0 * (1.0 + 0.8 * np.exp(-((x - 0.3) / 0.05) ** 2))
+    rho = p / (gas.R_AIR * T0)
+    phi = 0.54 + 0.004 * np.exp(-((x - 0.7) / 0.08) ** 2)      # compressed bump
+    skel = Skeleton(n, phi, 0.45e-3, 7410.0, 449.0, 300.0, phi0=0.54)
+    v0 = 0.5 * np.sin(6.0 * x)
+    state = dict(rho=rho, u=np.zeros(n), p=p, skeleton=skel, solid_v=v0, solid_T=T0 + 20.0 * x)
+    return n, 1e-3, state
+
+
+def test_closed_box_conserves_each_mass_momentum_and_energy(closed_box):
+    n, dx, state = closed_box
+    from shockbed.deformable import initial_conserved
+
+    q0, q1, q2, s0, s1, s2 = initial_conserved(state["rho"], state["u"], state["p"],
+                                               state["skeleton"], state["solid_v"],
+                                               state["solid_T"])
+    res = run(state["rho"], state["u"], state["p"], dx, 3e-3, skeleton=state["skeleton"],
+              solid_v=state["solid_v"], solid_T=state["solid_T"], bc_right="wall",
+              model=Model(drag="ergun", heat_exchange="colburn", nusselt_floor="2"))
+    e0, e1, e2, t0, t1, t2 = res.conserved
+    assert res.steps > 1000
+    assert abs(e0.sum() / q0.sum() - 1) < 1e-14 and abs(t0.sum() / s0.sum() - 1) < 1e-14
+    # momentum: the change equals the wall impulses (the walls push on gas and grains)
+    left, right, _ = res.impulse
+    change = (e1.sum() + t1.sum() - q1.sum() - s1.sum()) * dx
+    assert abs(change + right - left) < 1e-13 * abs(left)
+    assert abs(change) > 1e-4 * abs(left)            # the walls did act
+    # energy: gas + grain kinetic + elastic (q2) + solid thermal (s2); heat did move
+    assert abs((e2.sum() + t2.sum()) / (q2.sum() + s2.sum()) - 1) < 1e-14
+    assert abs(t2.sum() - s2.sum()) > 1e-6 * s2.sum() * 1e-3
+
+
+def _coupled_speed(phi, c_s, rho=RHO0, p=P0):
+    """Root near c_s of (c^2 - a^2)(c^2 - c_s^2) = delta a^2 c^2 (linear waves, no drag)."""
+    a2 = gas.GAMMA * p / rho
+    delta = rho * phi / (RHO_P * (1 - phi))
+    b = a2 + c_s ** 2 + delta * a2
+    roots = np.sqrt([(b - np.sqrt(b * b - 4 * a2 * c_s ** 2)) / 2,
+                     (b + np.sqrt(b * b - 4 * a2 * c_s ** 2)) / 2])
+    return roots[np.argmin(abs(roots - c_s))]
+
+
+def _skeleton_wave(cells_per_m, t_end=1.2e-3, length=0.6, c_s=200.0):
+    """A right-going linear skeleton pulse (eigenvector of the coupled system, drag off)."""
+    n = int(round(length * cells_per_m))
+    dx = length / n
+    x = (np.arange(n) + 0.5) * dx
+    phi0, base = 0.54, 0.54 + 2e-5
+    c_b = sk.skeleton_speed(base, phi0, PHI_MAX, c_s)
+    c = _coupled_speed(base, c_b)
+    shape = lambda xx: 1e-6 * np.exp(-((xx - 0.15) / 0.03) ** 2)
+    dphi = shape(x)
+    v = c * dphi / base
+    dp = RHO_P * (c * c - c_b * c_b) * v / c
+    u = dp / (RHO0 * c)
+    rho = RHO0 + dp / (gas.GAMMA * P0 / RHO0)
+    skel = Skeleton(n, base + dphi, D, RHO_P, CP_S, c_s, phi0=phi0)
+    res = run(rho, u, P0 + dp, dx, t_end, skeleton=skel, solid_v=v, solid_T=T0,
+              model=NO_SOURCES, bc_right="transmissive")
+    return x, res.phi - base, shape(x - c * t_end), c, c_b
+
+
+def test_linear_skeleton_wave_speed_and_observed_order():
+    errors = []
+    for cells in (500, 1000, 2000):
+        x, dphi, exact, c, c_b = _skeleton_wave(cells)
+        errors.append(np.mean(np.abs(dphi - exact)) / np.mean(exact))
+        if cells == 2000:
+            centroid = np.sum(x * dphi) / np.sum(dphi)
+            speed = (centroid - 0.15) / 1.2e-3
+            assert speed == pytest.approx(200.0, rel=1e-2)       # the scene field's meaning
+            assert speed == pytest.approx(c, rel=1e-3)           # the coupled linear speed
+    order = np.log2(np.array(errors[:-1]) / np.array(errors[1:]))
+    assert errors[-1] < 2e-3
+    assert np.all(order > 1.8), (errors, order)
+
+
+def _standing_mode_matrix(k, phi, c_s, K):
+    """Real 4x4 system of the amplitudes (P, U, V, Phi) of p, u ~ cos/sin(kx) modes."""
+    eps = 1.0 - phi
+    rc2 = gas.GAMMA * P0
+    return np.array([
+        [0.0, -rc2 * k, -rc2 * phi / eps * k, 0.0],
+        [k / RHO0, -K / (RHO0 * eps), K / (RHO0 * eps), 0.0],
+        [k / RHO_P, K / (RHO_P * phi), -K / (RHO_P * phi), RHO_P * c_s ** 2 * k / (RHO_P * phi)],
+        [0.0, 0.0, -phi * k, 0.0]])
+
+
+@pytest.mark.parametrize("mode", ["fast", "slow"])
+def test_biot_fast_and_slow_waves_with_drag(mode):
+    """Phase speed and damping of the standing modes against the linear (Biot) dispersion.
+
+    Biot's low-frequency theory with incompressible grains, an ideal gas
+    (adiabatic), no added mass and Darcy friction is the linearisation of
+    these equations; the 4x4 eigenvalues give its temporal dispersion.
+    """
+    length, n = 0.2, 400
+    dx = length / n
+    x = (np.arange(n) + 0.5) * dx
+    k = 2 * np.pi / length
+    phi0, c_s = 0.54, 200.0
+    base = phi0 + 2e-4
+    c_b = sk.skeleton_speed(base, phi0, PHI_MAX, c_s)
+    d = 0.2e-3
+    mu = float(gas.viscosity(T0))
+    K = 180.0 * mu * base ** 2 / ((1 - base) * d * d)
+    lam, vec = np.linalg.eig(_standing_mode_matrix(k, base, c_b, K))
+    pick = np.argsort(-np.abs(lam.imag))
+    j = pick[0] if mode == "fast" else pick[2]
+    assert abs(lam[j].imag) > abs(lam[j].real)      # both waves propagate at this k
+    amp = vec[:, j] / np.max(np.abs(vec[:, j]))
+    scale = np.array([1.0, 1.0 / (RHO0 * 343.0), 1.0 / (RHO_P * c_b), 1.0 / (RHO_P * c_b ** 2)])
+    X = np.real(amp)
+    X = X / np.max(np.abs(X / (scale * 10.0)))         # 10 Pa in pressure units
+    dphi = X[3] * np.cos(k * x)
+    skel = Skeleton(n, base + dphi, d, RHO_P, CP_S, c_s, phi0=phi0)
+    p = P0 + X[0] * np.cos(k * x)
+    rho = RHO0 * (p / P0) ** (1 / gas.GAMMA)
+    period = 2 * np.pi / abs(lam[j].imag)
+    t_end = 1.5 * period
+    times = np.linspace(0, t_end, 61)
+    zs = []
+    left = np.linalg.inv(vec)[j]
+    for t in times[1:]:
+        res = run(rho, X[1] * np.sin(k * x), p, dx, t, skeleton=skel,
+                  solid_v=X[2] * np.sin(k * x), solid_T=T0, bc_right="wall",
+                  model=Model(drag="darcy", heat_exchange="none"))
+        proj = np.array([np.sum((res.p - P0) * np.cos(k * x)), np.sum(res.u * np.sin(k * x)),
+                         np.sum(res.v * np.sin(k * x)),
+                         np.sum((res.phi - base) * np.cos(k * x))]) * 2 / n
+        zs.append(left @ proj)
+    zs = np.array(zs)
+    phase = np.unwrap(np.angle(zs))
+    rate_imag = np.polyfit(times[1:], phase, 1)[0]
+    rate_real = np.polyfit(times[1:], np.log(np.abs(zs)), 1)[0]
+    assert abs(rate_imag) / k == pytest.approx(abs(lam[j].imag) / k, rel=2e-2)
+    assert rate_real == pytest.approx(lam[j].real, rel=2e-2)
+
+
+def _rankine_hugoniot(phi0, speed, c_s, rho_p):
+    """Packing and front speed of the compaction shock a piston at ``speed`` drives."""
+    m0 = rho_p * c_s ** 2
+    lo, hi = phi0 + 1e-12, PHI_MAX - 1e-12
+    f = lambda ph: sk.stress(ph, phi0, PHI_MAX, m0) * (ph - phi0) - rho_p * phi0 * ph * speed ** 2
+    for _ in range(200):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if f(mid) < 0 else (lo, mid)
+    phi1 = 0.5 * (lo + hi)
+    return phi1, phi0 * speed / (phi1 - phi0)
+
+
+@pytest.mark.parametrize("speed", [2.0, 10.0])
+def test_piston_on_the_skeleton_alone_follows_rankine_hugoniot(speed):
+    # gas at 1 Pa: its pressure force is ~1e-5 of the stress; no drag
+    n, length = 800, 0.2
+    dx = length / n
+    phi0, c_s, rho_p = 0.54, 200.0, 960.0
+    p_gas = 1.0
+    skel = Skeleton(n, phi0, D, rho_p, CP_S, c_s)
+    t_end = 0.5e-3
+    res = run(np.full(n, p_gas / (gas.R_AIR * T0)), np.zeros(n), np.full(n, p_gas), dx, t_end,
+              skeleton=skel, solid_v=-speed, solid_T=T0, model=NO_SOURCES,
+              bc_right="transmissive")
+    phi1, front = _rankine_hugoniot(phi0, speed, c_s, rho_p)
+    x = (np.arange(n) + 0.5) * dx
+    behind = res.phi[x < 0.5 * front * t_end]
+    assert np.mean(behind) == pytest.approx(phi1, rel=2e-4)
+    # front position: where phi crosses the mean of the two states
+    half = 0.5 * (phi0 + phi1)
+    position = x[np.argmax(res.phi < half)]
+    assert position / t_end == pytest.approx(front, rel=1e-2)
+    sigma1 = sk.stress(phi1, phi0, PHI_MAX, rho_p * c_s ** 2)
+    assert np.mean(res.sigma[x < 0.5 * front * t_end]) == pytest.approx(sigma1, rel=1e-3)
+
+
+def _deformable_scene(scene, c_s):
+    material, d_mm, eps, solid_cp = scene.layer.props
+    dx, n, nl, face = domain(scene)
+    rho, u, p, t_hit, bc_right, _ = _initial_state(scene, dx, n, nl, face)
+    names, cells, weights, _, _ = probe_layout(scene, dx, nl, n)
+    sdt = scene.output.sample_us * 1e-6
+    first = first_sample(scene, dx, nl, sdt)
+    skel = Skeleton(nl, 1.0 - eps, d_mm * 1e-3, material.rho_p, solid_cp, c_s)
+    res = run(rho, u, p, dx, t_hit + scene.output.t_end_ms * 1e-3, skeleton=skel,
+              solid_T=scene.ambient.T1, model=scene.model, numerics=scene.numerics,
+              bc_right=bc_right, probe_cells=cells, probe_weights=weights,
+              sample_t0=t_hit + first * sdt, sample_dt=sdt, max_sub=400)
+    return names, res
+
+
+def test_very_stiff_skeleton_reproduces_the_rigid_traces():
+    scene = Scene().with_overrides({"layer.material": "N2", "layer.depth_mm": 22.0,
+                                    "numerics.cells_per_mm": 2.0, "output.t_end_ms": 1.0})
+    rigid = simulate(scene)
+    p5 = rigid.attrs["p5"] - rigid.attrs["p1"]
+    diffs = []
+    for c_s in (2000.0, 20000.0):
+        names, res = _deformable_scene(scene, c_s)
+        d = max(np.max(np.abs(res.samples[names.index(pr), 0]
+                              - rigid.pressure.sel(probe=pr).values)) for pr in ("G", "T3", "T4"))
+        diffs.append(d / p5)
+    assert diffs[1] < 2e-3 and diffs[1] < 0.3 * diffs[0], diffs
+
+
+def test_bad_packing_stops_the_run_with_time_cell_and_state():
+    # a stiff skeleton driven at its own CFL without sub-cycles blows up
+    n = 200
+    skel = Skeleton(n, 0.54, D, RHO_P, CP_S, 3000.0)
+    with pytest.raises(SimulationError, match=r"packing out of range at t = .* in cell \d+ .*"
+                                              r"solid fraction"):
+        run(np.full(n, RHO0), np.zeros(n), np.full(n, P0), 1e-3, 5e-3, skeleton=skel,
+            solid_v=-5.0, model=NO_SOURCES, max_sub=1)
+    with pytest.raises(ValueError, match="phi_max"):
+        Skeleton(10, 0.66, D, RHO_P, CP_S).phi_array() is not None and run(
+            np.full(20, RHO0), np.zeros(20), np.full(20, P0), 1e-3, 1e-4,
+            skeleton=Skeleton(10, 0.66, D, RHO_P, CP_S))
+
+
+@pytest.mark.parametrize("key, value", [("energy_source", "paper")])
+def test_options_the_level_does_not_implement_are_refused(key, value):
+    with pytest.raises(ValueError, match=f"model.{key}"):
+        run(np.full(20, RHO0), np.zeros(20), np.full(20, P0), 1e-3, 1e-4,
+            skeleton=Skeleton(10, 0.54, D, RHO_P, CP_S), model=Model(**{key: value}))
