@@ -108,6 +108,17 @@ def skeleton_speed(phi, phi0, phi_max, c_s):
     return c_s * (phi_max - phi0) / (phi_max - phi) if phi > phi0 else 0.0
 
 
+@inline_kernel
+def signal_speed(phi, phi0, phi_max, c_s):
+    """Grain signal speed for the time step: the compression wave's.
+
+    A loose packing has no wave of its own, but one step can compress it; a
+    speed of 0 there would let the first compression run at the gas's time
+    step with a stiff skeleton (unstable).
+    """
+    return c_s * (phi_max - phi0) / (phi_max - max(phi, phi0))
+
+
 # -- primitives -----------------------------------------------------------------------------
 
 @kernel
@@ -143,7 +154,7 @@ def _layer_primitives(q0, q1, q2, s0, s1, s2, r, u, p, ph, vs, sg, tps, n_solid,
         sg[k] = stress(phi, phi0, phi_max, modulus)
         tps[k] = s2[i] / (m_s * solid_cp)
         s_gas = max(s_gas, abs(vel) + math.sqrt(gamma * pres / rho))
-        s_solid = max(s_solid, abs(v) + skeleton_speed(phi, phi0, phi_max, c_s))
+        s_solid = max(s_solid, abs(v) + signal_speed(phi, phi0, phi_max, c_s))
     return STATUS_OK, -1, s_gas, s_solid
 
 
@@ -165,7 +176,7 @@ def _grain_primitives(s0, s1, s2, ph, vs, sg, tps, n_solid, rho_p, solid_cp, phi
         vs[k] = v
         sg[k] = stress(phi, phi0, phi_max, modulus)
         tps[k] = s2[i] / (m_s * solid_cp)
-        s_solid = max(s_solid, abs(v) + skeleton_speed(phi, phi0, phi_max, c_s))
+        s_solid = max(s_solid, abs(v) + signal_speed(phi, phi0, phi_max, c_s))
     return STATUS_OK, -1, s_solid
 
 
@@ -243,7 +254,7 @@ def _wall_face_states(rlf, ulf, plf, rrf, urf, prf, n, n_solid, bc_right):
 
 
 @kernel
-def _grain_substep(s0, s1, s2, ph, vs, sg, tps, dph, dvs, dpg, pf, pc, n_solid, c, half,
+def _grain_substep(q2, s0, s1, s2, ph, vs, sg, tps, dph, dvs, dpg, pf, pc, n_solid, c, half,
                    rho_p, solid_cp, phi0, phi_max, modulus, c_s, top_lid, top_bc, top_force,
                    phf_sum, ef_sum, mf_sum, weight):
     """One grain step of length c dx (c = dt/dx), the gas pressure frozen.
@@ -301,6 +312,7 @@ def _grain_substep(s0, s1, s2, ph, vs, sg, tps, dph, dvs, dpg, pf, pc, n_solid, 
             tl, tr = tps[NG + f - 1], tps[NG + f]
         sl = stress(al, phi0, phi_max, modulus)
         sr = stress(ar, phi0, phi_max, modulus)
+        # the face's own wave speeds (0 when loose, so that grains at rest stay so)
         s = max(abs(bl) + skeleton_speed(al, phi0, phi_max, c_s),
                 abs(br) + skeleton_speed(ar, phi0, phi_max, c_s))
         ml = rho_p * al * bl
@@ -330,15 +342,27 @@ def _grain_substep(s0, s1, s2, ph, vs, sg, tps, dph, dvs, dpg, pf, pc, n_solid, 
         gl3[f] = rho_p * solid_cp * g0 * (tl if g0 > 0.0 else tr)
         phf[f] = 0.5 * (al + ar)
     for i in range(n_solid):
+        k = i + NG
+        old = rho_p * ph[k] * 0.5 * vs[k] * vs[k] + elastic_energy(ph[k], phi0, phi_max, modulus)
         # the gas-pressure force -phi p_x with the face pressures shared by both cells
         lower = phf[i] * (pf[i] - pc[i])
         if top_lid and i == n_solid - 1:
             upper_force = top_force
         else:
             upper_force = -phf[i + 1] * (pf[i + 1] - pc[i])
+        push = c * (lower + upper_force)
         s0[i] -= c * (gl0[i + 1] - gl0[i])
-        s1[i] -= c * (gl1[i + 1] - gl1[i] - lower) - c * upper_force
+        s1[i] -= c * (gl1[i + 1] - gl1[i]) - push
         s2[i] -= c * (gl3[i + 1] - gl3[i])
+        # what the grains' mechanical energy should have gained (stress flux and the
+        # work of the gas pressure) minus what it did gain: the heat of inelastic
+        # compaction and of the scheme's dissipation, given to the grains' thermal energy
+        phi = s0[i]
+        v = s1[i] / (rho_p * phi)
+        new = rho_p * phi * 0.5 * v * v + elastic_energy(phi, phi0, phi_max, modulus)
+        heat = -c * (gl2[i + 1] - gl2[i]) + 0.5 * (vs[k] + v) * push - (new - old)
+        q2[i] -= heat
+        s2[i] += heat
     for f in range(nf):
         phf_sum[f] += weight * phf[f]
         # mechanical energy flux of the grains with the gas-pressure work p_f phi v
@@ -355,10 +379,15 @@ def _apply_sources(q0, q1, q2, s0, s1, s2, n_solid, h, d, rho_p, solid_cp, phi0,
                    modulus, drag, heat, ergun_a, ergun_b, gamma, r_gas, k_gas, nusselt):
     """Drag(h/2) heat(h) drag(h/2) in every grain-carrying cell, on w = u - v.
 
-    Drag: the exact solution of dw/dt = -(alpha + beta |w|) w (1 + m_g/m_s)
-    with frozen coefficients, momentum exchanged in equal and opposite
-    amounts; the kinetic energy it removes stays in the mixture energy, so
-    it heats the gas.  Heat: the exact two-temperature relaxation (or the
+    Drag: the gas velocity relaxes towards the grains' (frozen over the
+    step) by the exact solution of dw/dt = -(alpha + beta |w|) w with frozen
+    coefficients, and the grains receive the opposite momentum (they answer
+    it through the stress in the next transport step).  Relaxing both
+    phases to their common velocity instead would leave the gas a fraction
+    m_g/(m_g + m_s) of its velocity in each step where alpha dt >> 1, even
+    for a rigid skeleton (measured: 1e-3 of p5 - p1 in the rigid limit).
+    The kinetic energy drag removes stays in the mixture energy, so it
+    heats the gas (the rigid level's consistent energy source).  Heat: the exact two-temperature relaxation (or the
     isothermal projection), the same amount taken from the solid.
     """
     cv = r_gas / (gamma - 1.0)
@@ -375,16 +404,11 @@ def _apply_sources(q0, q1, q2, s0, s1, s2, n_solid, h, d, rho_p, solid_cp, phi0,
         v = s1[i] / m_s
         temp = (q2[i] - 0.5 * s1[i] * v - el - 0.5 * q1[i] * u) / (m_g * cv)
         log_mu = log_viscosity(temp)
-        total = m_g + m_s
         decay, reach, beta = 1.0, 0.0, 0.0
         if drag != DRAG_NONE:
             alpha, beta = drag_rates(rho, math.exp(log_mu), eps, d, drag, ergun_a, ergun_b)
-            ratio = total / m_s
-            decay, reach = drag_factors(alpha * ratio, half)
-            beta *= ratio
-            w = drag_step(u - v, beta, decay, reach)
-            centre = (q1[i] + s1[i]) / total
-            dm = m_g * (centre + w * m_s / total) - q1[i]
+            decay, reach = drag_factors(alpha, half)
+            dm = m_g * (v + drag_step(u - v, beta, decay, reach)) - q1[i]
             q1[i] += dm
             s1[i] -= dm
         if heat != HEAT_NONE:
@@ -405,9 +429,7 @@ def _apply_sources(q0, q1, q2, s0, s1, s2, n_solid, h, d, rho_p, solid_cp, phi0,
         if drag != DRAG_NONE:
             u = q1[i] / m_g
             v = s1[i] / m_s
-            w = drag_step(u - v, beta, decay, reach)
-            centre = (q1[i] + s1[i]) / total
-            dm = m_g * (centre + w * m_s / total) - q1[i]
+            dm = m_g * (v + drag_step(u - v, beta, decay, reach)) - q1[i]
             q1[i] += dm
             s1[i] -= dm
 
@@ -676,7 +698,7 @@ def advance(q0, q1, q2, s0, s1, s2, n_solid, dx, t_stop, cfl, gamma, r_gas, k_ga
                     return status, steps, t, bad, chokes, contacts
                 _grain_ghosts(ph, vs, sg, tps, n_solid, top_bc)
                 _grain_slopes(ph, vs, dph, dvs, n_solid, order, limiter, has_top)
-            contacts += _grain_substep(s0, s1, s2, ph, vs, sg, tps, dph, dvs, dpg, pf, pc,
+            contacts += _grain_substep(q2, s0, s1, s2, ph, vs, sg, tps, dph, dvs, dpg, pf, pc,
                                        n_solid, cs, 0.5 * cs, rho_p, solid_cp, phi0, phi_max,
                                        modulus, c_s, has_top, top_bc, top_force, phf_sum, ef_sum,
                                        mf_sum, weight)
