@@ -155,14 +155,8 @@ def _standing_mode_matrix(k, phi, c_s, K):
         [0.0, 0.0, -phi * k, 0.0]])
 
 
-@pytest.mark.parametrize("mode", ["fast", "slow"])
-def test_biot_fast_and_slow_waves_with_drag(mode):
-    """Phase speed and damping of the standing modes against the linear (Biot) dispersion.
-
-    Biot's low-frequency theory with incompressible grains, an ideal gas
-    (adiabatic), no added mass and Darcy friction is the linearisation of
-    these equations; the 4x4 eigenvalues give its temporal dispersion.
-    """
+def _biot_rates(mode):
+    """Measured and predicted (phase speed, damping rate) of one standing mode."""
     length, n = 0.1, 800
     dx = length / n
     x = (np.arange(n) + 0.5) * dx
@@ -200,8 +194,20 @@ def test_biot_fast_and_slow_waves_with_drag(mode):
     phase = np.unwrap(np.angle(zs))
     rate_imag = np.polyfit(times[1:], phase, 1)[0]
     rate_real = np.polyfit(times[1:], np.log(np.abs(zs)), 1)[0]
-    assert abs(rate_imag) / k == pytest.approx(abs(lam[j].imag) / k, rel=2e-2)
-    assert rate_real == pytest.approx(lam[j].real, rel=2e-2)
+    return (abs(rate_imag) / k, rate_real), (abs(lam[j].imag) / k, lam[j].real)
+
+
+@pytest.mark.parametrize("mode", ["fast", "slow"])
+def test_biot_fast_and_slow_waves_with_drag(mode):
+    """Phase speed and damping of the standing modes against the linear (Biot) dispersion.
+
+    Biot's low-frequency theory with incompressible grains, an ideal gas
+    (adiabatic), no added mass and Darcy friction is the linearisation of
+    these equations; the 4x4 eigenvalues give its temporal dispersion.
+    """
+    (speed, damping), (speed_biot, damping_biot) = _biot_rates(mode)
+    assert speed == pytest.approx(speed_biot, rel=2e-2)
+    assert damping == pytest.approx(damping_biot, rel=2e-2)
 
 
 def _rankine_hugoniot(phi0, speed, c_s, rho_p):
@@ -216,8 +222,8 @@ def _rankine_hugoniot(phi0, speed, c_s, rho_p):
     return phi1, phi0 * speed / (phi1 - phi0)
 
 
-@pytest.mark.parametrize("speed", [2.0, 10.0])
-def test_piston_on_the_skeleton_alone_follows_rankine_hugoniot(speed):
+def _piston(speed):
+    """(measured packing, front speed, stress behind) and the Rankine-Hugoniot values."""
     # gas at 1 Pa: its pressure force is ~1e-5 of the stress; no drag
     n, length = 800, 0.2
     dx = length / n
@@ -230,14 +236,20 @@ def test_piston_on_the_skeleton_alone_follows_rankine_hugoniot(speed):
               bc_right="transmissive")
     phi1, front = _rankine_hugoniot(phi0, speed, c_s, rho_p)
     x = (np.arange(n) + 0.5) * dx
-    behind = res.phi[x < 0.5 * front * t_end]
-    assert np.mean(behind) == pytest.approx(phi1, rel=2e-4)
+    behind = x < 0.5 * front * t_end
     # front position: where phi crosses the mean of the two states
-    half = 0.5 * (phi0 + phi1)
-    position = x[np.argmax(res.phi < half)]
-    assert position / t_end == pytest.approx(front, rel=1e-2)
+    position = x[np.argmax(res.phi < 0.5 * (phi0 + phi1))]
     sigma1 = sk.stress(phi1, phi0, PHI_MAX, rho_p * c_s ** 2)
-    assert np.mean(res.sigma[x < 0.5 * front * t_end]) == pytest.approx(sigma1, rel=1e-3)
+    return ((np.mean(res.phi[behind]), position / t_end, np.mean(res.sigma[behind])),
+            (phi1, front, sigma1))
+
+
+@pytest.mark.parametrize("speed", [2.0, 10.0])
+def test_piston_on_the_skeleton_alone_follows_rankine_hugoniot(speed):
+    (phi, front, sigma), (phi_rh, front_rh, sigma_rh) = _piston(speed)
+    assert phi == pytest.approx(phi_rh, rel=2e-4)
+    assert front == pytest.approx(front_rh, rel=1e-2)
+    assert sigma == pytest.approx(sigma_rh, rel=1e-3)
 
 
 def _deformable_scene(scene, c_s):
