@@ -268,12 +268,13 @@ def _deformable_scene(scene, c_s):
 
 
 def _trace_gap(scene, c_s):
-    """Largest difference of G, T3, T4 from the rigid run, in units of p5 - p1."""
+    """Largest and mean difference of G, T3, T4 from the rigid run, in units of p5 - p1."""
     rigid = simulate(scene)
     names, res = _deformable_scene(scene, c_s)
-    gap = max(np.max(np.abs(res.samples[names.index(pr), 0] - rigid.pressure.sel(probe=pr).values))
-              for pr in ("G", "T3", "T4"))
-    return gap / (rigid.attrs["p5"] - rigid.attrs["p1"])
+    gaps = [np.abs(res.samples[names.index(pr), 0] - rigid.pressure.sel(probe=pr).values)
+            for pr in ("G", "T3", "T4")]
+    scale = rigid.attrs["p5"] - rigid.attrs["p1"]
+    return max(g.max() for g in gaps) / scale, max(g.mean() for g in gaps) / scale
 
 
 RIGID_LIMIT = {"layer.material": "N2", "layer.depth_mm": 22.0, "numerics.cells_per_mm": 2.0,
@@ -284,15 +285,17 @@ def test_very_stiff_skeleton_reproduces_the_rigid_traces_without_sources():
     # the gas dynamics alone: the gap closes like the grains' displacement, 1/c_s^2
     scene = Scene().with_overrides({**RIGID_LIMIT, "model.drag": "none",
                                     "model.heat_exchange": "none"})
-    gaps = [_trace_gap(scene, c_s) for c_s in (2e4, 2e5)]
+    gaps = [_trace_gap(scene, c_s)[0] for c_s in (2e4, 2e5)]
     assert gaps[1] < 2e-5 and gaps[1] < 0.1 * gaps[0], gaps
 
 
 def test_very_stiff_skeleton_reproduces_the_rigid_traces_with_drag_and_heat():
-    # with the paper's drag and heat exchange a gap of ~1e-3 (p5 - p1) remains that does
-    # not close with c_s or the grid (docs: an open point of the source coupling)
+    # with drag and heat exchange the traces agree to 3e-6 (p5 - p1) on average; the
+    # largest gap, 1e-3, is a sub-sample shift of the steep fronts (one 2 us sample
+    # there changes p by 0.26 (p5 - p1)) that does not close with c_s or the grid
     scene = Scene().with_overrides(RIGID_LIMIT)
-    assert _trace_gap(scene, 2e4) < 2e-3
+    largest, mean = _trace_gap(scene, 2e5)
+    assert mean < 1e-5 and largest < 2e-3
 
 
 def test_bad_packing_stops_the_run_with_time_cell_and_state():
