@@ -99,6 +99,27 @@ def test_closed_box_conserves_each_mass_momentum_and_energy(closed_box):
     assert abs(t2.sum() - s2.sum()) > 1e-6 * s2.sum() * 1e-3
 
 
+def test_closed_tube_with_the_layer_surface_conserves_to_round_off():
+    # a pressure step above the layer, both ends closed: the surface jump solver, the
+    # jump's force on the top grains and the lid must keep the balances exact
+    n, nl, dx = 300, 100, 0.5e-3
+    x = (np.arange(n) + 0.5) * dx
+    p = np.where(x > 0.1, 2.5e5, 1e5)
+    rho = p / (gas.R_AIR * np.where(x > 0.1, 350.0, 293.0))
+    skel = Skeleton(nl, 0.54, D, RHO_P, CP_S, 200.0)
+    from shockbed.deformable import initial_conserved
+
+    q = initial_conserved(rho, 0.0, p, skel, None, T0)
+    res = run(rho, np.zeros(n), p, dx, 2e-3, skeleton=skel, solid_T=T0, bc_right="wall")
+    e = res.conserved
+    assert abs(e[0].sum() / q[0].sum() - 1) < 1e-14 and abs(e[3].sum() / q[3].sum() - 1) < 1e-14
+    left, right, lid = res.impulse
+    change = (e[1].sum() + e[4].sum() - q[1].sum() - q[4].sum()) * dx
+    assert abs(change - (left - right - lid)) < 1e-13 * left
+    assert abs((e[2].sum() + e[5].sum()) / (q[2].sum() + q[5].sum()) - 1) < 1e-14
+    assert res.lid_contacts > 0 and lid > 0.0       # the rebound met the lid
+
+
 def _coupled_speed(phi, c_s, rho=RHO0, p=P0):
     """Root near c_s of (c^2 - a^2)(c^2 - c_s^2) = delta a^2 c^2 (linear waves, no drag)."""
     a2 = gas.GAMMA * p / rho
