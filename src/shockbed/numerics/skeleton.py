@@ -11,7 +11,7 @@ grains incompressible of density rho_p; K the drag coefficient, w = u - v)::
     phi_t         + (phi v)_x                     = 0
     (rho_p phi v)_t + (rho_p phi v^2 + phi p + sigma)_x = -p eps_x + K w
     E_t + (eps u (rho E_g + p) + v (E_s + phi p + sigma))_x = 0
-    (rho_p c_p phi T_p)_t + (rho_p c_p phi v T_p)_x = -Q
+    (rho_p c_p phi T_p)_t + (rho_p c_p phi v T_p)_x = -Q + compaction heat
 
 with E = eps rho E_g + E_s the mixture energy (gas total energy plus the
 grains' kinetic and elastic energy E_s = rho_p phi (v^2/2 + e_s(phi)),
@@ -42,8 +42,13 @@ grains; cell 0 touches the end-wall):
   well-balanced jump solver between the top cell's porosity and 1.  Grains
   do not cross it: it is a free surface while the top grains move down (no
   stress) and a wall if they move up (counted: ``lid_contacts``).
-- the grains may be sub-cycled inside one gas step (their own CFL with the
-  gas pressure frozen); the gas then sees the time-averaged face porosity,
+- the grains' mechanical energy: what the stress flux and the gas-pressure
+  work should have given a cell minus what its new (phi, v) hold (the heat
+  of inelastic compaction and of the scheme's dissipation) moves from E to
+  the grains' thermal energy.
+- the grains may be sub-cycled inside one gas step (their own CFL, with the
+  compression wave's speed even where the packing is loose, the gas
+  pressure frozen); the gas then sees the time-averaged face porosity,
   which keeps the conservation exact.
 - drag and heat exchange: Strang-split exact relaxations with frozen
   coefficients (``sources``), on the relative velocity.
