@@ -29,7 +29,7 @@ include: "workflow/rules/studies_model.smk"
 rule all:
     """Every production output: figures, metrics tables, claims ledger."""
     input:
-        pipeline.all_targets(CONFIGS["results"], "results"),
+        runs.all_targets(CONFIGS["results"], "results"),
         study_wp.targets(CONFIGS["results"], "results"),
         study_stability.targets(CONFIGS["results"], "results"),
         study_hier.targets(CONFIGS["results"], "results"),
@@ -42,7 +42,7 @@ rule all:
 rule smoke:
     """Every output on the coarse smoke grid, under results/smoke/."""
     input:
-        pipeline.all_targets(CONFIGS["results/smoke"], "results/smoke"),
+        runs.all_targets(CONFIGS["results/smoke"], "results/smoke"),
         study_wp.targets(CONFIGS["results/smoke"], "results/smoke"),
         study_stability.targets(CONFIGS["results/smoke"], "results/smoke"),
         study_hier.targets(CONFIGS["results/smoke"], "results/smoke"),

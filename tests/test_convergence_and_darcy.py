@@ -3,7 +3,8 @@
 import numpy as np
 import pytest
 
-from shockbed import exact, gas, solver
+from shockbed import exact, gas
+from shockbed.models import euler
 from shockbed.scene import Model, Numerics
 
 from conftest import centres
@@ -13,8 +14,8 @@ def _entropy_wave_error(n, limiter):
     """A smooth density pulse advected at u = 1 (p = 1): exact solution is a translation."""
     dx, x = centres(n, 1.0)
     profile = lambda s: 1.0 + 0.5 * np.exp(-((s - 0.3) / 0.06) ** 2)
-    result = solver.run(profile(x), np.ones(n), np.ones(n), dx, 0.4, bc_left="transmissive",
-                        r_gas=1.0, numerics=Numerics(limiter=limiter))
+    result = euler.run(profile(x), np.ones(n), np.ones(n), dx, 0.4, bc_left="transmissive",
+                       r_gas=1.0, numerics=Numerics(limiter=limiter))
     return np.mean(np.abs(result.rho - profile(x - 0.4)))
 
 
@@ -29,8 +30,8 @@ def test_first_order_scheme_converges_at_first_order():
     def err(n):
         dx, x = centres(n, 1.0)
         profile = lambda s: 1.0 + 0.5 * np.exp(-((s - 0.3) / 0.06) ** 2)
-        r = solver.run(profile(x), np.ones(n), np.ones(n), dx, 0.4, bc_left="transmissive",
-                       r_gas=1.0, numerics=Numerics(order=1))
+        r = euler.run(profile(x), np.ones(n), np.ones(n), dx, 0.4, bc_left="transmissive",
+                      r_gas=1.0, numerics=Numerics(order=1))
         return np.mean(np.abs(r.rho - profile(x - 0.4)))
     e = np.array([err(n) for n in (800, 1600, 3200)])
     orders = np.log2(e[:-1] / e[1:])
@@ -43,11 +44,11 @@ def _darcy_run(t_end):
     dx, x = centres(n, length)
     eps, d, p0, dp, t0 = 0.4, 0.45e-3, 1.0e5, 2.0e3, 293.0
     rho0 = p0 / (gas.R_AIR * t0)
-    result = solver.run(np.full(n, rho0), np.zeros(n), np.full(n, p0), dx, t_end,
-                        porous=solver.Porous(n, eps, d, 1.0e6),
-                        model=Model(drag="darcy", heat_exchange="none"),
-                        bc_left="wall", bc_right="reservoir",
-                        reservoir=((p0 + dp) / (gas.R_AIR * t0), p0 + dp))
+    result = euler.run(np.full(n, rho0), np.zeros(n), np.full(n, p0), dx, t_end,
+                       porous=euler.Porous(n, eps, d, 1.0e6),
+                       model=Model(drag="darcy", heat_exchange="none"),
+                       bc_left="wall", bc_right="reservoir",
+                       reservoir=((p0 + dp) / (gas.R_AIR * t0), p0 + dp))
     f = d ** 2 * eps ** 3 / (180.0 * (1.0 - eps) ** 2)        # Carman-Kozeny, A = 180
     diffusivity = exact.filtration_diffusivity(f, p0, eps, float(gas.viscosity(t0)))
     return result, length - x, p0, dp, diffusivity
@@ -70,8 +71,8 @@ def test_ssprk2_time_integration_is_second_order_too():
     def err(n):
         dx, x = centres(n, 1.0)
         profile = lambda s: 1.0 + 0.5 * np.exp(-((s - 0.3) / 0.06) ** 2)
-        r = solver.run(profile(x), np.ones(n), np.ones(n), dx, 0.4, bc_left="transmissive",
-                       r_gas=1.0, numerics=Numerics(time_integration="ssprk2", cfl=0.5))
+        r = euler.run(profile(x), np.ones(n), np.ones(n), dx, 0.4, bc_left="transmissive",
+                      r_gas=1.0, numerics=Numerics(time_integration="ssprk2", cfl=0.5))
         return np.mean(np.abs(r.rho - profile(x - 0.4)))
     # limited slopes clip the pulse's peak on coarse grids: the order settles from 400 cells on
     e = np.array([err(n) for n in (400, 800, 1600, 3200)])

@@ -3,7 +3,8 @@
 import numpy as np
 import pytest
 
-from shockbed import exact, solver
+from shockbed import exact
+from shockbed.models import euler
 from shockbed.scene import Numerics
 
 from conftest import centres
@@ -13,9 +14,9 @@ def _riemann_l1(n, left, right, t_end, length=1.0, r_gas=1.0, numerics=Numerics(
     dx, x = centres(n, length)
     x0 = 0.5 * length
     side = x < x0
-    result = solver.run(np.where(side, left[0], right[0]), np.where(side, left[1], right[1]),
-                        np.where(side, left[2], right[2]), dx, t_end, bc_left="transmissive",
-                        numerics=numerics, r_gas=r_gas)
+    result = euler.run(np.where(side, left[0], right[0]), np.where(side, left[1], right[1]),
+                       np.where(side, left[2], right[2]), dx, t_end, bc_left="transmissive",
+                       numerics=numerics, r_gas=r_gas)
     rho, _, p = exact.sample(left, right, (x - x0) / t_end)
     return np.mean(np.abs(result.rho - rho)) / np.mean(rho), np.mean(np.abs(result.p - p)) / np.mean(p)
 
@@ -60,8 +61,8 @@ def test_reflected_shock_pressure_equals_p5(air):
     n, length = 2000, 0.5
     dx, x = centres(n, length)
     shocked = x > 0.1
-    result = solver.run(np.where(shocked, s2.rho, s1.rho), np.where(shocked, -s2.u, 0.0),
-                        np.where(shocked, s2.p, s1.p), dx, 0.8e-3, r_gas=287.05)
+    result = euler.run(np.where(shocked, s2.rho, s1.rho), np.where(shocked, -s2.u, 0.0),
+                       np.where(shocked, s2.p, s1.p), dx, 0.8e-3, r_gas=287.05)
     # the reflected shock left the wall at t = 0.1 m / W; behind it the gas is at rest at p5
     x_reflected = air["w_reflected"] * (0.8e-3 - 0.1 / (1.3 * s1.a))
     behind = x < 0.8 * x_reflected

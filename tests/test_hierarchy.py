@@ -7,7 +7,8 @@ import pandas as pd
 import pytest
 import yaml
 
-from shockbed import gas, pipeline, solver
+from shockbed import gas, runs
+from shockbed.models import euler
 from shockbed.numerics.sources import (NUSSELT_TWO, NUSSELT_WAKAO, heat_conductance,
                                        log_viscosity)
 from shockbed.scene import Model, Scene
@@ -23,7 +24,7 @@ def cfg():
 
     config = yaml.safe_load((Path(__file__).resolve().parents[1] / "config" / "config.yaml")
                             .read_text())
-    return pipeline.variant_config(config)
+    return runs.variant_config(config)
 
 
 # ------------------------------------------------------------------ the new levels
@@ -32,10 +33,10 @@ def test_isothermal_level_conserves_energy_and_keeps_gas_at_the_solid_temperatur
     dx, x = centres(n, 0.4)
     p = np.where(x > 0.25, 3.0e5, 1.0e5)
     rho = p / (gas.R_AIR * 293.0)
-    porous = solver.Porous(n_layer, eps, d, (1.0 - eps) * 7410.0 * 449.0)
-    result = solver.run(rho, np.zeros(n), p, dx, 3.0e-3, porous=porous, solid_T=293.0,
-                        model=Model(heat_exchange="isothermal"), bc_left="wall",
-                        bc_right="wall")
+    porous = euler.Porous(n_layer, eps, d, (1.0 - eps) * 7410.0 * 449.0)
+    result = euler.run(rho, np.zeros(n), p, dx, 3.0e-3, porous=porous, solid_T=293.0,
+                       model=Model(heat_exchange="isothermal"), bc_left="wall",
+                       bc_right="wall")
     q0, q1, q2 = result.conserved
     phi = np.where(np.arange(n) < n_layer, eps, 1.0)
     e_init = np.sum(phi * p / 0.4) + porous.solid_capacity * 293.0 * n_layer
@@ -47,8 +48,8 @@ def test_isothermal_level_conserves_energy_and_keeps_gas_at_the_solid_temperatur
     # the gas temperature a little, by much less than the gas-solid difference it had
     assert np.max(np.abs(t_gas - result.solid_T[:n_layer])) < 0.5
     assert result.solid_T[:n_layer].max() > 293.0 + 1e-3     # the solid took the heat
-    hot = solver.run(rho, np.zeros(n), p, dx, 3.0e-3, porous=porous, solid_T=293.0,
-                     model=Model(heat_exchange="none"), bc_left="wall", bc_right="wall")
+    hot = euler.run(rho, np.zeros(n), p, dx, 3.0e-3, porous=porous, solid_T=293.0,
+                    model=Model(heat_exchange="none"), bc_left="wall", bc_right="wall")
     t_hot = hot.p[:n_layer] / (hot.rho[:n_layer] * gas.R_AIR)
     assert np.max(t_hot - 293.0) > 20 * np.max(np.abs(t_gas - 293.0))
 
@@ -202,7 +203,7 @@ def test_study_grid_gives_the_decision_of_the_production_grid():
 
 # ------------------------------------------------------------------ run sets
 def test_run_sets_follow_the_choice(cfg):
-    choice = {n: "full" for n in pipeline.FIGURE_NUMBERS}
+    choice = {n: "full" for n in runs.FIGURE_NUMBERS}
     choice[12] = "filtration"
     sets = h.run_sets(cfg, "results", choice)
     # figure 8 (N4 and N5 at every depth) is still full: every N4 run stays full
@@ -218,10 +219,10 @@ def test_run_sets_follow_the_choice(cfg):
     for p in n4:
         depth = int(p.rsplit("_L", 1)[1][:3])
         assert p.startswith("results/runs/" if depth in full_depths else "results/runs_filtration/")
-    assert sets["sweep"] == pipeline.sweep_targets(cfg, "results")
-    assert pipeline.level_of_path("results/runs_filtration/N4_L010.nc") == "filtration"
-    assert pipeline.level_of_path("results/runs/N4_L010.nc") == "full"
-    assert h.run_sets(cfg, "results", None)["runs"] == pipeline.run_targets(cfg, "results")
+    assert sets["sweep"] == runs.sweep_targets(cfg, "results")
+    assert runs.level_of_path("results/runs_filtration/N4_L010.nc") == "filtration"
+    assert runs.level_of_path("results/runs/N4_L010.nc") == "full"
+    assert h.run_sets(cfg, "results", None)["runs"] == runs.run_targets(cfg, "results")
 
 
 def test_unvalidated_metrics_are_blanked():

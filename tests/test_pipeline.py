@@ -17,7 +17,7 @@ from pathlib import Path
 import pytest
 import yaml
 
-from shockbed import pipeline
+from shockbed import pipeline, runs
 
 REPO = Path(__file__).resolve().parents[1]
 CONFIG = REPO / "config" / "config.yaml"
@@ -99,8 +99,8 @@ def test_bad_config_fails_before_any_job(tmp_path):
 
 # ------------------------------------------------------------------ pipeline functions
 def test_smoke_variant_merges_over_production(config):
-    prod = pipeline.variant_config(config, "production")
-    smoke = pipeline.variant_config(config, "smoke")
+    prod = runs.variant_config(config, "production")
+    smoke = runs.variant_config(config, "smoke")
     assert "smoke" not in prod and "smoke" not in smoke
     assert smoke["scene"]["numerics"]["cells_per_mm"] == config["smoke"]["scene"]["numerics"]["cells_per_mm"]
     assert smoke["scene"]["numerics"]["flux"] == prod["scene"]["numerics"]["flux"]  # kept
@@ -109,27 +109,27 @@ def test_smoke_variant_merges_over_production(config):
 
 
 def test_smoke_never_writes_into_production(config):
-    prod = set(pipeline.all_targets(pipeline.variant_config(config), "results"))
-    smoke = pipeline.all_targets(pipeline.variant_config(config, "smoke"), "results/smoke")
+    prod = set(runs.all_targets(runs.variant_config(config), "results"))
+    smoke = runs.all_targets(runs.variant_config(config, "smoke"), "results/smoke")
     assert all(p.startswith("results/smoke/") for p in smoke)
     assert not prod & set(smoke)
 
 
 def test_scene_for_is_the_config_scene_with_the_layer(config):
-    cfg = pipeline.variant_config(config)
-    sc = pipeline.scene_for(cfg, "N3", 37)
+    cfg = runs.variant_config(config)
+    sc = runs.scene_for(cfg, "N3", 37)
     assert sc["layer"]["material"] == "N3" and sc["layer"]["depth_mm"] == 37.0
     assert sc["probes"]["G_mm"] == cfg["scene"]["probes"]["G_mm"]
     assert sc["numerics"] == {**sc["numerics"], **cfg["scene"]["numerics"]}
-    assert pipeline.scene_json(sc) == pipeline.scene_json(copy.deepcopy(sc))
+    assert runs.scene_json(sc) == runs.scene_json(copy.deepcopy(sc))
 
 
 def test_permeability_sweep_spans_the_requested_range(config):
     from shockbed.materials import carman_kozeny_f, get_material
 
-    cfg = pipeline.variant_config(config)
+    cfg = runs.variant_config(config)
     sw = cfg["permeability_sweep"]
-    scenes = pipeline.sweep_scenes(cfg)
+    scenes = runs.sweep_scenes(cfg)
     assert len(scenes) == sw["points"] >= 10
     eps = get_material(sw["material"]).eps
     f = [carman_kozeny_f(s["layer"]["d_mm"], eps) for s in scenes]
@@ -143,58 +143,58 @@ def test_permeability_sweep_spans_the_requested_range(config):
 def test_field_and_porosity_scenes(config):
     from shockbed.materials import get_material
 
-    cfg = pipeline.variant_config(config)
-    assert pipeline.field_scene(cfg, "N2")["output"]["field"] is True
-    scenes = pipeline.porosity_scenes(cfg)
+    cfg = runs.variant_config(config)
+    assert runs.field_scene(cfg, "N2")["output"]["field"] is True
+    scenes = runs.porosity_scenes(cfg)
     assert ("N2", "m10") in scenes and ("N2", "p10") in scenes and len(scenes) == 4
     eps = get_material("N2").eps
     assert scenes[("N2", "m10")]["layer"]["eps"] == pytest.approx(0.9 * eps)
-    assert scenes[("N2", "p10")]["model"] == pipeline.scene_for(cfg, "N2", 37)["model"]
-    assert pipeline.porosity_tag(-0.1) == "m10" and pipeline.porosity_tag(0.05) == "p05"
+    assert scenes[("N2", "p10")]["model"] == runs.scene_for(cfg, "N2", 37)["model"]
+    assert runs.porosity_tag(-0.1) == "m10" and runs.porosity_tag(0.05) == "p05"
 
 
 def test_check_config_names_what_is_missing(config):
-    cfg = pipeline.variant_config(config)
+    cfg = runs.variant_config(config)
     cfg["depths_mm"] = [22, 37, 84]
     with pytest.raises(ValueError, match="depths_mm.*138"):
-        pipeline.check_config(cfg)
-    cfg = pipeline.variant_config(config)
+        runs.check_config(cfg)
+    cfg = runs.variant_config(config)
     cfg["scene"]["probes"]["G_mm"] = 100.0  # below the deepest layer
     with pytest.raises(ValueError, match="probes.G_mm"):
-        pipeline.check_config(cfg)
+        runs.check_config(cfg)
 
 
 def test_figures_request_only_what_they_show(config):
-    cfg = pipeline.variant_config(config)
-    fig07 = pipeline.figure_inputs(cfg, "results", 7)["runs"]
+    cfg = runs.variant_config(config)
+    fig07 = runs.figure_inputs(cfg, "results", 7)["runs"]
     assert {Path(p).name[:2] for p in fig07} == {"N1", "N2", "N3"}
     assert len(fig07) == 3 * len(cfg["depths_mm"])
-    fig10 = pipeline.figure_inputs(cfg, "results", 10)
+    fig10 = runs.figure_inputs(cfg, "results", 10)
     assert set(fig10) == {"runs"} and all("/N2_L" in p for p in fig10["runs"])
-    assert set(pipeline.figure_inputs(cfg, "results", 6)) == {"field"}
-    assert "sweep" in pipeline.figure_inputs(cfg, "results", 3)
+    assert set(runs.figure_inputs(cfg, "results", 6)) == {"field"}
+    assert "sweep" in runs.figure_inputs(cfg, "results", 3)
     with pytest.raises(ValueError):
-        pipeline.figure_inputs(cfg, "results", 14)
+        runs.figure_inputs(cfg, "results", 14)
 
 
 def test_notes_state_the_assumptions(config):
-    cfg = pipeline.variant_config(config)
+    cfg = runs.variant_config(config)
     note = pipeline.figure_note(cfg)
     for text in ("G = 160", "T1 = 98", "T2 = 58", "T3 = 18", "p1 = 1.0e5 Pa", "293 K", "heat capac"):
         assert text in note
-    assert "SMOKE" in pipeline.figure_note(pipeline.variant_config(config, "smoke"), "smoke")
+    assert "SMOKE" in pipeline.figure_note(runs.variant_config(config, "smoke"), "smoke")
     assert "rigid" in pipeline.caption_assumptions(cfg)
 
 
 def test_run_metrics_and_figure_functions(tmp_path, config):
     """The scripts' functions on two tiny runs (coarse grid, short column and time)."""
-    cfg = pipeline.variant_config(config, "smoke")
+    cfg = runs.variant_config(config, "smoke")
     cfg["scene"]["output"]["t_end_ms"] = 2.0
     cfg["scene"]["geometry"]["column_mm"] = 300.0
     files = []
     for depth in (30, 60):
         out = tmp_path / "runs" / f"N1_L{depth:03d}.nc"
-        pipeline.run_one(pipeline.scene_json(pipeline.scene_for(cfg, "N1", depth)), out)
+        pipeline.run_one(runs.scene_json(runs.scene_for(cfg, "N1", depth)), out)
         files.append(out)
     table = pipeline.metrics_csv(files, tmp_path / "metrics" / "runs.csv")
     rows = pipeline.read_tables([table])
@@ -225,7 +225,7 @@ def test_digitised_files_reach_only_their_figure(tmp_path):
 # checked through the same functions the input functions call (all full: the choice of a
 # study where no cheaper level meets its tolerance).
 def _full_choice():
-    return {n: "full" for n in pipeline.FIGURE_NUMBERS}
+    return {n: "full" for n in runs.FIGURE_NUMBERS}
 
 
 def test_dry_run_all(config):
@@ -235,9 +235,9 @@ def test_dry_run_all(config):
     assert rc == 0, out
     jobs = job_counts(out)
     assert jobs["model_hierarchy_material"] == 5 and jobs["model_choice"] == 1
-    assert all(jobs.get(f"plot_fig{n:02d}") == 1 for n in pipeline.FIGURE_NUMBERS)
+    assert all(jobs.get(f"plot_fig{n:02d}") == 1 for n in runs.FIGURE_NUMBERS)
     assert "results/smoke/" not in out
-    sets = hierarchy.run_sets(pipeline.variant_config(config), "results", _full_choice())
+    sets = hierarchy.run_sets(runs.variant_config(config), "results", _full_choice())
     assert len(set(sets["runs"])) == 55 and all(p.startswith("results/runs/") for p in sets["runs"])
 
 
@@ -248,9 +248,9 @@ def test_dry_run_smoke(config):
     assert rc == 0, out
     jobs = job_counts(out)
     assert jobs["model_choice"] == 1 and jobs["claims"] == 1
-    assert all(jobs.get(f"plot_fig{n:02d}") == 1 for n in pipeline.FIGURE_NUMBERS)
+    assert all(jobs.get(f"plot_fig{n:02d}") == 1 for n in runs.FIGURE_NUMBERS)
     assert " results/runs/" not in out
-    sets = hierarchy.run_sets(pipeline.variant_config(config, "smoke"), "results/smoke",
+    sets = hierarchy.run_sets(runs.variant_config(config, "smoke"), "results/smoke",
                               _full_choice())
     assert len(set(sets["runs"])) == 20
 
@@ -263,7 +263,7 @@ def test_one_figure_builds_only_its_inputs(config):
     jobs = job_counts(out)
     assert set(jobs) == {"model_hierarchy_material", "model_choice", "plot_fig07", "fig07",
                          "total"}
-    sets = hierarchy.run_sets(pipeline.variant_config(config), "results", _full_choice())
+    sets = hierarchy.run_sets(runs.variant_config(config), "results", _full_choice())
     assert len(sets["figures"][7]["runs"]) == 33
     for other in ("N4_L", "N5_L", "/sweep/", "metrics/"):
         assert other not in out
@@ -288,7 +288,7 @@ def test_smoke_runs_end_to_end(tmp_path):
     elapsed = time.monotonic() - start
     assert rc == 0, out[-5000:]
     root = REPO / "results" / "smoke"
-    for n in pipeline.FIGURE_NUMBERS:
+    for n in runs.FIGURE_NUMBERS:
         for ext in ("png", "pdf"):
             assert (root / "figures" / f"fig{n:02d}.{ext}").stat().st_size > 0
     ledger = (root / "claims.csv").read_text().splitlines()

@@ -3,7 +3,8 @@
 import numpy as np
 import pytest
 
-from shockbed import gas, solver
+from shockbed import gas
+from shockbed.models import euler
 from shockbed.numerics.porosity_jump import steady_map, well_balanced_fluxes
 from shockbed.scene import Model, Numerics
 
@@ -15,7 +16,7 @@ N_LAYER = 150
 
 
 def _porous(eps=EPS, n_layer=N_LAYER):
-    return solver.Porous(n_layer, eps, D, (1.0 - eps) * 7410.0 * 449.0)
+    return euler.Porous(n_layer, eps, D, (1.0 - eps) * 7410.0 * 449.0)
 
 
 def _rest_run(interface, t_end=8.0e-3, model=Model()):
@@ -24,9 +25,9 @@ def _rest_run(interface, t_end=8.0e-3, model=Model()):
     temperature = np.where(np.arange(N) < N_LAYER, 280.0, 320.0)
     p = np.full(N, 1.5e5)
     rho = p / (gas.R_AIR * temperature)
-    return solver.run(rho, np.zeros(N), p, dx, t_end, porous=_porous(), solid_T=temperature,
-                      model=model, numerics=Numerics(interface=interface),
-                      bc_left="wall", bc_right="wall")
+    return euler.run(rho, np.zeros(N), p, dx, t_end, porous=_porous(), solid_T=temperature,
+                     model=model, numerics=Numerics(interface=interface),
+                     bc_left="wall", bc_right="wall")
 
 
 def test_rest_is_kept_across_the_jump():
@@ -58,8 +59,8 @@ def test_steady_flow_through_the_jump_is_preserved(direction):
     assert abs(EPS * r_l * u_l / (gas_state[0] * gas_state[1]) - 1) < 1e-13
     assert abs(h(r_l, u_l, p_l) / h(*gas_state) - 1) < 1e-13
     assert abs(p_l / r_l ** 1.4 / (gas_state[2] / gas_state[0] ** 1.4) - 1) < 1e-13
-    result = solver.run(rho, u, p, dx, 3.0e-3, porous=_porous(), model=Model(drag="none", heat_exchange="none"),
-                        bc_left="transmissive", bc_right="transmissive")
+    result = euler.run(rho, u, p, dx, 3.0e-3, porous=_porous(), model=Model(drag="none", heat_exchange="none"),
+                       bc_left="transmissive", bc_right="transmissive")
     assert result.steps > 1000
     assert np.max(np.abs(result.p / p - 1.0)) < 1e-10
     assert np.max(np.abs(result.u / u - 1.0)) < 1e-9
@@ -96,8 +97,8 @@ def test_closed_tube_conserves_mass_and_total_energy(energy):
     p = np.where(x > 0.25, 3.0e5, 1.0e5)
     rho = p / (gas.R_AIR * 293.0)
     porous = _porous()
-    result = solver.run(rho, np.zeros(N), p, dx, 3.0e-3, porous=porous, solid_T=293.0,
-                        model=Model(energy_source=energy), bc_left="wall", bc_right="wall")
+    result = euler.run(rho, np.zeros(N), p, dx, 3.0e-3, porous=porous, solid_T=293.0,
+                       model=Model(energy_source=energy), bc_left="wall", bc_right="wall")
     q0, q1, q2 = result.conserved
     phi = np.where(np.arange(N) < N_LAYER, EPS, 1.0)
     q0_init = phi * rho

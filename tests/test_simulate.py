@@ -10,7 +10,7 @@ from shockbed import gas
 from shockbed.io import read_dataset, write_dataset
 from shockbed.scene import Scene
 from shockbed.simulate import simulate
-from shockbed.solver import SimulationError
+from shockbed.models import SimulationError
 
 COARSE = {"numerics.cells_per_mm": 2.0, "output.t_end_ms": 1.5}
 
@@ -123,8 +123,8 @@ def test_unphysical_state_stops_with_time_cell_and_state():
 @pytest.mark.parametrize("time_integration,cfl", [("hancock", 0.8), ("ssprk2", 0.5)])
 def test_skipping_the_undisturbed_far_region_is_exact(time_integration, cfl):
     """Cells still holding the far state are left out of the update: bit-for-bit the same."""
-    from shockbed.simulate import domain
-    from shockbed import solver
+    from shockbed.models.euler import domain
+    from shockbed.models import euler
     scene = Scene().with_overrides({"numerics.cells_per_mm": 1.0, "layer.depth_mm": 37.0,
                                     "numerics.time_integration": time_integration,
                                     "numerics.cfl": cfl, "output.t_end_ms": 3.0})
@@ -133,9 +133,9 @@ def test_skipping_the_undisturbed_far_region_is_exact(time_integration, cfl):
     post = np.arange(n) >= shock
     args = (np.where(post, s2.rho, s1.rho), np.where(post, -s2.u, 0.0), np.where(post, s2.p, s1.p),
             dx, 3.0e-3)
-    kw = dict(porous=solver.Porous(n_layer, 0.4, 0.45e-3, 2e6), numerics=scene.numerics)
-    fast = solver.run(*args, **kw)
-    full = solver.run(*args, skip_uniform=False, **kw)
+    kw = dict(porous=euler.Porous(n_layer, 0.4, 0.45e-3, 2e6), numerics=scene.numerics)
+    fast = euler.run(*args, **kw)
+    full = euler.run(*args, skip_uniform=False, **kw)
     assert fast.steps == full.steps
     for a, b in zip(fast.conserved, full.conserved):
         np.testing.assert_array_equal(a, b)

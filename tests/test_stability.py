@@ -15,7 +15,7 @@ import pandas as pd
 import pytest
 import yaml
 
-from shockbed import pipeline
+from shockbed import runs
 from shockbed.scene import Scene
 from shockbed.simulate import simulate
 from shockbed.studies import stability as st
@@ -25,7 +25,7 @@ CONFIG = Path(__file__).resolve().parents[1] / "config" / "config.yaml"
 
 @pytest.fixture(scope="module")
 def cfg():
-    return pipeline.variant_config(yaml.safe_load(CONFIG.read_text()))
+    return runs.variant_config(yaml.safe_load(CONFIG.read_text()))
 
 
 def _by(rows, **kw):

@@ -7,7 +7,7 @@ import pandas as pd
 import pytest
 import yaml
 
-from shockbed import claims, pipeline
+from shockbed import claims, runs
 from shockbed.figures import fig12
 from shockbed.figures.model_studies import add_bands
 from shockbed.scene import Scene
@@ -20,15 +20,15 @@ from shockbed.studies import uncertainty as u
 def cfg():
     config = yaml.safe_load((Path(__file__).resolve().parents[1] / "config" / "config.yaml")
                             .read_text())
-    return pipeline.variant_config(config)
+    return runs.variant_config(config)
 
 
 def test_one_at_a_time_set(cfg):
-    runs = u.perturbations(cfg, "N4")
-    names = [r[0] for r in runs]
-    assert names[0] == "nominal" and runs[0][2] == {}
+    perturbed = u.perturbations(cfg, "N4")
+    names = [r[0] for r in perturbed]
+    assert names[0] == "nominal" and perturbed[0][2] == {}
     by = {}
-    for name, value, ov in runs[1:]:
+    for name, value, ov in perturbed[1:]:
         by.setdefault(name, []).append((value, ov))
         assert len({k.split(".")[0] for k in ov}) == 1      # one input at a time
     assert [v for v, _ in by["ergun_B"]] == [4.0]
@@ -38,7 +38,7 @@ def test_one_at_a_time_set(cfg):
     shift = dict(by["probes"][0][1])
     assert shift == {"probes.G_mm": 155.0, "probes.T1_mm": 93.0, "probes.T2_mm": 53.0,
                      "probes.T3_mm": 13.0}                             # T4 stays on the wall
-    for _, _, ov in runs:                                             # every scene is valid
+    for _, _, ov in perturbed:                                        # every scene is valid
         Scene.from_dict(u.run_scene(cfg, "N4", 138, ov))
 
 

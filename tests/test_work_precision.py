@@ -12,7 +12,7 @@ import pandas as pd
 import pytest
 import yaml
 
-from shockbed import bench, pipeline
+from shockbed import bench, runs
 from shockbed.studies import work_precision as wp
 
 CONFIG = Path(__file__).resolve().parents[1] / "config" / "config.yaml"
@@ -58,7 +58,7 @@ def test_far_reflection_timing_and_column_check(config):
     # a 1 m column over an 84 mm layer: the far reflection reaches G after about 5.5 ms
     t = wp.far_reflection_arrival(1.0, 0.084, 0.16, 324.67, 405.6)
     assert 5.0e-3 < t < 5.6e-3
-    cfg = pipeline.variant_config(config)
+    cfg = runs.variant_config(config)
     ms, default, _ = wp.methods(cfg)
     scene = wp.study_scene(cfg, "N2", 4.0, default.numerics)
     ok = wp.check_column(scene)
@@ -71,7 +71,7 @@ def test_far_reflection_timing_and_column_check(config):
 
 # ------------------------------------------------------------------ methods and config
 def test_methods_resolve_against_the_production_scheme(config):
-    cfg = pipeline.variant_config(config)
+    cfg = runs.variant_config(config)
     base = wp.base_numerics(cfg["scene"])
     ms = wp.resolve_methods([{}, {"order": 1}, {"time_integration": "ssprk2"}], base)
     assert ms[0].numerics == base
@@ -87,7 +87,7 @@ def test_methods_resolve_against_the_production_scheme(config):
 
 
 def test_production_config_covers_the_issue(config):
-    cfg = pipeline.variant_config(config)
+    cfg = runs.variant_config(config)
     wp.check(cfg)
     s = wp.settings(cfg)
     prod = cfg["scene"]["numerics"]["cells_per_mm"]
@@ -101,7 +101,7 @@ def test_production_config_covers_the_issue(config):
                    "hllc_vanleer_hancock_explicit"):
         assert any(n.startswith(expect) for n in names), expect
     assert set(s["materials"]) == {"N2", "N4"}
-    smoke = pipeline.variant_config(config, "smoke")
+    smoke = runs.variant_config(config, "smoke")
     wp.check(smoke)
     spec = wp.spec_case(smoke, "N4")
     assert len(spec["runs"]) < len(wp.spec_case(cfg, "N4")["runs"])
@@ -109,7 +109,7 @@ def test_production_config_covers_the_issue(config):
 
 # ------------------------------------------------------------------ Sod and end to end
 def _tiny_config(config):
-    cfg = pipeline.variant_config(config, "smoke")
+    cfg = runs.variant_config(config, "smoke")
     cfg["numerics_studies"]["work_precision"].update(
         materials=["N4"], methods=[{"order": 1}, {}], levels_cells_per_mm=[0.5, 1.0],
         reference_cells_per_mm=2.0, sod_cells=[50, 100, 200], timing_repeats=1)
@@ -146,13 +146,13 @@ def test_tiny_study_end_to_end(config, tmp_path):
     assert Path(out["png"]).stat().st_size > 0 and Path(out["png"]).with_suffix(".pdf").exists()
     table = pd.read_csv(out["csv"])
     assert {"order_fit", "order_pair", "pareto", "compile_s"} <= set(table.columns)
-    runs = table[(table["method"] != wp.REFERENCE) & (table["case"] == "N4")]
-    assert set(runs["quantity"]) == set(wp.SCENE_QUANTITIES)
-    assert runs.groupby("quantity")["pareto"].any().all()
-    assert (runs["error"].dropna() >= 0).all()
+    rows = table[(table["method"] != wp.REFERENCE) & (table["case"] == "N4")]
+    assert set(rows["quantity"]) == set(wp.SCENE_QUANTITIES)
+    assert rows.groupby("quantity")["pareto"].any().all()
+    assert (rows["error"].dropna() >= 0).all()
     # the summary's numbers are the table's
-    row = runs[(runs["method"] == "hllc_vanleer_hancock_exact_cfl0.8")
-               & (runs["cells_per_mm"] == 1.0) & (runs["quantity"] == "C_R")].iloc[0]
+    row = rows[(rows["method"] == "hllc_vanleer_hancock_exact_cfl0.8")
+               & (rows["cells_per_mm"] == 1.0) & (rows["quantity"] == "C_R")].iloc[0]
     text = Path(out["md"]).read_text()
     assert f"C_R within {100 * row['error']:.2g} %" in text
     assert f"{row['value']:.4g} against {row['reference_value']:.4g}" in text

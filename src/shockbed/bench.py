@@ -31,7 +31,8 @@ import time
 
 import numpy as np
 
-from . import exact, solver
+from . import exact
+from .models import euler
 from .scene import Numerics, Scene
 from .simulate import simulate
 
@@ -73,9 +74,9 @@ def sod(cells=SOD_CELLS, numerics=Numerics()):
     dx = 1.0 / cells
     x = (np.arange(cells) + 0.5) * dx
     left = x < 0.5
-    result = solver.run(np.where(left, SOD_LEFT[0], SOD_RIGHT[0]), np.zeros(cells),
-                        np.where(left, SOD_LEFT[2], SOD_RIGHT[2]), dx, SOD_T_END,
-                        bc_left="transmissive", numerics=numerics, r_gas=1.0)
+    result = euler.run(np.where(left, SOD_LEFT[0], SOD_RIGHT[0]), np.zeros(cells),
+                       np.where(left, SOD_LEFT[2], SOD_RIGHT[2]), dx, SOD_T_END,
+                       bc_left="transmissive", numerics=numerics, r_gas=1.0)
     rho_exact, _, _ = sod_exact(cells)
     return result, float(np.mean(np.abs(result.rho - rho_exact)))
 

@@ -91,11 +91,12 @@ def main(argv=None):
     bench.set_defaults(func=_bench)
 
     args = parser.parse_args(argv)
-    from .solver import SimulationError
+    from .io import DatasetReadError
+    from .models import SimulationError
 
     try:
         args.func(args)
-    except ValueError as exc:
+    except (ValueError, DatasetReadError, FileNotFoundError) as exc:
         parser.exit(2, f"shockbed: error: {exc}\n")
     except SimulationError as exc:
         parser.exit(3, f"shockbed: simulation stopped: {exc}\n")

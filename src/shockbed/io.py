@@ -1,4 +1,4 @@
-"""Datasets to and from CF-style netCDF files, written atomically."""
+"""Datasets to and from CF-style netCDF files, tables to CSV; every file written atomically."""
 
 from __future__ import annotations
 
@@ -10,6 +10,10 @@ from pathlib import Path
 import xarray as xr
 
 CONVENTIONS = "CF-1.10"
+
+
+class DatasetReadError(OSError):
+    """A run file exists but cannot be read (truncated or not netCDF): one line says which."""
 
 # units and long names of every variable a run can hold
 VARIABLES = {
@@ -77,7 +81,30 @@ def write_dataset(ds: xr.Dataset, path) -> Path:
     return Path(path)
 
 
+def write_csv(df, path) -> Path:
+    """Write a DataFrame to CSV at ``path`` atomically, without the index."""
+    with atomic_output(path) as tmp:
+        df.to_csv(tmp, index=False)
+    return Path(path)
+
+
 def read_dataset(path) -> xr.Dataset:
-    """Open a run file fully into memory (time stays a float in seconds)."""
-    with xr.open_dataset(path, decode_timedelta=False) as ds:
-        return ds.load()
+    """Open a run file fully into memory (time stays a float in seconds).
+
+    Raises
+    ------
+    FileNotFoundError
+        If there is no file at ``path``.
+    DatasetReadError
+        If the file cannot be read (truncated, say, by a job killed while writing
+        it outside :func:`atomic_output`): the message names the file and says to
+        delete it and rerun.
+    """
+    if not Path(path).is_file():
+        raise FileNotFoundError(f"{path}: no such run file")
+    try:
+        with xr.open_dataset(path, decode_timedelta=False) as ds:
+            return ds.load()
+    except (OSError, ValueError, RuntimeError) as exc:
+        raise DatasetReadError(f"{path}: cannot be read as a netCDF run file (truncated or "
+                               f"not netCDF: {type(exc).__name__}); delete it and rerun") from exc

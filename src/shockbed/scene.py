@@ -124,7 +124,7 @@ class Model:
 
     ``equations`` selects the level of the model hierarchy: ``euler`` (the
     paper's gas dynamics in the pores and the column, with the drag and heat
-    options below) or ``filtration`` (:mod:`shockbed.reduced`: the
+    options below) or ``filtration`` (:mod:`shockbed.models.filtration`: the
     Darcy-Forchheimer pressure equation in the layer, implicit in time,
     coupled at the surface to the gas column through the wave relation of the
     incident state).  ``heat_exchange``: ``colburn`` (the paper's [8]-[12]),

@@ -1,22 +1,9 @@
 """From a :class:`~shockbed.scene.Scene` to probe traces in an xarray Dataset.
 
-The domain runs from the end-wall (x = 0, rigid) through the layer
-(0 <= x <= L) and the gas ahead of it.  Two tubes (``geometry.tube``):
-
-``column`` (the short scene)
-    A gas column to a transmissive far boundary; the incident shock starts
-    ``shock_offset_mm`` above probe G with the post-shock state from the
-    normal-shock relations behind it, so the test time is unlimited.
-``shock_tube`` (the full tube of the paper's section 2)
-    The channel up to the diaphragm and the closed driver behind it, both at
-    rest at t_start with the driver at p4 = ``diaphragm_ratio`` * p1; the
-    shock forms at the diaphragm, and the contact surface and the rarefaction
-    reflected from the driver end eventually end the test time.
-
-In both, t = 0 is the moment the (ideal) incident shock reaches the layer
-surface and the samples start when it is ``shock_offset_mm`` above G, so
-the two tubes share one time grid.  ``model.equations = "filtration"`` runs
-the reduced model of :mod:`shockbed.reduced` instead, into the same schema.
+The scene's ``model.equations`` picks the model level (:data:`LEVELS`, one
+module of :mod:`shockbed.models` each); the level builds its state from the
+scene and runs it, and this module turns the probe traces it returns into
+the run file's Dataset, the same schema whatever the level.
 """
 
 from __future__ import annotations
@@ -26,10 +13,11 @@ import xarray as xr
 
 from . import __version__, gas
 from .io import annotate
+from .models import euler, filtration
 from .scene import Scene
-from .solver import Porous, probe_stencil, run
 
-IN_LAYER_PROBES = ("T1", "T2", "T3")
+#: model level (``model.equations``) -> its module: ``build(scene)``, ``solve(setup)``
+LEVELS = {euler.LEVEL: euler, filtration.LEVEL: filtration}
 
 ASSUMPTIONS = (
     "Rigid layer of constant porosity (paper assumption 10); probe positions G, T1, T2 "
@@ -37,69 +25,6 @@ ASSUMPTIONS = (
     "solid heat capacities assumed (not in the paper); Ergun B = 1.8 (text) although "
     "eq. [14] implies 4.0; energy source as set in model.energy_source."
 )
-
-
-def domain(scene: Scene):
-    """Grid of a column scene: cell size (m), number of cells, porous cells, shock cell.
-
-    For a shock-tube scene the last value is the diaphragm face and the domain
-    ends at the driver's end-wall.
-    """
-    cpm = scene.numerics.cells_per_mm
-    n_layer = max(1, int(round(scene.layer.depth_mm * cpm)))
-    dx = scene.layer.depth_mm * 1e-3 / n_layer            # the surface lies on a face
-    geo = scene.geometry
-    if geo.tube == "shock_tube":
-        diaphragm = int(round(geo.channel_mm * 1e-3 / dx))
-        return dx, diaphragm + int(round(geo.driver_mm * 1e-3 / dx)), n_layer, diaphragm
-    n = n_layer + int(round(geo.column_mm * 1e-3 / dx))
-    shock_face = int(round((scene.probes.G_mm + geo.shock_offset_mm) * 1e-3 / dx))
-    return dx, n, n_layer, shock_face
-
-
-def driver_ratio(scene: Scene) -> float:
-    """p4/p1 of a shock-tube scene: as set, or the ideal relation for ``scene.ms``."""
-    geo = scene.geometry
-    if geo.diaphragm_ratio is not None:
-        return float(geo.diaphragm_ratio)
-    return gas.diaphragm_pressure_ratio(scene.ms, scene.ambient.T1)
-
-
-def probe_layout(scene: Scene, dx: float, n_layer: int, n: int):
-    """Probe names, stencils and positions; in-layer probes the layer does not cover.
-
-    Returns
-    -------
-    tuple
-        (names, cells, weights, x in m, names left out).
-    """
-    depth = n_layer * dx
-    names, cells, weights, xs, left_out = [], [], [], [], []
-    for name, x_mm in scene.probes.positions().items():
-        x = x_mm * 1e-3
-        if name in IN_LAYER_PROBES and x > depth:
-            left_out.append(name)
-            continue
-        lo, hi = (0, n_layer - 1) if x <= depth else (n_layer, n - 1)
-        c, w = probe_stencil(x, dx, lo, hi)
-        names.append(name)
-        cells.append(c)
-        weights.append(w)
-        xs.append(x)
-    return names, cells, weights, xs, left_out
-
-
-def first_sample(scene: Scene, dx: float, n_layer: int, sample_dt: float) -> float:
-    """Index (float) of the first sample on the grid k * sample_dt (t = 0 at the surface).
-
-    The traces start when the incident shock is ``shock_offset_mm`` above G.
-    """
-    wave_speed = scene.ms * float(gas.sound_speed(scene.ambient.T1))
-    start = (scene.probes.G_mm + scene.geometry.shock_offset_mm) * 1e-3 - n_layer * dx
-    if scene.geometry.tube == "column":
-        _, _, _, shock_face = domain(scene)
-        start = shock_face * dx - n_layer * dx
-    return float(np.ceil(-start / wave_speed / sample_dt - 1e-9))
 
 
 def base_attrs(scene: Scene) -> dict:
@@ -142,33 +67,8 @@ def probe_dataset(names, xs, time, samples, attrs, field=None) -> xr.Dataset:
     return annotate(ds)
 
 
-def _initial_state(scene: Scene, dx: float, n: int, n_layer: int, face: int):
-    """Initial rho, u, p, the time the ideal shock reaches the surface, right BC, extras."""
-    amb = scene.ambient
-    rho1 = amb.p1 / (gas.R_AIR * amb.T1)
-    wave_speed = scene.ms * float(gas.sound_speed(amb.T1))
-    right = np.arange(n) >= face
-    if scene.geometry.tube == "shock_tube":
-        ratio = driver_ratio(scene)
-        p4 = ratio * amb.p1
-        rho = np.where(right, p4 / (gas.R_AIR * amb.T1), rho1)
-        p = np.where(right, p4, amb.p1)
-        t_hit = (face - n_layer) * dx / wave_speed
-        extra = {"p4": float(p4), "diaphragm_ratio": float(ratio),
-                 "diaphragm_ratio_source": ("set" if scene.geometry.diaphragm_ratio is not None
-                                            else "ideal shock-tube relation for ms"),
-                 "channel_mm": float(scene.geometry.channel_mm),
-                 "driver_mm": float(scene.geometry.driver_mm)}
-        return rho, np.zeros(n), p, t_hit, "wall", extra
-    state2 = gas.normal_shock(scene.ms, amb.p1, amb.T1)
-    rho = np.where(right, state2.rho, rho1)
-    u = np.where(right, -state2.u, 0.0)
-    p = np.where(right, state2.p, amb.p1)
-    return rho, u, p, (face - n_layer) * dx / wave_speed, "transmissive", {}
-
-
 def simulate(scene: Scene, progress=None) -> xr.Dataset:
-    """Run one scene and return its probe traces.
+    """Run one scene at its model level and return its probe traces.
 
     Parameters
     ----------
@@ -183,46 +83,15 @@ def simulate(scene: Scene, progress=None) -> xr.Dataset:
         ``pressure``, ``temperature``, ``velocity`` (probe, time) and, if
         ``scene.output.field``, ``pressure_field`` (time_field, x); provenance
         in the attributes.
+
+    Raises
+    ------
+    shockbed.models.SimulationError
+        If the level cannot continue the run.
     """
-    if scene.model.equations == "filtration":
-        from .reduced import simulate_filtration
-
-        return simulate_filtration(scene, progress)
-    material, d_mm, eps, solid_cp = scene.layer.props
-    amb = scene.ambient
-    dx, n, n_layer, face = domain(scene)
-    rho, u, p, t_hit, bc_right, extra = _initial_state(scene, dx, n, n_layer, face)
-    names, cells, weights, xs, left_out = probe_layout(scene, dx, n_layer, n)
-
-    out = scene.output
-    sample_dt = out.sample_us * 1e-6
-    first = first_sample(scene, dx, n_layer, sample_dt)
-    field_kw = {}
-    if out.field:
-        field_dt = out.field_dt_us * 1e-6
-        field_kw = dict(field_stride=max(1, int(round(out.field_dx_mm * 1e-3 / dx))),
-                        field_dt=field_dt, field_cells=int(round(out.field_x_max_mm * 1e-3 / dx)),
-                        field_t0=t_hit + np.ceil(-t_hit / field_dt - 1e-9) * field_dt)
-    porous = Porous(n_layer, eps, d_mm * 1e-3, (1.0 - eps) * material.rho_p * solid_cp)
-    if progress:
-        progress(f"{material.id} L={scene.layer.depth_mm:g} mm ({scene.geometry.tube}): {n} "
-                 f"cells, dx={dx * 1e3:.4g} mm, to t={out.t_end_ms:g} ms")
-    result = run(rho, u, p, dx, t_hit + out.t_end_ms * 1e-3, porous=porous, solid_T=amb.T1,
-                 model=scene.model, numerics=scene.numerics,
-                 bc_left="wall", bc_right=bc_right,
-                 probe_cells=cells, probe_weights=weights,
-                 sample_t0=t_hit + first * sample_dt, sample_dt=sample_dt, **field_kw)
-
-    time = (first + np.arange(result.samples.shape[2])) * sample_dt
-    field = None
-    if out.field:
-        field = (result.field_times - t_hit, result.field_x, result.field)
+    level = LEVELS[scene.model.equations]
+    result = level.solve(level.build(scene), progress)
     attrs = base_attrs(scene)
-    attrs.update({
-        "cells": int(n), "cells_layer": int(n_layer), "dx": float(dx),
-        "steps": int(result.steps), "wall_time_s": float(result.wall_time_s),
-        "cell_updates_per_s": float(result.cell_updates_per_s),
-        "jump_choked_steps": int(result.chokes), "compile_s": float(result.compile_s),
-        "probes_not_covered": " ".join(left_out), **extra,
-    })
-    return probe_dataset(names, xs, time, result.samples, attrs, field)
+    attrs.update(result.attrs)
+    return probe_dataset(result.names, result.x, result.time, result.samples, attrs,
+                         result.field)

@@ -8,7 +8,7 @@ from snakemake.utils import validate
 
 try:
     import shockbed
-    from shockbed import pipeline
+    from shockbed import pipeline, runs
 except ImportError as err:  # the rules' scripts import it too
     raise WorkflowError(
         "the shockbed package is not importable: run `pip install -e .` in the repository "
@@ -21,17 +21,17 @@ validate(config, "../schemas/config.schema.yaml")
 # One config per output root: production as written, smoke with `smoke:` merged over it.
 # Both are validated and every scene is built here, so a bad value fails before any job.
 CONFIGS = {}
-for _root, _variant in pipeline.VARIANTS.items():
-    CONFIGS[_root] = pipeline.variant_config(config, _variant)
+for _root, _variant in runs.VARIANTS.items():
+    CONFIGS[_root] = runs.variant_config(config, _variant)
     validate(CONFIGS[_root], "../schemas/config.schema.yaml")
     try:
-        pipeline.check_config(CONFIGS[_root])
+        runs.check_config(CONFIGS[_root])
     except ValueError as err:
         raise WorkflowError(f"config ({_variant} variant): {err}")
 
 
 wildcard_constraints:
-    root="|".join(pipeline.VARIANTS),
+    root="|".join(runs.VARIANTS),
     material="N[1-5]",
     depth=r"\d{3}",
     index=r"\d{2}",
@@ -48,21 +48,21 @@ def _rel(path):
 # (Snakemake does not see changes of imported modules by itself). The simulations
 # depend on every module except those that only post-process or drive the workflow
 # (their scene reaches them through params); post-processing depends on its own
-# modules and on pipeline.py, which calls them.
+# modules and on pipeline.py, which calls them, and runs.py (run-file paths).
 PKG = Path(shockbed.__file__).resolve().parent
-_POST = {"metrics.py", "claims.py", "pipeline.py", "cli.py", "bench.py"}
+_POST = {"metrics.py", "claims.py", "pipeline.py", "runs.py", "cli.py", "bench.py"}
 SIM_CODE = sorted(_rel(str(p)) for p in PKG.rglob("*.py")
                   if not {"figures", "studies"} & set(p.relative_to(PKG).parts)
                   and p.name not in _POST)
 # the study jobs also run the study modules (and the metrics they compare)
 STUDY_CODE = SIM_CODE + [_rel(str(PKG / "metrics.py"))] + \
     sorted(_rel(str(p)) for p in (PKG / "studies").glob("*.py"))
-_PIPELINE = _rel(str(PKG / "pipeline.py"))
-METRICS_CODE = [_rel(str(PKG / "metrics.py")), _PIPELINE]
-CLAIMS_CODE = [_rel(str(PKG / "claims.py")), _PIPELINE]
+_PIPELINE = [_rel(str(PKG / "pipeline.py")), _rel(str(PKG / "runs.py"))]
+METRICS_CODE = [_rel(str(PKG / "metrics.py")), *_PIPELINE]
+CLAIMS_CODE = [_rel(str(PKG / "claims.py")), *_PIPELINE]
 FIGURE_CODE = sorted(_rel(str(p)) for p in (PKG / "figures").glob("*.py")) + METRICS_CODE
 MODEL_FIGURE_CODE = [_rel(str(PKG / "studies" / n)) for n in ("hierarchy.py", "uncertainty.py")]
-TABLE1 = _rel(str(pipeline.table1_path()))
+TABLE1 = _rel(str(runs.table1_path()))
 DIGITISED_DIR = "data/digitised"
 DIGITISED = sorted(str(p) for p in Path(DIGITISED_DIR).glob("*.csv")) + \
     sorted(str(p) for p in Path(DIGITISED_DIR).glob("*.json"))
@@ -74,7 +74,7 @@ def cfg(wildcards):
 
 
 def variant(wildcards):
-    return pipeline.VARIANTS[wildcards.root]
+    return runs.VARIANTS[wildcards.root]
 
 
 # ---- params and input functions of the rules (wildcards -> values); the rule files
@@ -82,24 +82,24 @@ def variant(wildcards):
 # detection sees every change of a run's scene and nothing else.
 def scene_run(wildcards):
     """params.scene of rule simulate."""
-    return pipeline.scene_json(
-        pipeline.scene_for(cfg(wildcards), wildcards.material, int(wildcards.depth)))
+    return runs.scene_json(
+        runs.scene_for(cfg(wildcards), wildcards.material, int(wildcards.depth)))
 
 
 def scene_sweep(wildcards):
     """params.scene of rule simulate_sweep."""
-    return pipeline.scene_json(pipeline.sweep_scene(cfg(wildcards), int(wildcards.index)))
+    return runs.scene_json(runs.sweep_scene(cfg(wildcards), int(wildcards.index)))
 
 
 def scene_field(wildcards):
     """params.scene of rule simulate_field."""
-    return pipeline.scene_json(
-        pipeline.field_scene(cfg(wildcards), wildcards.material, int(wildcards.depth)))
+    return runs.scene_json(
+        runs.field_scene(cfg(wildcards), wildcards.material, int(wildcards.depth)))
 
 
 def scene_porosity(wildcards):
     """params.scene of rule simulate_porosity."""
-    return pipeline.scene_json(pipeline.porosity_scene(
+    return runs.scene_json(runs.porosity_scene(
         cfg(wildcards), wildcards.material, wildcards.tag, int(wildcards.depth)))
 
 
@@ -132,7 +132,7 @@ def metrics_inputs(wildcards):
     """Inputs of the metrics rule (the run files of one study, the metrics code and, for
     the runs and the sweep, the model choice that picked their levels)."""
     if wildcards.study == "porosity":
-        return {"runs": pipeline.porosity_targets(cfg(wildcards), wildcards.root),
+        return {"runs": runs.porosity_targets(cfg(wildcards), wildcards.root),
                 "code": METRICS_CODE}
     sets, path = run_sets(wildcards)
     return {"runs": sets[wildcards.study], "choice": path,
@@ -144,7 +144,7 @@ def claims_inputs(wildcards):
     digitised points, the shock-tube windows of claims R2, R3, S2, and the code."""
     sets, path = run_sets(wildcards)
     root = wildcards.root
-    return {"tables": [f"{root}/metrics/{s}.csv" for s in pipeline.STUDIES]
+    return {"tables": [f"{root}/metrics/{s}.csv" for s in runs.STUDIES]
             + [study_tube.claims_path(root)],
             "runs": sets["runs"], "table1": TABLE1, "digitised": DIGITISED,
             "choice": path, "code": CLAIMS_CODE}
@@ -184,7 +184,7 @@ def model_spec(func, *keys):
 
 def _study_note(wildcards, section):
     """The figure note of a model study, with the study's own grid."""
-    c = pipeline._merge(cfg(wildcards), {"scene": {"numerics": {
+    c = runs.merge(cfg(wildcards), {"scene": {"numerics": {
         "cells_per_mm": cfg(wildcards)[section]["cells_per_mm"]}}})
     return f"Model study (not a figure of the paper). {pipeline.figure_note(c, variant(wildcards))}"
 
@@ -200,12 +200,12 @@ def model_note_spec(wildcards, section):
 
 def level_scene_json(wildcards):
     """params.scene of rule simulate_level."""
-    return pipeline.scene_json(study_hier.level_scene(
+    return runs.scene_json(study_hier.level_scene(
         cfg(wildcards), wildcards.material, int(wildcards.depth), wildcards.level))
 
 
 def level_sweep_json(wildcards):
     """params.scene of rule simulate_sweep_level."""
-    base = pipeline.sweep_scene(cfg(wildcards), int(wildcards.index))
+    base = runs.sweep_scene(cfg(wildcards), int(wildcards.index))
     over = study_hier.all_levels(cfg(wildcards))[wildcards.level]
-    return pipeline.scene_json(SceneClass.from_dict(base).with_overrides(over).to_dict())
+    return runs.scene_json(SceneClass.from_dict(base).with_overrides(over).to_dict())

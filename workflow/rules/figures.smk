@@ -6,7 +6,7 @@
 # Each figure's runs are at the model level the checkpoint `model_choice` gives it (the
 # cheapest level within the tolerances, else the full model); its note and caption say so.
 
-for _n in pipeline.FIGURE_NUMBERS:
+for _n in runs.FIGURE_NUMBERS:
 
     rule:
         name:

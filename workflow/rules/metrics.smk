@@ -9,9 +9,9 @@ rule metrics:
     log:
         "{root}/logs/metrics/{study}.log",
     wildcard_constraints:
-        study="|".join(pipeline.STUDIES),
+        study="|".join(runs.STUDIES),
     params:
-        study=lambda wildcards: pipeline.STUDIES[wildcards.study],
+        study=lambda wildcards: runs.STUDIES[wildcards.study],
     threads: 1
     localrule: True
     conda:

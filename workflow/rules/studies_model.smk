@@ -12,7 +12,7 @@ for _root, _cfg in CONFIGS.items():
         study_tube.check(_cfg)
         study_unc.check(_cfg)
     except (KeyError, ValueError) as err:
-        raise WorkflowError(f"config ({pipeline.VARIANTS[_root]} variant), model studies: {err}")
+        raise WorkflowError(f"config ({runs.VARIANTS[_root]} variant), model studies: {err}")
 
 MODEL_STUDY_CODE = STUDY_CODE
 MODEL_STUDY_FIGURE = [_rel(str(PKG / "figures" / n)) for n in ("model_studies.py", "style.py")]

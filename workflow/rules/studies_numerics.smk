@@ -11,7 +11,7 @@ for _root, _cfg in CONFIGS.items():
         study_wp.check(_cfg)
         study_stability.check(_cfg)
     except (KeyError, ValueError) as err:
-        raise WorkflowError(f"config ({pipeline.VARIANTS[_root]} variant), numerics_studies: {err}")
+        raise WorkflowError(f"config ({runs.VARIANTS[_root]} variant), numerics_studies: {err}")
 
 # the studies run the solver and read its metrics; their figures use the figure style
 STUDY_RUN_CODE = STUDY_CODE

@@ -27,7 +27,7 @@ CAP = 1.0e3   # a ratio drawn at this height is infinite or off the axis
 
 
 @styled
-def hierarchy_figure(study, summary, choice, cfg, *, note: str = ""):
+def hierarchy_figure(study, summary, choice, cfg, observables, *, note: str = ""):
     """Worst difference/tolerance per level and observable (log scale), and the cost.
 
     Parameters
@@ -37,21 +37,22 @@ def hierarchy_figure(study, summary, choice, cfg, *, note: str = ""):
         per-figure choice).
     cfg : dict
         Variant config (tolerances for the labels).
+    observables : sequence of str
+        The observables compared, in the order drawn (the summary has a
+        ``ratio_<observable>`` column for each).
     note : str
         Small grey text under the axes.
     """
-    from ..studies.hierarchy import OBSERVABLES
-
     fig, axes = new_figure(DOUBLE_COLUMN_IN, 3.0, 1, 2, gridspec_kw={"width_ratios": [3, 1]})
     ax, ax_c = axes[0, 0], axes[0, 1]
     from matplotlib import colormaps
 
     levels = list(summary["level"])
     colors = [colormaps["tab10"](k % 10) for k in range(len(levels))]
-    x = np.arange(len(OBSERVABLES))
+    x = np.arange(len(observables))
     width = 0.8 / max(1, len(levels))
     for k, (_, row) in enumerate(summary.iterrows()):
-        ratios = np.array([row.get(f"ratio_{o}", np.nan) for o in OBSERVABLES], dtype=float)
+        ratios = np.array([row.get(f"ratio_{o}", np.nan) for o in observables], dtype=float)
         shown = np.where(np.isnan(ratios), np.nan,
                          np.where(np.isfinite(ratios), np.clip(ratios, 1e-3, CAP), CAP))
         ax.bar(x + (k - (len(levels) - 1) / 2) * width, shown, width, color=colors[k],
@@ -59,9 +60,9 @@ def hierarchy_figure(study, summary, choice, cfg, *, note: str = ""):
                hatch="////" if row["kind"] == "alternative" else None, edgecolor="white",
                lw=0.2, gid=f"ratio|{row['level']}")
     ax.axhline(1.0, color="black", lw=0.8, ls="--")
-    ax.text(len(OBSERVABLES) - 0.5, 1.1, "tolerance", ha="right", va="bottom", fontsize=6)
+    ax.text(len(observables) - 0.5, 1.1, "tolerance", ha="right", va="bottom", fontsize=6)
     ax.set_yscale("log")
-    ax.set_xticks(x, [OBS_LABELS[o] for o in OBSERVABLES], rotation=30, ha="right")
+    ax.set_xticks(x, [OBS_LABELS[o] for o in observables], rotation=30, ha="right")
     ax.set_ylabel("worst difference / tolerance")
     ax.set_ylim(5e-4, 3 * CAP)
     tol = cfg["model_studies"]["tolerances"]

@@ -4,7 +4,7 @@ Levels (``model_studies.levels`` of the config, each a set of scene overrides):
 ``full`` (Ergun drag, Colburn heat exchange, solid temperature: the paper's
 model), ``adiabatic`` (no heat exchange), ``isothermal`` (gas in instant
 equilibrium with the solid), ``darcy`` (no Forchheimer term) and
-``filtration`` (:mod:`shockbed.reduced`).  The modelling alternatives of
+``filtration`` (:mod:`shockbed.models.filtration`).  The modelling alternatives of
 physics.md (printed energy source, B = 4.0, Nusselt floors) are studied the
 same way but are never chosen: they are other models, not cheaper ones.
 
@@ -38,6 +38,8 @@ import time
 
 import numpy as np
 import pandas as pd
+
+from ..runs import FIGURE_NUMBERS, at_level, figure_inputs, run_targets, scene_for, sweep_targets
 
 REFERENCE = "full"
 PROBES = ("G", "T1", "T2", "T3", "T4")
@@ -127,20 +129,16 @@ def depths_for(cfg: dict, level: str) -> list[int]:
 
 def study_scene(cfg: dict, material: str, depth_mm: float, level: str) -> dict:
     """Scene dict of one study run: the production scene on the study grid, at ``level``."""
-    from .. import pipeline
-
     levels = all_levels(cfg)
     if level not in levels:
         raise ValueError(f"model level {level!r} is not defined; choose one of {sorted(levels)}")
-    return pipeline.scene_for(cfg, material, depth_mm, {
+    return scene_for(cfg, material, depth_mm, {
         "numerics.cells_per_mm": float(study_config(cfg)["cells_per_mm"]), **levels[level]})
 
 
 def level_scene(cfg: dict, material: str, depth_mm: float, level: str) -> dict:
     """Scene dict of a production run at ``level`` (the production grid)."""
-    from .. import pipeline
-
-    return pipeline.scene_for(cfg, material, depth_mm, all_levels(cfg)[level])
+    return scene_for(cfg, material, depth_mm, all_levels(cfg)[level])
 
 
 # ------------------------------------------------------------------ comparison
@@ -245,11 +243,9 @@ def run_material(spec: dict, progress=print) -> pd.DataFrame:
 def choice_spec(cfg: dict) -> dict:
     """What :func:`choose` needs of a variant config, and nothing else (the params of the
     checkpoint: a change elsewhere in the config does not redo the choice)."""
-    from .. import pipeline
-
     return {"model_studies": study_config(cfg),
             "figure_cases": {str(n): [list(c) for c in figure_cases(cfg, n)]
-                             for n in pipeline.FIGURE_NUMBERS}}
+                             for n in FIGURE_NUMBERS}}
 
 
 def figure_cases(cfg: dict, number: int) -> list[tuple[str, float]]:
@@ -257,11 +253,9 @@ def figure_cases(cfg: dict, number: int) -> list[tuple[str, float]]:
 
     ``cfg`` is a variant config or a :func:`choice_spec`.
     """
-    from .. import pipeline
-
     if "figure_cases" in cfg:
         return [(str(m), float(d)) for m, d in cfg["figure_cases"][str(number)]]
-    inputs = pipeline.figure_inputs(cfg, "x", number)
+    inputs = figure_inputs(cfg, "x", number)
     cases = []
     for path in inputs.get("runs", []) + inputs.get("field", []):
         stem = path.rsplit("/", 1)[-1][:-3]
@@ -316,15 +310,13 @@ def choose(study: pd.DataFrame, cfg: dict) -> pd.DataFrame:
         and ``cost_<level>`` (summed wall time over those cases relative to the full
         model). A level qualifies when it covers every case, worst <= 1 and cost < 1.
     """
-    from .. import pipeline
-
     ms = study_config(cfg)
     tol = ms["tolerances"]
     levels = list(ms["levels"])
     alternatives = list(ms["alternatives"])
     study_cases = {(m, float(d)) for m in ms["materials"] for d in ms["depths_mm"]}
     rows = []
-    for number in pipeline.FIGURE_NUMBERS:
+    for number in FIGURE_NUMBERS:
         obs = FIGURE_OBSERVABLES[number]
         cases = _judged_cases(cfg, number, study_cases)
         row = {"figure": number, "observables": " ".join(obs), "n_cases": len(cases)}
@@ -463,23 +455,23 @@ def summary(study: pd.DataFrame, cfg: dict) -> pd.DataFrame:
 def combine(case_csvs, cfg: dict, out_study, out_choice, out_summary=None, figure=None,
             note: str = "") -> pd.DataFrame:
     """Gather the per-material study tables, choose the levels, write tables and figure."""
-    from ..pipeline import _atomic_csv
+    from ..io import write_csv
 
     study = pd.concat([pd.read_csv(p) for p in case_csvs], ignore_index=True)
-    _atomic_csv(study, out_study)
+    write_csv(study, out_study)
     choice = choose(study, cfg)
     bad = violations(study, choice, cfg)
     if bad:
         raise RuntimeError("model choice misses its tolerances: " + "; ".join(bad))
-    _atomic_csv(choice, out_choice)
+    write_csv(choice, out_choice)
     summ = summary(study, cfg)
     if out_summary:
-        _atomic_csv(summ, out_summary)
+        write_csv(summ, out_summary)
     if figure:
         from ..figures.model_studies import hierarchy_figure
         from ..figures.style import save_figure
 
-        save_figure(hierarchy_figure(study, summ, choice, cfg, note=note), figure)
+        save_figure(hierarchy_figure(study, summ, choice, cfg, OBSERVABLES, note=note), figure)
     for _, r in choice.iterrows():
         print(f"figure {r['figure']}: {r['level']} - {r['reason']}")
     return choice
@@ -487,10 +479,10 @@ def combine(case_csvs, cfg: dict, out_study, out_choice, out_summary=None, figur
 
 def task(name: str, inputs: dict, outputs: dict, spec: dict) -> None:
     """Entry point of the workflow's scripts (see workflow/scripts/study_model.py)."""
-    from ..pipeline import _atomic_csv
+    from ..io import write_csv
 
     if name == "material":
-        _atomic_csv(run_material(spec), outputs["csv"])
+        write_csv(run_material(spec), outputs["csv"])
     elif name == "combine":
         combine(_paths(inputs["cases"]), spec["cfg"], outputs["study"], outputs["choice"],
                 outputs.get("summary"), outputs.get("png"), note=spec.get("note", ""))
@@ -546,10 +538,8 @@ def blank_unvalidated(df: pd.DataFrame, valid: dict) -> pd.DataFrame:
 
 def figure_levels(cfg: dict, choice: dict | None) -> dict:
     """{figure: level}; without a choice (model studies off), every figure is full."""
-    from .. import pipeline
-
     choice = choice or {}
-    return {n: choice.get(n, REFERENCE) for n in pipeline.FIGURE_NUMBERS}
+    return {n: choice.get(n, REFERENCE) for n in FIGURE_NUMBERS}
 
 
 def run_sets(cfg: dict, root: str, choice: dict | None) -> dict:
@@ -563,20 +553,18 @@ def run_sets(cfg: dict, root: str, choice: dict | None) -> dict:
         figure draws it or none does, else the run at the level of the figures that
         do); ``sweep``: the sweep runs at figure 3's level.
     """
-    from .. import pipeline
-
     levels = figure_levels(cfg, choice)
-    figures = {n: pipeline.figure_inputs(cfg, root, n, levels[n]) for n in pipeline.FIGURE_NUMBERS}
+    figures = {n: figure_inputs(cfg, root, n, levels[n]) for n in FIGURE_NUMBERS}
     used = {}
-    for n in pipeline.FIGURE_NUMBERS:
-        for path in pipeline.figure_inputs(cfg, root, n).get("runs", []):
+    for n in FIGURE_NUMBERS:
+        for path in figure_inputs(cfg, root, n).get("runs", []):
             used.setdefault(path, []).append(levels[n])
-    runs = []
-    for path in pipeline.run_targets(cfg, root):
+    production = []
+    for path in run_targets(cfg, root):
         lv = used.get(path, [REFERENCE])
-        runs.append(path if REFERENCE in lv else pipeline.at_level(path, sorted(lv)[0]))
-    sweep = [pipeline.at_level(p, levels[3]) for p in pipeline.sweep_targets(cfg, root)]
-    return {"figures": figures, "runs": runs, "sweep": sweep}
+        production.append(path if REFERENCE in lv else at_level(path, sorted(lv)[0]))
+    sweep = [at_level(p, levels[3]) for p in sweep_targets(cfg, root)]
+    return {"figures": figures, "runs": production, "sweep": sweep}
 
 
 def targets(cfg: dict, root: str) -> list[str]:

@@ -33,6 +33,8 @@ import numpy as np
 import pandas as pd
 import xarray as xr
 
+from ..runs import scene_for
+
 #: claim -> (probes, depth of its runs, window start: "t_R" at G or "0")
 CLAIM_WINDOWS = {"R2": (("G",), 37.0, "t_R"), "R3": (("G",), 138.0, "t_R"),
                  "S2": (("T3", "T4"), 138.0, "0")}
@@ -83,15 +85,13 @@ def cases(cfg: dict) -> list[tuple[str, int]]:
 
 def scenes(cfg: dict, material: str, depth) -> dict:
     """The short and the full-tube scene of one case (dicts)."""
-    from .. import pipeline
-
     st = study_config(cfg)
     grid = {"numerics.cells_per_mm": float(st["cells_per_mm"]),
             "output.t_end_ms": float(st["t_end_ms"])}
     geo = {f"geometry.{k}": v for k, v in st["geometry"].items()}
-    return {"short": pipeline.scene_for(cfg, material, float(depth), grid),
-            "tube": pipeline.scene_for(cfg, material, float(depth),
-                                       {**grid, "geometry.tube": "shock_tube", **geo})}
+    return {"short": scene_for(cfg, material, float(depth), grid),
+            "tube": scene_for(cfg, material, float(depth),
+                              {**grid, "geometry.tube": "shock_tube", **geo})}
 
 
 def check(cfg: dict) -> None:
@@ -231,13 +231,13 @@ def claim_windows(table: pd.DataFrame, window: float = TEST_TIME_S) -> pd.DataFr
 
 def combine(case_files, out_csv, out_claims, figure=None, note: str = "") -> pd.DataFrame:
     """Tables (cases, claim windows) and the figure of the study."""
-    from ..pipeline import _atomic_csv
+    from ..io import write_csv
 
     dss = [xr.load_dataset(p) for p in case_files]
     table = case_table(dss)
-    _atomic_csv(table, out_csv)
+    write_csv(table, out_csv)
     windows = claim_windows(table)
-    _atomic_csv(windows, out_claims)
+    write_csv(windows, out_claims)
     if figure:
         from ..figures.model_studies import shock_tube_figure
         from ..figures.style import save_figure

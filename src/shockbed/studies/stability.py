@@ -25,7 +25,7 @@ Four parts, each a table of runs classified ``stable``, ``oscillating`` or
 Criteria (thresholds in ``numerics_studies.stability``)
 -------------------------------------------------------
 failed
-    The run stopped with a :class:`~shockbed.solver.SimulationError`: a NaN or
+    The run stopped with a :class:`~shockbed.models.SimulationError`: a NaN or
     a negative density or pressure (``non-physical state``), supersonic flow at
     the porosity jump (``supersonic jump``); or, for a state that should stay
     at rest, a spurious velocity ``max |u| / a > spurious_velocity_max``.
@@ -51,7 +51,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .work_precision import STUDY_NOTE, _write_csv
+from ..io import write_csv
+from .work_precision import STUDY_NOTE
 
 PARTS = ("cfl", "sources", "interface", "mach")
 STATUSES = ("stable", "oscillating", "failed")
@@ -150,7 +151,7 @@ def cfl_map(spec: dict) -> list[dict]:
     """
     from ..bench import sod, sod_exact
     from ..scene import Numerics
-    from ..solver import SimulationError
+    from ..models import SimulationError
 
     cells = int(spec["cells"])
     ex = sod_exact(cells)
@@ -258,7 +259,7 @@ def source_stiffness(spec: dict) -> list[dict]:
     """
     from ..scene import Scene
     from ..simulate import simulate
-    from ..solver import SimulationError
+    from ..models import SimulationError
 
     limits = {"tv_excess": _limits(spec)["tv_excess"]}
     rows = []
@@ -300,11 +301,11 @@ def rest_state(eps: float, cells: int, n_layer: int, length: float = 0.4,
     Returns
     -------
     dict
-        ``rho, u, p`` arrays, ``dx``, ``porous`` (:class:`~shockbed.solver.Porous`
+        ``rho, u, p`` arrays, ``dx``, ``porous`` (:class:`~shockbed.models.euler.Porous`
         of an iron layer) and ``solid_T``.
     """
     from .. import gas
-    from ..solver import Porous
+    from ..models.euler import Porous
 
     dx = length / cells
     temperature = np.where(np.arange(cells) < n_layer, t_layer, t_gas)
@@ -335,7 +336,8 @@ def interface_study(spec: dict) -> list[dict]:
     from ..metrics import reflection_metrics
     from ..scene import Numerics, Scene
     from ..simulate import simulate
-    from ..solver import SimulationError, run
+    from ..models import SimulationError
+    from ..models.euler import run
 
     limits = {"spurious_velocity": _limits(spec)["spurious_velocity"]}
     rows = []
@@ -406,7 +408,7 @@ def mach_study(spec: dict) -> list[dict]:
     """
     from ..scene import Scene
     from ..simulate import simulate
-    from ..solver import SimulationError
+    from ..models import SimulationError
 
     rows = []
     for case in spec["scenes"]:
@@ -445,7 +447,7 @@ def run_part(part: str, spec: dict, out_csv) -> Path:
 def _write_csv_rows(rows, path):
     import pandas as pd
 
-    return _write_csv(pd.DataFrame(rows, columns=COLUMNS), path)
+    return write_csv(pd.DataFrame(rows, columns=COLUMNS), path)
 
 
 def combine(part_csvs, info: dict, out_csv, out_png):
@@ -457,7 +459,7 @@ def combine(part_csvs, info: dict, out_csv, out_png):
 
     df = pd.concat([pd.read_csv(p) for p in part_csvs], ignore_index=True)
     df = df[COLUMNS]
-    _write_csv(df, out_csv)
+    write_csv(df, out_csv)
     save_figure(stability_figure(df, limits=info["limits"], note=info.get("note", "")), out_png)
     for part, sub in df.groupby("part", sort=False):
         print(part, sub["status"].value_counts().to_dict())

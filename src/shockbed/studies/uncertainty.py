@@ -27,6 +27,8 @@ import numpy as np
 import pandas as pd
 import xarray as xr
 
+from ..runs import scene_for
+
 METRICS = ("C_R", "C_E", "slope", "origin")
 #: how a delta is expressed: slope relative, the others absolute
 RELATIVE = {"slope"}
@@ -77,9 +79,7 @@ def perturbations(cfg: dict, material: str) -> list[tuple[str, float, dict]]:
 
 def run_scene(cfg: dict, material: str, depth, overrides: dict) -> dict:
     """Scene dict of one uncertainty run (production scene, study grid, overrides)."""
-    from .. import pipeline
-
-    return pipeline.scene_for(cfg, material, float(depth), {
+    return scene_for(cfg, material, float(depth), {
         "numerics.cells_per_mm": float(study_config(cfg)["cells_per_mm"]), **overrides})
 
 
@@ -111,7 +111,7 @@ def spec_material(cfg: dict, material: str) -> dict:
 
 def run_material(spec: dict, out_csv, out_nc, progress=print) -> pd.DataFrame:
     """Run the OAT set of one material; write the metrics table and the trace deltas."""
-    from ..pipeline import _atomic_csv
+    from ..io import write_csv
     from ..scene import Scene
     from ..simulate import simulate
     from .hierarchy import scalar_observables
@@ -131,7 +131,7 @@ def run_material(spec: dict, out_csv, out_nc, progress=print) -> pd.DataFrame:
             progress(f"{spec['material']} L={run['depth_mm']} {run['input']}={run['value']}: "
                      + ", ".join(f"{k} {row[k]:.4g}" for k in METRICS))
     table = pd.DataFrame(rows)
-    _atomic_csv(table, out_csv)
+    write_csv(table, out_csv)
     _write(trace_bands(traces, spec), out_nc)
     return table
 
@@ -252,13 +252,13 @@ def sensitivity_table(table: pd.DataFrame) -> pd.DataFrame:
 
 def combine(case_csvs, out_bands, out_sensitivity, figure=None, note: str = ""):
     """Gather the per-material tables: the bands, the sensitivity ranking and its figure."""
-    from ..pipeline import _atomic_csv
+    from ..io import write_csv
 
     table = pd.concat([pd.read_csv(p) for p in case_csvs], ignore_index=True)
     b = bands(table)
-    _atomic_csv(b, out_bands)
+    write_csv(b, out_bands)
     s = sensitivity_table(table)
-    _atomic_csv(s, out_sensitivity)
+    write_csv(s, out_sensitivity)
     if figure:
         from ..figures.model_studies import sensitivity_figure
         from ..figures.style import save_figure

@@ -46,6 +46,8 @@ from pathlib import Path
 
 import numpy as np
 
+from ..runs import scene_for
+
 #: quantities of the shock scenes, and of the Sod problem
 TRACE_QUANTITIES = ("G", "T4")
 METRIC_QUANTITIES = ("C_R", "C_E", "T4_slope")
@@ -358,13 +360,11 @@ def study_scene(cfg: dict, material: str, cells_per_mm: float, numerics: dict) -
     numerics : dict
         Scheme fields (:attr:`Method.numerics`).
     """
-    from .. import pipeline
-
     wp = settings(cfg)
     over = {"geometry.column_mm": float(wp["column_mm"]), "output.t_end_ms": float(wp["t_end_ms"]),
             "numerics.cells_per_mm": float(cells_per_mm)}
     over.update({f"numerics.{k}": v for k, v in numerics.items()})
-    return pipeline.scene_for(cfg, material, float(wp["depth_mm"]), over)
+    return scene_for(cfg, material, float(wp["depth_mm"]), over)
 
 
 def _shock_speeds(scene: dict):
@@ -548,7 +548,7 @@ def run_case(spec: dict, reference_nc, out_csv) -> Path:
         Target CSV, one row per run and quantity (:data:`COLUMNS`).
     """
     from ..io import read_dataset
-    from ..solver import SimulationError
+    from ..models import SimulationError
 
     ref = read_dataset(reference_nc)
     compile_s = warm_up()
@@ -596,7 +596,7 @@ def run_sod(spec: dict, out_csv) -> Path:
     """
     from ..bench import sod, sod_exact
     from ..scene import Numerics
-    from ..solver import SimulationError
+    from ..models import SimulationError
 
     compile_s = warm_up("sod")
     timing = spec["timing"]
@@ -926,8 +926,10 @@ def _atomic(path, write):
 def _write_csv(rows, path) -> Path:
     import pandas as pd
 
-    df = rows if isinstance(rows, pd.DataFrame) else pd.DataFrame(rows, columns=COLUMNS)
-    return _atomic(path, lambda tmp: df.to_csv(tmp, index=False))
+    from ..io import write_csv
+
+    return write_csv(rows if isinstance(rows, pd.DataFrame) else pd.DataFrame(rows, columns=COLUMNS),
+                     path)
 
 
 def _write_text(text, path) -> Path:

@@ -1,11 +1,12 @@
-"""The reduced filtration level (shockbed.reduced) against analytic limits and the full model."""
+"""The filtration level (shockbed.models.filtration) against analytic limits and the full model."""
 
 import math
 
 import numpy as np
 import pytest
 
-from shockbed import exact, gas, reduced
+from shockbed import exact, gas
+from shockbed.models import filtration
 from shockbed.scene import Scene
 from shockbed.simulate import simulate
 
@@ -15,8 +16,8 @@ EPS, D, P0, T0 = 0.4, 0.45e-3, 1.0e5, 293.0
 def _step_run(law, dp=200.0, t_end=2.0e-3, n=500, length=0.5, dt=5e-6, ergun_b=0.0):
     dx = length / n
     x = (np.arange(n) + 0.5) * dx
-    res = reduced.filtration(np.full(n, P0), dx, t_end, dt, eps=EPS, d=D, ergun_b=ergun_b,
-                             T_solid=T0, law=law, drive=([0.0, 1.0], [P0 + dp, P0 + dp]))
+    res = filtration.filtration(np.full(n, P0), dx, t_end, dt, eps=EPS, d=D, ergun_b=ergun_b,
+                                T_solid=T0, law=law, drive=([0.0, 1.0], [P0 + dp, P0 + dp]))
     f = D ** 2 * EPS ** 3 / (180.0 * (1.0 - EPS) ** 2)
     diffusivity = exact.filtration_diffusivity(f, P0, EPS, float(gas.viscosity(T0)))
     return res, length - x, diffusivity
@@ -47,8 +48,8 @@ def test_bdf2_is_second_order_in_time():
     drive = (tt, P0 + 5.0e3 * np.sin(0.5 * np.pi * tt / t_end) ** 2)   # smooth, starts flat
 
     def final(dt):
-        return reduced.filtration(np.full(n, P0), dx, t_end, dt, eps=EPS, d=D, ergun_b=1.8,
-                                  T_solid=T0, drive=drive).p
+        return filtration.filtration(np.full(n, P0), dx, t_end, dt, eps=EPS, d=D, ergun_b=1.8,
+                                     T_solid=T0, drive=drive).p
     ref = final(0.25e-6)
     errors = np.array([np.max(np.abs(final(dt) - ref)) for dt in (20e-6, 10e-6, 5e-6)])
     orders = np.log2(errors[:-1] / errors[1:])
@@ -61,8 +62,8 @@ def test_column_mode_relaxes_to_the_rigid_wall_state_and_conserves_mass():
     s5, _, _ = gas.reflected_shock(1.3, P0, T0)
     n, length, t_end, dt = 40, 0.010, 0.03, 5e-6
     dx = length / n
-    res = reduced.filtration(np.full(n, P0), dx, t_end, dt, eps=0.39, d=3.33e-3, T_solid=T0,
-                             column=s2)
+    res = filtration.filtration(np.full(n, P0), dx, t_end, dt, eps=0.39, d=3.33e-3, T_solid=T0,
+                                column=s2)
     assert res.history[-1, 1] == pytest.approx(s5.p, rel=1e-6)
     assert np.max(np.abs(res.p / s5.p - 1.0)) < 1e-6
     rt = gas.R_AIR * T0
@@ -76,15 +77,15 @@ def test_column_mode_relaxes_to_the_rigid_wall_state_and_conserves_mass():
 def test_wave_relation_of_the_column():
     s2 = gas.normal_shock(1.3, P0, T0)
     s5, _, _ = gas.reflected_shock(1.3, P0, T0)
-    u, rho, du, drho = reduced.wave_state(s5.p, s2.rho, s2.u, s2.p, s2.a, gas.GAMMA)
+    u, rho, du, drho = filtration.wave_state(s5.p, s2.rho, s2.u, s2.p, s2.a, gas.GAMMA)
     assert abs(u) < 1e-9 * s2.u                        # rigid-wall reflection: at rest at p5
     assert rho == pytest.approx(s5.rho, rel=1e-12)     # with the Hugoniot density
-    u, rho, _, _ = reduced.wave_state(s2.p, s2.rho, s2.u, s2.p, s2.a, gas.GAMMA)
+    u, rho, _, _ = filtration.wave_state(s2.p, s2.rho, s2.u, s2.p, s2.a, gas.GAMMA)
     assert u == pytest.approx(s2.u) and rho == pytest.approx(s2.rho)
     # a rarefaction below p2 speeds the flow towards the wall up; du/dp < 0 throughout
     for p in (0.7 * s2.p, 1.2 * s2.p, 1.0 * s5.p):
-        u_a = reduced.wave_state(p, s2.rho, s2.u, s2.p, s2.a, gas.GAMMA)
-        u_b = reduced.wave_state(p * (1 + 1e-7), s2.rho, s2.u, s2.p, s2.a, gas.GAMMA)
+        u_a = filtration.wave_state(p, s2.rho, s2.u, s2.p, s2.a, gas.GAMMA)
+        u_b = filtration.wave_state(p * (1 + 1e-7), s2.rho, s2.u, s2.p, s2.a, gas.GAMMA)
         assert (u_b[0] - u_a[0]) / (p * 1e-7) == pytest.approx(u_a[2], rel=1e-4)
         assert u_a[2] < 0
 
@@ -113,9 +114,9 @@ def test_filtration_level_against_the_full_model_late_in_a_scene():
     t4_full = full.pressure.sel(probe="T4").values[full.time.values >= 0]
 
     def error(law):
-        driven = reduced.filtration(np.full(n, P0), dx, 3.0e-3, 5e-6, eps=0.40, d=0.45e-3,
-                                    T_solid=T0, law=law, drive=(t_s, p_s), probe_cells=[0],
-                                    probe_weights=[0.0], sample_times=t_s)
+        driven = filtration.filtration(np.full(n, P0), dx, 3.0e-3, 5e-6, eps=0.40, d=0.45e-3,
+                                       T_solid=T0, law=law, drive=(t_s, p_s), probe_cells=[0],
+                                       probe_weights=[0.0], sample_times=t_s)
         return np.abs(driven.samples[0, 0, :] - t4_full) / scale
 
     iso, adiabatic = error("isothermal"), error("polytropic")
@@ -160,7 +161,7 @@ def test_filtration_level_refuses_what_it_cannot_model(overrides, key):
 
 def test_coefficients_are_ergun_in_superficial_velocity():
     mu = float(gas.viscosity(T0))
-    a, b = reduced.coefficients(EPS, D, mu, 180.0, 1.8)
+    a, b = filtration.coefficients(EPS, D, mu, 180.0, 1.8)
     f = D ** 2 * EPS ** 3 / (180.0 * (1.0 - EPS) ** 2)
     assert a == pytest.approx(mu / f, rel=1e-12)
     # the interstitial Forchheimer rate B (1-eps)/(eps d) |V| V, with V = U / eps

@@ -47,11 +47,15 @@ from __future__ import annotations
 
 import math
 import time as _time
+from dataclasses import dataclass
 
 import numpy as np
 
-from . import gas
-from .numerics._jit import kernel
+from .. import gas
+from ..numerics._jit import kernel
+from ..scene import Scene
+from .common import (ProbeRun, SimulationError, covered_probes, first_sample, layer_grid,
+                     probe_stencil)
 
 LAW_ISOTHERMAL = 0
 LAW_POLYTROPIC = 1
@@ -414,7 +418,7 @@ def filtration(p0, dx, t_end, dt, *, eps, d, ergun_a=180.0, ergun_b=1.8, T_solid
     column : GasState, optional
         The incident state 2 of the ``column`` mode (exactly one of drive, column).
     probe_cells, probe_weights : sequence
-        Probe stencils (see :func:`shockbed.solver.probe_stencil`).
+        Probe stencils (see :func:`shockbed.models.common.probe_stencil`).
     sample_times : array_like
         Ascending sample times >= 0.
     tol, max_iter : float, int
@@ -428,7 +432,7 @@ def filtration(p0, dx, t_end, dt, *, eps, d, ergun_a=180.0, ergun_b=1.8, T_solid
     ------
     ValueError
         On inconsistent arguments.
-    RuntimeError
+    SimulationError
         If the Picard iteration does not converge in a step.
     """
     if (drive is None) == (column is None):
@@ -469,7 +473,7 @@ def filtration(p0, dx, t_end, dt, *, eps, d, ergun_a=180.0, ergun_b=1.8, T_solid
         float(tol), int(max_iter))
     wall = _time.perf_counter() - start
     if status != STATUS_OK:
-        raise RuntimeError(f"filtration: Picard iteration did not converge in step {steps} "
+        raise SimulationError(f"filtration: Picard iteration did not converge in step {steps} "
                            f"(t = {(steps + 1) * dt:.6e} s); try a smaller "
                            "numerics.filtration_dt_us")
     return FiltrationResult(p, samples, history, int(steps), int(iterations), wall)
@@ -534,82 +538,106 @@ def column_trace(times, history, distance, state2, state1, shock_speed, gamma=ga
     return out
 
 
-def simulate_filtration(scene, progress=None):
-    """Run a scene at the filtration level into the run-file schema of :func:`shockbed.simulate.simulate`.
+# ------------------------------------------------------------------ the level
+LEVEL = "filtration"
 
-    Parameters
-    ----------
-    scene : shockbed.scene.Scene
-        A column scene with ``model.equations = "filtration"``.
-    progress : callable, optional
-        Called with a one-line text before the run.
+#: the scene fields this level reads (a section name: all its fields)
+READS = ("ms", "layer", "ambient", "probes", "geometry.tube", "geometry.shock_offset_mm",
+         "model.drag", "model.heat_exchange", "model.ergun_A", "model.ergun_B",
+         "numerics.cells_per_mm", "numerics.filtration_dt_us",
+         "output.t_end_ms", "output.sample_us")
 
-    Returns
-    -------
-    xarray.Dataset
+
+@dataclass
+class Setup:
+    """A scene's layer ready to run: grid, gas law, incident state, probes and sample grid."""
+
+    scene: Scene
+    dx: float
+    n_layer: int
+    law: str                      # "isothermal" or "polytropic"
+    state1: gas.GasState          # ambient
+    state2: gas.GasState          # behind the incident shock
+    shock_speed: float
+    times: np.ndarray             # sample times (t = 0 when the shock reaches the surface)
+    probes: tuple                 # names, x, names left out
+    cells: list                   # stencils of the in-layer probes
+    weights: list
+
+
+def build(scene: Scene) -> Setup:
+    """The layer grid, gas law, incident state, probe stencils and sample grid of a scene.
+
+    The gas law is polytropic for an adiabatic gas (``model.heat_exchange = none``),
+    isothermal at the solid temperature otherwise.
     """
-    from .simulate import base_attrs, first_sample, probe_dataset
-    from .solver import probe_stencil
-
-    material, d_mm, eps, _ = scene.layer.props
     amb = scene.ambient
-    model = scene.model
-    cpm = scene.numerics.cells_per_mm
-    n_layer = max(1, int(round(scene.layer.depth_mm * cpm)))
-    dx = scene.layer.depth_mm * 1e-3 / n_layer
+    dx, n_layer = layer_grid(scene)
     depth = n_layer * dx
-    law = "polytropic" if model.heat_exchange == "none" else "isothermal"
-    state1 = gas.GasState(amb.p1, amb.T1)
-    state2 = gas.normal_shock(scene.ms, amb.p1, amb.T1)
-    shock_speed = scene.ms * float(gas.sound_speed(amb.T1))
-
     out = scene.output
     sample_dt = out.sample_us * 1e-6
-    t_end = out.t_end_ms * 1e-3
     first = first_sample(scene, dx, n_layer, sample_dt)
-    n_samples = int(np.floor((t_end - first * sample_dt) / sample_dt * (1 + 1e-12))) + 1
-    times = (first + np.arange(n_samples)) * sample_dt
-    later = times >= 0.0
+    n_samples = int(np.floor((out.t_end_ms * 1e-3 - first * sample_dt) / sample_dt
+                             * (1 + 1e-12))) + 1
+    names, xs, left_out = covered_probes(scene, depth)
+    stencils = [probe_stencil(x, dx, 0, n_layer - 1) for x in xs if x <= depth]
+    return Setup(scene=scene, dx=dx, n_layer=n_layer,
+                 law="polytropic" if scene.model.heat_exchange == "none" else "isothermal",
+                 state1=gas.GasState(amb.p1, amb.T1),
+                 state2=gas.normal_shock(scene.ms, amb.p1, amb.T1),
+                 shock_speed=scene.ms * float(gas.sound_speed(amb.T1)),
+                 times=(first + np.arange(n_samples)) * sample_dt,
+                 probes=(names, xs, left_out),
+                 cells=[c for c, _ in stencils], weights=[w for _, w in stencils])
 
-    names, xs, cells, weights, left_out = [], [], [], [], []
-    for name, x_mm in scene.probes.positions().items():
-        x = x_mm * 1e-3
-        if name in ("T1", "T2", "T3") and x > depth:
-            left_out.append(name)
-            continue
-        names.append(name)
-        xs.append(x)
-        if x <= depth:
-            c, w = probe_stencil(x, dx, 0, n_layer - 1)
-            cells.append(c)
-            weights.append(w)
+
+def solve(setup: Setup, progress=None) -> ProbeRun:
+    """Run a built scene at the filtration level and return its probe traces.
+
+    In-layer probes read the filtration solution (ambient state before the
+    shock arrives); probes above the layer get the column trace
+    (:func:`column_trace`).
+
+    Raises
+    ------
+    SimulationError
+        If the Picard iteration does not converge in a step.
+    """
+    scene, dx, n_layer = setup.scene, setup.dx, setup.n_layer
+    material, d_mm, eps, _ = scene.layer.props
+    amb, model, out = scene.ambient, scene.model, scene.output
+    depth = n_layer * dx
+    times = setup.times
+    later = times >= 0.0
+    names, xs, left_out = setup.probes
     if progress:
-        progress(f"{material.id} L={scene.layer.depth_mm:g} mm (filtration, {law}): {n_layer} "
-                 f"cells, dx={dx * 1e3:.4g} mm, dt={scene.numerics.filtration_dt_us:g} us, "
-                 f"to t={out.t_end_ms:g} ms")
-    res = filtration(np.full(n_layer, amb.p1), dx, t_end, scene.numerics.filtration_dt_us * 1e-6,
+        progress(f"{material.id} L={scene.layer.depth_mm:g} mm (filtration, {setup.law}): "
+                 f"{n_layer} cells, dx={dx * 1e3:.4g} mm, "
+                 f"dt={scene.numerics.filtration_dt_us:g} us, to t={out.t_end_ms:g} ms")
+    res = filtration(np.full(n_layer, amb.p1), dx, out.t_end_ms * 1e-3,
+                     scene.numerics.filtration_dt_us * 1e-6,
                      eps=eps, d=d_mm * 1e-3, ergun_a=model.ergun_A,
                      ergun_b=model.ergun_B if model.drag == "ergun" else 0.0, T_solid=amb.T1,
-                     law=law, column=state2, probe_cells=cells, probe_weights=weights,
-                     sample_times=times[later])
-    samples = np.empty((len(names), 3, n_samples))
+                     law=setup.law, column=setup.state2, probe_cells=setup.cells,
+                     probe_weights=setup.weights, sample_times=times[later])
+    samples = np.empty((len(names), 3, times.size))
     j = 0
-    for i, (name, x) in enumerate(zip(names, xs)):
+    for i, x in enumerate(xs):
         if x > depth:
-            samples[i] = column_trace(times, res.history, x - depth, state2, state1, shock_speed)
+            samples[i] = column_trace(times, res.history, x - depth, setup.state2, setup.state1,
+                                      setup.shock_speed)
             continue
         samples[i, 0, ~later], samples[i, 1, ~later], samples[i, 2, ~later] = amb.p1, amb.T1, 0.0
         samples[i, :, later] = res.samples[j].T
         j += 1
-    attrs = base_attrs(scene)
-    attrs.update({
+    attrs = {
         "cells": int(n_layer), "cells_layer": int(n_layer), "dx": float(dx),
         "steps": int(res.steps), "picard_iterations": int(res.iterations),
         "wall_time_s": float(res.wall_time_s),
         "cell_updates_per_s": float(n_layer * res.steps / max(res.wall_time_s, 1e-12)),
         "jump_choked_steps": 0, "compile_s": 0.0,
         "probes_not_covered": " ".join(left_out),
-        "filtration_law": law,
+        "filtration_law": setup.law,
         "filtration_column": "wave relation to the incident state 2 (simple-wave trace at G)",
-    })
-    return probe_dataset(names, xs, times, samples, attrs)
+    }
+    return ProbeRun(names, xs, times, samples, attrs)
