@@ -1,6 +1,6 @@
 """The model levels, one module each, behind one interface.
 
-:mod:`~shockbed.models.euler`
+:mod:`~shockbed.models.euler` (a package: the level, and its solver of any 1D problem)
     The paper's model: 1D Euler equations in the pores of a rigid layer and in
     the gas column, Ergun drag and gas-solid heat exchange (the compiled loop
     of :mod:`shockbed.numerics`).
