@@ -52,7 +52,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .. import gas
-from ..numerics._jit import kernel
+from ..numerics._jit import inline_kernel, kernel
 from ..scene import Scene
 from .common import (ProbeRun, SimulationError, covered_probes, first_sample, layer_grid,
                      probe_stencil)
@@ -159,11 +159,110 @@ def _velocities(p, ps, dx, law, rt, rho_ref, p_ref, gamma, a_lin, b_quad, eps, o
         left = right
 
 
+@inline_kernel
+def _assemble(star, rho_old, rho_old2, ps, c0, c1, c2, dx, dt, eps, a_lin, b_quad,
+              law, rt, rho_ref, p_ref, gamma, cf, lower, diag, upper, rhs):
+    """Tridiagonal rows of the BDF mass balance of every cell, linearised about ``star``.
+
+    ``cf`` receives the face conductances rho K / dx; the surface face is left
+    to the caller, which gets its conductance (half a cell) as the return value.
+    """
+    n = star.shape[0]
+    for i in range(n - 1):
+        r0, _ = _density(star[i], law, rt, rho_ref, p_ref, gamma)
+        r1, _ = _density(star[i + 1], law, rt, rho_ref, p_ref, gamma)
+        rf = 0.5 * (r0 + r1)
+        g = (star[i + 1] - star[i]) / dx
+        cf[i] = rf * _conductance(rf, g, a_lin, b_quad) / dx
+    rs, _ = _density(ps, law, rt, rho_ref, p_ref, gamma)
+    gs = (ps - star[n - 1]) / (0.5 * dx)
+    c_s = rs * _conductance(rs, gs, a_lin, b_quad) / (0.5 * dx)
+    for i in range(n):
+        rho, drho = _density(star[i], law, rt, rho_ref, p_ref, gamma)
+        s = eps * dx * c0 * drho / dt
+        left = cf[i - 1] if i > 0 else 0.0
+        right = cf[i] if i < n - 1 else 0.0
+        lower[i] = -left
+        upper[i] = -right
+        diag[i] = s + left + right
+        rhs[i] = s * star[i] - eps * dx * (c0 * rho - c1 * rho_old[i]
+                                           + c2 * rho_old2[i]) / dt
+    return c_s
+
+
+@inline_kernel
+def _couple_column(ps, c_s, rho2, u2, p2, a2, gamma, diag, rhs):
+    """Close the last row with the wave relation of the column, linearised about ``ps``.
+
+    The mass flux into the layer, c_s (ps - p_last), equals the flux mg(ps) of
+    the wave state behind the surface; eliminating ps leaves a term in the
+    last row.  Returns (mg, dmg/dps, c_s - dmg/dps) for the update of ps.
+    """
+    n = diag.shape[0]
+    ug, rg, dug, drg = wave_state(ps, rho2, u2, p2, a2, gamma)
+    mg = rg * ug
+    dmg = drg * ug + rg * dug          # < 0
+    den = c_s - dmg
+    alpha = c_s * (mg - dmg * ps) / den
+    beta = c_s * dmg / den
+    diag[n - 1] += -beta
+    rhs[n - 1] += alpha
+    return mg, dmg, den
+
+
+@inline_kernel
+def _solve_tridiagonal(lower, diag, upper, rhs, x):
+    """Thomas algorithm in place (``diag`` and ``rhs`` are overwritten); returns max |x_new - x|."""
+    n = x.shape[0]
+    for i in range(1, n):
+        w = lower[i] / diag[i - 1]
+        diag[i] -= w * upper[i - 1]
+        rhs[i] -= w * rhs[i - 1]
+    new_last = rhs[n - 1] / diag[n - 1]
+    change = abs(new_last - x[n - 1])
+    x[n - 1] = new_last
+    for i in range(n - 2, -1, -1):
+        v = (rhs[i] - upper[i] * x[i + 1]) / diag[i]
+        d = abs(v - x[i])
+        if d > change:
+            change = d
+        x[i] = v
+    return change
+
+
+@inline_kernel
+def _sample_probes(p_old, p_new, vel_old, vel_new, frac, law, rt, rho_ref, p_ref, gamma, r_gas,
+                   probe_cell, probe_weight, samples, k):
+    """Write sample ``k`` of every probe: linear in space (stencil) and in time (``frac``)."""
+    n = p_new.shape[0]
+    for j in range(probe_cell.shape[0]):
+        c = probe_cell[j]
+        c1 = min(c + 1, n - 1)
+        w = probe_weight[j]
+        a_old = (1.0 - w) * p_old[c] + w * p_old[c1]
+        a_new = (1.0 - w) * p_new[c] + w * p_new[c1]
+        pv = a_old + frac * (a_new - a_old)
+        rv, _ = _density(pv, law, rt, rho_ref, p_ref, gamma)
+        v_old = (1.0 - w) * vel_old[c] + w * vel_old[c1]
+        v_new = (1.0 - w) * vel_new[c] + w * vel_new[c1]
+        samples[j, 0, k] = pv
+        samples[j, 1, k] = pv / (rv * r_gas)
+        samples[j, 2, k] = v_old + frac * (v_new - v_old)
+
+
 @kernel
 def advance(p, dx, dt, n_steps, eps, a_lin, b_quad, law, rt, rho_ref, p_ref, gamma, r_gas,
             mode, drive_t, drive_p, rho2, u2, p2, a2, ps0,
             probe_cell, probe_weight, sample_t, samples, history, tol, max_iter):
     """Integrate the filtration equation over ``n_steps`` steps of ``dt`` in place.
+
+    Each step (BDF2; backward Euler for the first) solves the implicit mass
+    balance by Picard iteration: linearise about the iterate
+    (:func:`_assemble`), couple the surface (a prescribed pressure, or the
+    wave relation of the column: :func:`_couple_column`), solve the
+    tridiagonal system (:func:`_solve_tridiagonal`), until no pressure changes
+    by more than ``tol * p_ref``.  Then the surface history and the probe
+    samples of the step are recorded (:func:`_sample_probes`).
 
     Parameters
     ----------
@@ -218,19 +317,12 @@ def advance(p, dx, dt, n_steps, eps, a_lin, b_quad, law, rt, rho_ref, p_ref, gam
     for i in range(n):
         rho_old[i], _ = _density(p[i], law, rt, rho_ref, p_ref, gamma)
         rho_old2[i] = rho_old[i]
-    n_probes = probe_cell.shape[0]
     n_samples = sample_t.shape[0]
     next_sample = 0
-    # samples at t = 0 (before any step): the initial state
+    # samples at t = 0 (before any step): the initial state, at rest
     while next_sample < n_samples and sample_t[next_sample] <= 0.0:
-        for j in range(n_probes):
-            k = probe_cell[j]
-            w = probe_weight[j]
-            pv = (1.0 - w) * p[k] + w * p[min(k + 1, n - 1)]
-            rv, _ = _density(pv, law, rt, rho_ref, p_ref, gamma)
-            samples[j, 0, next_sample] = pv
-            samples[j, 1, next_sample] = pv / (rv * r_gas)
-            samples[j, 2, next_sample] = 0.0
+        _sample_probes(p, p, vel_new, vel_new, 0.0, law, rt, rho_ref, p_ref, gamma, r_gas,
+                       probe_cell, probe_weight, samples, next_sample)
         next_sample += 1
     ps = ps0
     iterations = 0
@@ -245,55 +337,16 @@ def advance(p, dx, dt, n_steps, eps, a_lin, b_quad, law, rt, rho_ref, p_ref, gam
         if mode == MODE_PRESSURE:
             ps = _drive(t_new, drive_t, drive_p)
         converged = False
-        m_in = 0.0
         for it in range(max_iter):
             iterations += 1
-            for i in range(n - 1):
-                r0, _ = _density(star[i], law, rt, rho_ref, p_ref, gamma)
-                r1, _ = _density(star[i + 1], law, rt, rho_ref, p_ref, gamma)
-                rf = 0.5 * (r0 + r1)
-                g = (star[i + 1] - star[i]) / dx
-                cf[i] = rf * _conductance(rf, g, a_lin, b_quad) / dx
-            rs, _ = _density(ps, law, rt, rho_ref, p_ref, gamma)
-            gs = (ps - star[n - 1]) / (0.5 * dx)
-            c_s = rs * _conductance(rs, gs, a_lin, b_quad) / (0.5 * dx)
-            for i in range(n):
-                rho, drho = _density(star[i], law, rt, rho_ref, p_ref, gamma)
-                s = eps * dx * c0 * drho / dt
-                left = cf[i - 1] if i > 0 else 0.0
-                right = cf[i] if i < n - 1 else 0.0
-                lower[i] = -left
-                upper[i] = -right
-                diag[i] = s + left + right
-                rhs[i] = s * star[i] - eps * dx * (c0 * rho - c1 * rho_old[i]
-                                                   + c2 * rho_old2[i]) / dt
+            c_s = _assemble(star, rho_old, rho_old2, ps, c0, c1, c2, dx, dt, eps, a_lin, b_quad,
+                            law, rt, rho_ref, p_ref, gamma, cf, lower, diag, upper, rhs)
             if mode == MODE_PRESSURE:
                 diag[n - 1] += c_s
                 rhs[n - 1] += c_s * ps
             else:
-                # m_in = mg(ps) = c_s (ps - p_last), linearised about the iterate
-                ug, rg, dug, drg = wave_state(ps, rho2, u2, p2, a2, gamma)
-                mg = rg * ug
-                dmg = drg * ug + rg * dug          # < 0
-                den = c_s - dmg
-                alpha = c_s * (mg - dmg * ps) / den
-                beta = c_s * dmg / den
-                diag[n - 1] += -beta
-                rhs[n - 1] += alpha
-            # Thomas algorithm
-            for i in range(1, n):
-                w = lower[i] / diag[i - 1]
-                diag[i] -= w * upper[i - 1]
-                rhs[i] -= w * rhs[i - 1]
-            new_last = rhs[n - 1] / diag[n - 1]
-            change = abs(new_last - star[n - 1])
-            star[n - 1] = new_last
-            for i in range(n - 2, -1, -1):
-                v = (rhs[i] - upper[i] * star[i + 1]) / diag[i]
-                d = abs(v - star[i])
-                if d > change:
-                    change = d
-                star[i] = v
+                mg, dmg, den = _couple_column(ps, c_s, rho2, u2, p2, a2, gamma, diag, rhs)
+            change = _solve_tridiagonal(lower, diag, upper, rhs, star)
             if mode == MODE_COLUMN:
                 ps_new = (mg - dmg * ps + c_s * star[n - 1]) / den
                 d = abs(ps_new - ps)
@@ -305,6 +358,7 @@ def advance(p, dx, dt, n_steps, eps, a_lin, b_quad, law, rt, rho_ref, p_ref, gam
                 break
         if not converged:
             return STATUS_NO_CONVERGENCE, step, iterations
+        # the step's surface values, then the new time level
         rs, _ = _density(ps, law, rt, rho_ref, p_ref, gamma)
         gs = (ps - star[n - 1]) / (0.5 * dx)
         m_in = rs * _conductance(rs, gs, a_lin, b_quad) * gs
@@ -324,20 +378,9 @@ def advance(p, dx, dt, n_steps, eps, a_lin, b_quad, law, rt, rho_ref, p_ref, gam
         _velocities(p, ps, dx, law, rt, rho_ref, p_ref, gamma, a_lin, b_quad, eps, vel_new)
         t_old = t_new - dt
         while next_sample < n_samples and sample_t[next_sample] <= t_new * (1.0 + 1e-14):
-            frac = (sample_t[next_sample] - t_old) / dt
-            for j in range(n_probes):
-                k = probe_cell[j]
-                k1 = min(k + 1, n - 1)
-                w = probe_weight[j]
-                a_old = (1.0 - w) * p_prev[k] + w * p_prev[k1]
-                a_new = (1.0 - w) * p[k] + w * p[k1]
-                pv = a_old + frac * (a_new - a_old)
-                rv, _ = _density(pv, law, rt, rho_ref, p_ref, gamma)
-                v_old = (1.0 - w) * vel_old[k] + w * vel_old[k1]
-                v_new = (1.0 - w) * vel_new[k] + w * vel_new[k1]
-                samples[j, 0, next_sample] = pv
-                samples[j, 1, next_sample] = pv / (rv * r_gas)
-                samples[j, 2, next_sample] = v_old + frac * (v_new - v_old)
+            _sample_probes(p_prev, p, vel_old, vel_new, (sample_t[next_sample] - t_old) / dt,
+                           law, rt, rho_ref, p_ref, gamma, r_gas, probe_cell, probe_weight,
+                           samples, next_sample)
             next_sample += 1
     return STATUS_OK, n_steps, iterations
 
