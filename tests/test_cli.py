@@ -3,6 +3,7 @@
 import subprocess
 import sys
 
+import pytest
 import xarray as xr
 
 
@@ -52,3 +53,18 @@ def test_materials_prints_table_1():
     assert done.returncode == 0
     lines = done.stdout.splitlines()
     assert sum(line.startswith("N") for line in lines) == 5 and "assumption" in done.stdout
+
+
+def test_an_unreadable_file_is_one_line_without_traceback(tmp_path, monkeypatch, capsys):
+    # no command reads run files yet: any that does gets the one-line message of io
+    from shockbed import cli
+    from shockbed.io import read_dataset
+
+    bad = tmp_path / "bad.nc"
+    bad.write_bytes(b"CDF\x01 cut short")
+    monkeypatch.setattr(cli, "_materials", lambda args: read_dataset(bad))
+    with pytest.raises(SystemExit) as stop:
+        cli.main(["materials"])
+    err = capsys.readouterr().err
+    assert stop.value.code == 2 and err.count("\n") == 1
+    assert err.startswith(f"shockbed: error: {bad}: cannot be read") and "delete it and rerun" in err

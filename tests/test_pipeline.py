@@ -1,4 +1,5 @@
-"""Tests of the Snakemake workflow and of shockbed.pipeline, the functions its scripts call.
+"""Tests of the Snakemake workflow, of shockbed.pipeline (the functions its scripts call) and of
+shockbed.runs (the scenes and files of a config).
 
 The fast tests check the config and its schema, the scenes and file lists the workflow
 derives from it, dry runs (``all``, ``smoke``, one figure) and the linter. The slow test
@@ -204,6 +205,37 @@ def test_run_metrics_and_figure_functions(tmp_path, config):
                                     note=pipeline.figure_note(cfg, "smoke"),
                                     digitised_dir=tmp_path / "no_digitised")
     assert png.stat().st_size > 0 and pdf.stat().st_size > 0
+
+
+@pytest.mark.parametrize("call", [
+    "pipeline.metrics_csv([bad], out / 'runs.csv')",
+    "pipeline.make_figure(4, {'runs': [bad]}, out / 'fig04.png')",
+])
+def test_a_rule_on_an_unreadable_run_file_fails_with_one_line(tmp_path, call):
+    """What the metrics and figure scripts do with a truncated run file: one line, no traceback."""
+    import numpy as np
+    import xarray as xr
+
+    from shockbed.io import write_dataset
+
+    good = write_dataset(xr.Dataset({"pressure": (("probe", "time"), np.ones((2, 4000)))},
+                                    coords={"probe": ["G", "T4"], "time": np.arange(4000.0)}),
+                         tmp_path / "good.nc")
+    bad = tmp_path / "runs" / "N1_L022.nc"
+    bad.parent.mkdir()
+    bad.write_bytes(good.read_bytes()[:1000])
+    log, out = tmp_path / "rule.log", tmp_path / "out"
+    script = ("from pathlib import Path\nfrom shockbed import pipeline\n"
+              f"bad, out = Path({str(bad)!r}), Path({str(out)!r})\n"
+              f"with pipeline.logged({str(log)!r}):\n    {call}\n")
+    done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
+                          timeout=300)
+    assert done.returncode == 1
+    line = f"error: {bad}: cannot be read as a netCDF run file"
+    assert done.stderr.startswith(line) and done.stderr.count("\n") == 1, done.stderr
+    assert "delete it and rerun" in done.stderr and "Traceback" not in done.stderr
+    assert log.read_text().startswith(line) and "Traceback" not in log.read_text()
+    assert not out.exists()
 
 
 def test_digitised_files_reach_only_their_figure(tmp_path):

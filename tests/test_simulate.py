@@ -7,7 +7,7 @@ import pytest
 import xarray as xr
 
 from shockbed import gas
-from shockbed.io import read_dataset, write_dataset
+from shockbed.io import DatasetReadError, read_dataset, write_dataset
 from shockbed.scene import Scene
 from shockbed.simulate import simulate
 from shockbed.models import SimulationError
@@ -65,6 +65,19 @@ def test_netcdf_round_trip_and_atomic_write(n2_run, tmp_path):
     np.testing.assert_array_equal(back.pressure.values, n2_run.pressure.values)
     back.close()
     assert read_dataset(path).attrs["material"] == "N2"
+
+
+def test_an_unreadable_run_file_is_one_clear_error(n2_run, tmp_path):
+    good = write_dataset(n2_run, tmp_path / "good.nc")
+    bad = tmp_path / "bad.nc"
+    bad.write_bytes(good.read_bytes()[:1000])          # a run file cut short
+    with pytest.raises(DatasetReadError) as err:
+        read_dataset(bad)
+    message = str(err.value)
+    assert message.startswith(f"{bad}: cannot be read") and "delete it and rerun" in message
+    assert "\n" not in message
+    with pytest.raises(FileNotFoundError, match="no such run file"):
+        read_dataset(tmp_path / "missing.nc")
 
 
 def test_failed_write_leaves_no_file(n2_run, tmp_path, monkeypatch):
