@@ -68,3 +68,36 @@ def test_an_unreadable_file_is_one_line_without_traceback(tmp_path, monkeypatch,
     err = capsys.readouterr().err
     assert stop.value.code == 2 and err.count("\n") == 1
     assert err.startswith(f"shockbed: error: {bad}: cannot be read") and "delete it and rerun" in err
+
+
+def test_compare_reports_each_file_and_ignores_only_the_cost(tmp_path, capsys):
+    import numpy as np
+
+    from shockbed import cli
+    from shockbed.io import write_dataset
+
+    def tree(name, pressure, wall, table):
+        root = tmp_path / name
+        ds = xr.Dataset({"pressure": (("probe", "time"), pressure)},
+                        coords={"probe": ["G"], "time": [0.0, 1.0]},
+                        attrs={"wall_time_s": wall, "material": "N2"})
+        write_dataset(ds, root / "runs" / "a.nc")
+        (root / "metrics").mkdir()
+        (root / "metrics" / "t.csv").write_text(table)
+        (root / "logs").mkdir()
+        (root / "logs" / "x.log").write_text(name)       # logs are not outputs
+        return root
+
+    old = tree("old", np.array([[1.0, np.nan]]), 1.0, "C_R,wall_s\n1.5,0.1\n")
+    same = tree("same", np.array([[1.0, np.nan]]), 2.0, "C_R,wall_s\n1.5,0.2\n")
+    other = tree("other", np.array([[1.0, 1e-300]]), 1.0, "C_R,wall_s\n1.6,0.1\n")
+    assert cli.main(["compare", str(old), str(same)]) == 0
+    out = capsys.readouterr().out.splitlines()
+    assert out[0] == "ok except timing  metrics/t.csv: wall_s" and out[1] == "ok                runs/a.nc"
+    assert out[2].startswith("2 files: 1 identical, 1 identical except timing columns, 0 different")
+    with pytest.raises(SystemExit) as stop:
+        cli.main(["compare", str(old), str(other)])
+    out = capsys.readouterr().out.splitlines()
+    assert stop.value.code == 1
+    assert out[:2] == ["DIFFERENT         metrics/t.csv: columns C_R",
+                       "DIFFERENT         runs/a.nc: pressure"]

@@ -28,7 +28,7 @@ LAYERS = (
     ("scene", ("shockbed.scene", "shockbed.exact")),
     ("models", ("shockbed.models.*",)),
     ("runs and files", ("shockbed.simulate", "shockbed.metrics", "shockbed.io",
-                        "shockbed.runs", "shockbed.bench")),
+                        "shockbed.runs", "shockbed.bench", "shockbed.compare")),
     ("claims and figures", ("shockbed.claims", "shockbed.figures.*")),
     ("studies", ("shockbed.studies.*",)),
     ("pipeline", ("shockbed.pipeline", "shockbed.cli")),

@@ -1,9 +1,10 @@
-"""Command line: ``shockbed run``, ``shockbed materials``, ``shockbed bench``."""
+"""Command line: ``shockbed run``, ``shockbed materials``, ``shockbed bench``, ``shockbed compare``."""
 
 from __future__ import annotations
 
 import argparse
 import sys
+from pathlib import Path
 
 from .scene import Scene
 
@@ -67,6 +68,18 @@ def _bench(args):
     bench_main(cases=args.case, repeat=args.repeat)
 
 
+def _compare(args):
+    from .compare import compare_trees, report
+
+    for root in (args.old, args.new):
+        if not Path(root).is_dir():
+            raise ValueError(f"{root} is not a folder of results")
+    text, same = report(compare_trees(args.old, args.new))
+    print(text)
+    if not same:
+        sys.exit(1)
+
+
 def main(argv=None):
     """Entry point of the ``shockbed`` console command."""
     parser = argparse.ArgumentParser(prog="shockbed", description=__doc__)
@@ -89,6 +102,11 @@ def main(argv=None):
     bench.add_argument("--case", action="append", help="case name (default: all)")
     bench.add_argument("--repeat", type=int, default=3, help="runs per case; the fastest counts")
     bench.set_defaults(func=_bench)
+
+    cmp = sub.add_parser("compare", help="are two results folders bit-identical? a line a file")
+    cmp.add_argument("old", help="reference results folder, e.g. a checkout's results/")
+    cmp.add_argument("new", help="results folder to compare with it")
+    cmp.set_defaults(func=_compare)
 
     args = parser.parse_args(argv)
     from .io import DatasetReadError

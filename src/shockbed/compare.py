@@ -1,0 +1,128 @@
+"""Compare two output trees file by file: are the results of a change bit-identical?
+
+``shockbed compare OLD NEW`` prints one line a file and a summary.  What counts:
+
+netCDF run files
+    Every data variable and coordinate: same dimensions, exactly equal values
+    (NaN equal to NaN) and equal attributes; the global attributes too, except
+    :data:`IGNORED_ATTRS` (the cost of the run and the package version, which
+    differ between any two runs).
+CSV tables
+    Byte for byte.  A table that differs only in :data:`TIMING_COLUMNS` (wall
+    times, compile times and what is ranked by them) is reported as such.
+PDF figures
+    Byte for byte after the creation and modification dates are removed.
+Everything else (PNG, markdown, JSON)
+    Byte for byte.
+
+The ``logs`` folders and hidden files (temporaries, Snakemake's metadata) are
+skipped.
+"""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import numpy as np
+
+from .io import DatasetReadError, read_dataset
+
+#: global attributes of a run file that differ between two runs of the same scene
+IGNORED_ATTRS = ("wall_time_s", "compile_s", "cell_updates_per_s", "shockbed_version")
+
+#: CSV columns that measure time (or rank by it): they differ between any two runs
+TIMING_COLUMNS = re.compile(r"^(wall|compile|cost|speedup|repeats|pareto|total_s$"
+                            r"|cell_updates_per_s$)")
+
+_PDF_DATES = re.compile(rb"/(CreationDate|ModDate) \(D:[^)]*\)")
+
+IDENTICAL, TIMING, DIFFERENT, MISSING = "ok", "ok except timing", "DIFFERENT", "MISSING"
+
+
+def _netcdf(a: Path, b: Path) -> tuple[str, str]:
+    try:
+        da, db = read_dataset(a), read_dataset(b)
+    except DatasetReadError as exc:
+        return DIFFERENT, str(exc)
+    names_a, names_b = set(da.variables), set(db.variables)
+    if names_a != names_b:
+        return DIFFERENT, f"variables {sorted(names_a ^ names_b)} in one file only"
+    bad = []
+    for name in sorted(names_a):
+        va, vb = da[name], db[name]
+        if va.dims != vb.dims or va.shape != vb.shape:
+            bad.append(f"{name} (shape)")
+        elif not np.array_equal(va.values, vb.values,
+                                equal_nan=va.dtype.kind in "fc" and vb.dtype.kind in "fc"):
+            bad.append(name)
+        elif dict(va.attrs) != dict(vb.attrs):
+            bad.append(f"{name} (attributes)")
+    keys = (set(da.attrs) | set(db.attrs)) - set(IGNORED_ATTRS)
+    bad += [f"attribute {k}" for k in sorted(keys) if da.attrs.get(k) != db.attrs.get(k)]
+    return (DIFFERENT, ", ".join(bad)) if bad else (IDENTICAL, "")
+
+
+def _csv(a: Path, b: Path) -> tuple[str, str]:
+    if a.read_bytes() == b.read_bytes():
+        return IDENTICAL, ""
+    import pandas as pd
+
+    ta, tb = (pd.read_csv(p, dtype=str, keep_default_na=False) for p in (a, b))
+    if list(ta.columns) != list(tb.columns) or len(ta) != len(tb):
+        return DIFFERENT, f"columns or rows differ ({ta.shape} vs {tb.shape})"
+    changed = [c for c in ta.columns if not ta[c].equals(tb[c])]
+    timing = [c for c in changed if TIMING_COLUMNS.match(c)]
+    if len(timing) == len(changed):
+        return TIMING, ", ".join(timing)
+    return DIFFERENT, "columns " + ", ".join(c for c in changed if c not in timing)
+
+
+def compare_file(a, b) -> tuple[str, str]:
+    """Status (``ok``, ``ok except timing``, ``DIFFERENT``) and detail of one pair of files."""
+    a, b = Path(a), Path(b)
+    if a.suffix == ".nc":
+        return _netcdf(a, b)
+    if a.suffix == ".csv":
+        return _csv(a, b)
+    xa, xb = a.read_bytes(), b.read_bytes()
+    if a.suffix == ".pdf":
+        xa, xb = _PDF_DATES.sub(b"", xa), _PDF_DATES.sub(b"", xb)
+    return (IDENTICAL, "") if xa == xb else (DIFFERENT, "bytes differ")
+
+
+def output_files(root) -> set[str]:
+    """Files under ``root`` (relative paths), without logs and hidden files."""
+    root = Path(root)
+    return {str(p.relative_to(root)) for p in root.rglob("*")
+            if p.is_file() and not any(part == "logs" or part.startswith(".")
+                                       for part in p.relative_to(root).parts)}
+
+
+def compare_trees(old, new) -> list[tuple[str, str, str]]:
+    """(relative path, status, detail) of every output file of either tree, sorted."""
+    files_old, files_new = output_files(old), output_files(new)
+    rows = []
+    for rel in sorted(files_old | files_new):
+        if rel not in files_old or rel not in files_new:
+            rows.append((rel, MISSING, f"only in {old if rel in files_old else new}"))
+            continue
+        rows.append((rel, *compare_file(Path(old) / rel, Path(new) / rel)))
+    return rows
+
+
+def report(rows) -> tuple[str, bool]:
+    """The text of :func:`compare_trees` rows (a line a file, a summary) and whether all agree."""
+    lines = [f"{status:17} {rel}" + (f": {detail}" if detail else "") for rel, status, detail in rows]
+    counts = {s: sum(r[1] == s for r in rows) for s in (IDENTICAL, TIMING, DIFFERENT, MISSING)}
+    by_kind = {}
+    for rel, status, _ in rows:
+        kind = Path(rel).suffix or "(none)"
+        by_kind.setdefault(kind, [0, 0])
+        by_kind[kind][0] += 1
+        by_kind[kind][1] += status == IDENTICAL
+    lines.append(f"{len(rows)} files: {counts[IDENTICAL]} identical, {counts[TIMING]} identical "
+                 f"except timing columns, {counts[DIFFERENT]} different, {counts[MISSING]} in one "
+                 "tree only (" + ", ".join(f"{k} {n[1]}/{n[0]}" for k, n in sorted(by_kind.items()))
+                 + f"); ignored run-file attributes: {', '.join(IGNORED_ATTRS)}")
+    return "\n".join(lines), counts[DIFFERENT] == 0 and counts[MISSING] == 0
