@@ -95,6 +95,7 @@ def test_compare_reports_each_file_and_ignores_only_the_cost(tmp_path, capsys):
     out = capsys.readouterr().out.splitlines()
     assert out[0] == "ok except timing  metrics/t.csv: wall_s" and out[1] == "ok                runs/a.nc"
     assert out[2].startswith("2 files: 1 identical, 1 identical except timing columns, 0 different")
+    assert "shockbed_version" in out[2]
     with pytest.raises(SystemExit) as stop:
         cli.main(["compare", str(old), str(other)])
     out = capsys.readouterr().out.splitlines()

@@ -5,8 +5,8 @@
 netCDF run files
     Every data variable and coordinate: same dimensions, exactly equal values
     (NaN equal to NaN) and equal attributes; the global attributes too, except
-    :data:`IGNORED_ATTRS` (the cost of the run and the package version, which
-    differ between any two runs).
+    those that measure time (named as :data:`TIMING_COLUMNS`) and the package
+    version, which differ between any two runs (:func:`ignored_attribute`).
 CSV tables
     Byte for byte.  A table that differs only in :data:`TIMING_COLUMNS` (wall
     times, compile times and what is ranked by them) is reported as such.
@@ -28,12 +28,18 @@ import numpy as np
 
 from .io import DatasetReadError, read_dataset
 
-#: global attributes of a run file that differ between two runs of the same scene
-IGNORED_ATTRS = ("wall_time_s", "compile_s", "cell_updates_per_s", "shockbed_version")
-
-#: CSV columns that measure time (or rank by it): they differ between any two runs
+#: CSV columns and run-file attributes that measure time (or rank by it): they differ
+#: between any two runs
 TIMING_COLUMNS = re.compile(r"^(wall|compile|cost|speedup|repeats|pareto|total_s$"
                             r"|cell_updates_per_s$)")
+
+#: :data:`TIMING_COLUMNS` in words, for the report
+TIMING_TEXT = "wall*, compile*, cost*, speedup*, repeats*, pareto*, total_s, cell_updates_per_s"
+
+
+def ignored_attribute(name: str) -> bool:
+    """Whether a global attribute of a run file may differ between two runs of one scene."""
+    return name == "shockbed_version" or bool(TIMING_COLUMNS.match(name))
 
 _PDF_DATES = re.compile(rb"/(CreationDate|ModDate) \(D:[^)]*\)")
 
@@ -58,7 +64,7 @@ def _netcdf(a: Path, b: Path) -> tuple[str, str]:
             bad.append(name)
         elif dict(va.attrs) != dict(vb.attrs):
             bad.append(f"{name} (attributes)")
-    keys = (set(da.attrs) | set(db.attrs)) - set(IGNORED_ATTRS)
+    keys = {k for k in set(da.attrs) | set(db.attrs) if not ignored_attribute(k)}
     bad += [f"attribute {k}" for k in sorted(keys) if da.attrs.get(k) != db.attrs.get(k)]
     return (DIFFERENT, ", ".join(bad)) if bad else (IDENTICAL, "")
 
@@ -124,5 +130,5 @@ def report(rows) -> tuple[str, bool]:
     lines.append(f"{len(rows)} files: {counts[IDENTICAL]} identical, {counts[TIMING]} identical "
                  f"except timing columns, {counts[DIFFERENT]} different, {counts[MISSING]} in one "
                  "tree only (" + ", ".join(f"{k} {n[1]}/{n[0]}" for k, n in sorted(by_kind.items()))
-                 + f"); ignored run-file attributes: {', '.join(IGNORED_ATTRS)}")
+                 + f"); ignored: run-file attributes {TIMING_TEXT} and shockbed_version")
     return "\n".join(lines), counts[DIFFERENT] == 0 and counts[MISSING] == 0
