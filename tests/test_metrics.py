@@ -136,6 +136,7 @@ def test_reflection_absent_and_incomplete():
 
 
 # ----------------------------------------------------------------- T4 trace
+# the longest line (the former definition, kept as an alternative): a ramp of known ends
 T_4 = DT * np.arange(2000)                   # 0 .. 4 ms
 T_ORIGIN, DURATION, SLOPE = 5e-4, 2e-3, 5e7
 
@@ -148,9 +149,108 @@ def t4_trace(t, spike=True):
     return np.where(t >= T_ORIGIN, 1.5e5 + SLOPE * np.clip(t - T_ORIGIN, 0, DURATION), p)
 
 
+# the filtration tangent (the default): an S-shaped rise of known steepest rate
+T_MID, TAU_S = 1.5e-3, 4e-4            # inflection and width of the rise (s)
+RISE = 2.0e5
+
+
+def s_trace(t, jump=0.0, ring=0.0, t_jump=3e-4):
+    """p1 + a logistic rise (max rate RISE / (4 TAU_S) at T_MID), after an optional jump."""
+    p = P1 + RISE / (1.0 + np.exp(-(t - T_MID) / TAU_S))
+    after = t >= t_jump
+    p = p + jump * after
+    # ringing behind the jump: a decaying oscillation (period 40 us)
+    return p + ring * after * np.exp(-np.clip(t - t_jump, 0, None) / 5e-5) \
+        * np.sin(2 * np.pi * np.clip(t - t_jump, 0, None) / 4e-5)
+
+
+def s_band_origin(band):
+    """Where the logistic leaves its inflection tangent by ``band`` Pa (before T_MID).
+
+    The tangent's slope is the metric's: a least-squares line over the 0.1-ms window.
+    """
+    w = T_MID + DT * np.arange(-25, 26)
+    slope = np.polyfit(w - T_MID, s_trace(w), 1)[0]
+    t = T_MID - DT * np.arange(2000)
+    tangent = P1 + RISE / 2 + slope * (t - T_MID)
+    dev = np.abs(s_trace(t) - tangent)
+    return float(t[np.argmax(dev > band)] + DT)
+
+
+@pytest.mark.parametrize("jump", [0.0, 2e4])
+def test_filtration_tangent_of_an_s_rise(jump):
+    # with a jump (and its ringing) at the arrival of the transmitted wave, the steepest
+    # rate of the trace is the jump's: it must not be taken
+    p = s_trace(T_4, jump=jump, ring=jump / 4)
+    r = M.linear_section(make_dataset(T_4, {"T4": p}))
+    assert r["found"] and not r["truncated"]
+    assert r["slope_Pa_s"] == pytest.approx(RISE / (4 * TAU_S), rel=0.005)
+    assert r["tangent_s"] == pytest.approx(T_MID, abs=2e-5)
+    # the band: 2 % of the amplitude plus 4 x the (difference-based) noise estimate
+    amp = float(np.ptp(M._moving_median(p)))
+    assert r["tolerance_Pa"] == pytest.approx(0.02 * amp + 4 * M._noise_sigma(p))
+    assert r["origin_s"] == pytest.approx(s_band_origin(r["tolerance_Pa"]), abs=2 * DT)
+    assert r["origin_s"] < T_MID < r["end_s"]
+
+
+@pytest.mark.parametrize("tol", [0.01, 0.04])
+def test_filtration_tangent_slope_does_not_follow_the_tolerance(tol):
+    ds = make_dataset(T_4, {"T4": s_trace(T_4)})
+    base, other = M.linear_section(ds), M.linear_section(ds, tol=tol)
+    assert other["slope_Pa_s"] == base["slope_Pa_s"]
+    # the band moves the ends only: a wider band starts the section earlier
+    assert (other["origin_s"] < base["origin_s"]) == (tol > 0.02)
+
+
+def test_filtration_tangent_noise_widens_the_rate_window():
+    rng = np.random.default_rng(2024)
+    p = s_trace(T_4) + 500.0 * rng.standard_normal(T_4.size)
+    r = M.linear_section(make_dataset(T_4, {"T4": p}))
+    assert r["found"]
+    # the largest of noisy rates is biased up by about its noise (1 % after widening)
+    assert r["slope_Pa_s"] == pytest.approx(RISE / (4 * TAU_S), rel=0.02)
+    assert r["tangent_s"] == pytest.approx(T_MID, abs=1e-4)
+
+
+def test_filtration_tangent_of_a_ramp():
+    # a line after the jump: every sample is as steep; the section is the ramp plus the
+    # band's reach into the flat parts on either side
+    r = M.linear_section(make_dataset(T_4, {"T4": t4_trace(T_4, spike=False)}))
+    assert r["found"] and r["slope_Pa_s"] == pytest.approx(SLOPE, rel=1e-6)
+    reach = r["tolerance_Pa"] / SLOPE
+    assert r["origin_s"] == pytest.approx(T_ORIGIN - reach, abs=2 * DT)
+    assert r["end_s"] == pytest.approx(T_ORIGIN + DURATION + reach, abs=2 * DT)
+
+
+def test_filtration_tangent_truncated():
+    t = T_4[T_4 <= T_MID + 2e-4]
+    r = M.linear_section(make_dataset(t, {"T4": s_trace(t)}))
+    assert r["found"] and r["truncated"]
+
+
+@pytest.mark.parametrize("ring", [0.0, 3e4])
+def test_a_jump_and_its_ringing_give_no_section(ring):
+    # a shallow layer: T4 is the reflected-shock jump to the plateau, then ringing
+    t_jump = 3e-4 + DT / 2
+    p = np.where(T_4 >= t_jump, P1 + 2.1e5, P1) + ring * (T_4 >= t_jump) * np.exp(
+        -np.clip(T_4 - t_jump, 0, None) / 1e-4) * np.sin(2 * np.pi * (T_4 - t_jump) / 6e-5)
+    r = M.linear_section(make_dataset(T_4, {"T4": smear(lambda x: np.interp(x, T_4, p),
+                                                         T_4, 6e-6)}))
+    assert r["found"] is False and math.isnan(r["slope_Pa_s"])
+
+
+def test_a_concave_rise_after_a_jump_gives_no_section():
+    # the rate falls from the jump on (no inflection): no rate maximum to take a tangent at
+    t_jump = 3e-4
+    u = np.clip(T_4 - t_jump, 0, None)
+    p = P1 + (T_4 >= t_jump) * (5e4 + 1.6e5 * (1 - np.exp(-u / 3e-4)))
+    r = M.linear_section(make_dataset(T_4, {"T4": p}))
+    assert r["found"] is False
+
+
 @pytest.mark.parametrize("spike", [True, False])
-def test_linear_section_exact(spike):
-    r = M.linear_section(make_dataset(T_4, {"T4": t4_trace(T_4, spike)}))
+def test_longest_line_exact(spike):
+    r = M.longest_line_section(make_dataset(T_4, {"T4": t4_trace(T_4, spike)}))
     assert r["found"] and not r["truncated"]
     assert r["origin_s"] == pytest.approx(T_ORIGIN, abs=2e-5)
     assert r["duration_s"] == pytest.approx(DURATION, rel=0.02)
@@ -160,32 +260,33 @@ def test_linear_section_exact(spike):
     assert r["arrival_s"] == pytest.approx(3e-4, abs=DT)
 
 
-def test_linear_section_noise():
+def test_longest_line_noise():
     rng = np.random.default_rng(2024)
     p = t4_trace(T_4) + 500.0 * rng.standard_normal(T_4.size)
-    r = M.linear_section(make_dataset(T_4, {"T4": p}))
+    r = M.longest_line_section(make_dataset(T_4, {"T4": p}))
     assert r["found"]
     assert r["origin_s"] == pytest.approx(T_ORIGIN, abs=5e-5)
     assert r["duration_s"] == pytest.approx(DURATION, rel=0.05)
     assert r["slope_Pa_s"] == pytest.approx(SLOPE, rel=0.01)
 
 
-def test_linear_section_truncated():
+def test_longest_line_truncated():
     t = T_4[T_4 <= 2e-3]
-    r = M.linear_section(make_dataset(t, {"T4": t4_trace(t)}))
+    r = M.longest_line_section(make_dataset(t, {"T4": t4_trace(t)}))
     assert r["found"] and r["truncated"]
     assert r["slope_Pa_s"] == pytest.approx(SLOPE, rel=0.002)
 
 
+@pytest.mark.parametrize("section", [M.linear_section, M.longest_line_section])
 @pytest.mark.parametrize("kind", ["flat", "noise", "step", "noisy step", "missing"])
-def test_linear_section_absent(kind):
+def test_linear_section_absent(kind, section):
     rng = np.random.default_rng(5)
     noise = 500.0 * rng.standard_normal(T_4.size)
     step = np.where(T_4 >= 1e-3, 2e5, P1)
     p = {"flat": np.full(T_4.size, P1), "noise": P1 + noise, "step": step,
          "noisy step": step + noise, "missing": step}[kind]
     probe = "T3" if kind == "missing" else "T4"
-    r = M.linear_section(make_dataset(T_4, {probe: p}))
+    r = section(make_dataset(T_4, {probe: p}))
     assert r["found"] is False
     assert all(math.isnan(r[k]) for k in ("origin_s", "duration_s", "slope_Pa_s",
                                           "p_origin_Pa"))
