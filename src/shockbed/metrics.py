@@ -233,42 +233,73 @@ def reflection_metrics(
     dt = float(t[1] - t[0])
     s = _moving_median(p)
     r = np.gradient(s, dt)
-    guard = _MEDIAN_SAMPLES // 2 + 1
-
     p1 = _attr(ds, "p1", float(np.median(p[: max(3, p.size // 50)])))
     p2_ref = out["P2_attr"]
     if not math.isfinite(p2_ref):
         ms = _attr(ds, "ms")
         p2_ref = _p2_from_ms(ms, p1) if math.isfinite(ms) else p1 + 0.2 * (P6 - p1)
-    mid = 0.5 * (p1 + p2_ref)
 
-    # 2. incident jump
-    if s[0] >= mid:
-        i0, r_ref = 0, None
-    else:
-        ic = int(np.argmax(s >= mid))
-        if s[ic] < mid:          # never crosses: no shock in this trace
-            return out
-        a, b = max(ic - 2 * guard, 0), min(ic + 2 * guard, r.size - 1)
-        ip = a + int(np.argmax(r[a:b + 1]))
-        lo, hi = _extent(r, ip, end_fraction)
-        out["t_incident"] = _first_crossing(t[lo:hi + 1], s[lo:hi + 1], mid)
-        out["incident_in_trace"] = True
-        i0, r_ref = hi + 1, r[ip]
+    # detection (steps 2-3)
+    incident = _incident_jump(t, s, r, 0.5 * (p1 + p2_ref), end_fraction)
+    if incident is None:
+        return out
+    i0, r_ref, t_inc = incident
+    if r_ref is not None:
+        out.update(t_incident=t_inc, incident_in_trace=True)
     if i0 >= r.size - 2:
         return out
-
-    # 3. reflected jump: first qualifying steep rise after the incident one
     if r_ref is None:
         r_ref = float(np.max(r[i0:]))
     if not r_ref > 0:
         return out
+    min_rise = max(min_jump_fraction * (P6 - p2_ref), 6.0 * _noise_sigma(p))
+    found = _reflected_jump(s, r, i0, r_ref, detect_fraction, end_fraction, min_rise)
+    if found is None:
+        return out
+    lo, hi = found
+
+    # measurement (steps 4-6)
+    P2, t_R, P_R = _jump_levels(t, p, s, i0, lo, hi, fit_window)
+    q, tq = _quasi_steady(t, p, hi, t_R + test_time, window)
+    P_e = float(q.max())
+
+    # the result record (steps 7-8)
+    dP = P6 - P2
+    out.update(P2=P2, P_R=P_R, P_e=P_e, t_R=t_R, t_R_end=float(t[hi]), found=True,
+               test_time_complete=bool(t[-1] >= t_R + test_time - 0.5 * dt),
+               C_R=(P_R - P2) / dP if dP > 0 else math.nan, C_E=P_e / P6)
+    out.update(_smoothness(q, tq, dt, P_R, P_e, dP, min_jump_fraction))
+    return out
+
+
+def _incident_jump(t, s, r, mid, end_fraction):
+    """Step 2: (first sample after the incident jump, its peak rate, its time).
+
+    The peak rate is None and the time NaN when the trace starts above ``mid`` (the
+    incident jump lies before the trace); None when there is no shock in the trace.
+    """
+    guard = _MEDIAN_SAMPLES // 2 + 1
+    if s[0] >= mid:
+        i0, r_ref, t_inc = 0, None, math.nan
+    else:
+        ic = int(np.argmax(s >= mid))
+        if s[ic] < mid:          # never crosses: no shock in this trace
+            return None
+        a, b = max(ic - 2 * guard, 0), min(ic + 2 * guard, r.size - 1)
+        ip = a + int(np.argmax(r[a:b + 1]))
+        lo, hi = _extent(r, ip, end_fraction)
+        t_inc = _first_crossing(t[lo:hi + 1], s[lo:hi + 1], mid)
+        i0, r_ref = hi + 1, r[ip]
+    return i0, r_ref, t_inc
+
+
+def _reflected_jump(s, r, i0, r_ref, detect_fraction, end_fraction, min_rise):
+    """Step 3: extent (lo, hi) of the first steep rise after ``i0`` raising s by
+    ``min_rise``, or None."""
     # noise floors: a jump must stand out of the noise of p and of its rate
     rr = r[i0:]
     sigma_r = 1.4826 * float(np.median(np.abs(rr - np.median(rr))))
-    min_rise = max(min_jump_fraction * (P6 - p2_ref), 6.0 * _noise_sigma(p))
     steep = np.flatnonzero(rr > max(detect_fraction * r_ref, 5.0 * sigma_r)) + i0
-    found = None
     k = 0
     while k < steep.size:
         start = steep[k]
@@ -280,45 +311,40 @@ def reflection_metrics(
         ip = start + int(np.argmax(r[start:stop + 1]))
         lo, hi = _extent(r, ip, end_fraction, lo_min=i0)
         if s[hi] - s[lo] >= min_rise:
-            found = (lo, hi)
-            break
+            return lo, hi
         while k < steep.size and steep[k] <= hi:   # skip runs inside this extent
             k += 1
-    if found is None:
-        return out
-    lo, hi = found
+    return None
 
-    # 4. plateau between the jumps
+
+def _jump_levels(t, p, s, i0, lo, hi, fit_window):
+    """Steps 4-5: P2 between the jumps, t_R and P_R of the reflected jump."""
+    guard = _MEDIAN_SAMPLES // 2 + 1
     a, b = i0 + guard, lo - guard
     if b - a + 1 < 3:
         a, b = i0, lo
     P2 = float(np.median(p[a:b + 1])) if b >= a else float(s[lo])
-
-    # 5. pressure just after the reflected jump
     t_R = _first_crossing(t[lo:hi + 1], s[lo:hi + 1], 0.5 * (s[lo] + s[hi]))
-    n_fit = max(3, int(round(fit_window / dt)))
+    n_fit = max(3, int(round(fit_window / float(t[1] - t[0]))))
     seg = slice(hi, min(hi + n_fit, p.size))
     slope_R, p_hi = _line(t[seg], p[seg])
     P_R = float(p_hi + slope_R * (t_R - t[hi]))   # back to mid-jump: undo the numerical smear
+    return P2, t_R, P_R
 
-    # 6. quasi-steady maximum within the test time
-    i_stop = int(np.searchsorted(t, t_R + test_time, side="right")) - 1
-    seg_p = p[hi:i_stop + 1]
-    seg_t = t[hi:i_stop + 1]
-    n_w = max(1, int(round(window / dt)))
+
+def _quasi_steady(t, p, hi, t_stop, window):
+    """Step 6: moving mean q (and its times) of the raw samples in [t[hi], t_stop]."""
+    i_stop = int(np.searchsorted(t, t_stop, side="right")) - 1
+    seg_p, seg_t = p[hi:i_stop + 1], t[hi:i_stop + 1]
+    n_w = max(1, int(round(window / float(t[1] - t[0]))))
     if seg_p.size >= n_w:
-        q = _moving_mean(seg_p, n_w)
-        tq = _moving_mean(seg_t, n_w)
-    else:
-        q, tq = np.array([seg_p.mean()]), np.array([seg_t.mean()])
-    P_e = float(q.max())
+        return _moving_mean(seg_p, n_w), _moving_mean(seg_t, n_w)
+    return np.array([seg_p.mean()]), np.array([seg_t.mean()])
 
-    dP = P6 - P2
-    out.update(P2=P2, P_R=P_R, P_e=P_e, t_R=t_R, t_R_end=float(t[hi]), found=True,
-               test_time_complete=bool(t[-1] >= t_R + test_time - 0.5 * dt),
-               C_R=(P_R - P2) / dP if dP > 0 else math.nan, C_E=P_e / P6)
 
-    # 8. smoothness and monotonicity of the profile behind the reflected shock
+def _smoothness(q, tq, dt, P_R, P_e, dP, min_jump_fraction) -> dict:
+    """Step 8: rise time, max rate and largest fall of the quasi-steady pressure."""
+    out = {}
     if q.size >= 2:
         out["max_rate_Pa_s"] = float(np.max(np.gradient(q, dt)))
     if dP > 0:
