@@ -75,7 +75,7 @@ def test_claims_csv_matches_module():
                              "units", "uncertainty"]
     assert [r["id"] for r in rows] == list(C.CLAIMS)
     assert [r["id"] for r in rows] == ["T1", "T2", "G1", "G2", "R1", "R2", "R3", "S1", "S2",
-                                       "E1", "E2", "M1", "M2", "X1"]
+                                       "S2a", "S2t", "E1", "E2", "M1", "M2", "X1"]
     for r in rows:
         assert (r["section"], r["statement"]) == C.CLAIMS[r["id"]]
         assert r["test"] and r["quantity"]
@@ -93,14 +93,16 @@ def test_everything_holds_on_a_consistent_table():
     assert [r["id"] for r in rows] == list(C.CLAIMS)
     assert all(r["outcome"] in C.OUTCOMES for r in rows)
     expected = {k: C.REPRODUCED for k in C.CLAIMS}
-    expected.update(E2=C.NEEDS_DIGITISED, X1=C.NOT_TESTABLE)
+    # the table's N2 reaches p5 - p1 (the gauge reading): 3.1 bar absolute, not 2.3
+    expected.update(E2=C.NEEDS_DIGITISED, X1=C.NOT_TESTABLE, S2a=C.NOT_REPRODUCED)
     assert got == expected, [r for r in rows if r["outcome"] != expected[r["id"]]]
 
 
 def test_missing_inputs_are_not_verdicts():
     rows = C.evaluate_claims(pd.DataFrame())
     got = {r["id"]: r["outcome"] for r in rows}
-    for cid in ("T1", "T2", "G1", "G2", "R1", "R2", "R3", "S1", "S2", "E1", "M1", "M2"):
+    for cid in ("T1", "T2", "G1", "G2", "R1", "R2", "R3", "S1", "S2", "S2a", "S2t", "E1",
+                "M1", "M2"):
         assert got[cid] == C.MISSING, cid
     assert got["X1"] == C.NOT_TESTABLE
 
@@ -125,6 +127,7 @@ def _mutate(runs, mat, depth, **cols):
     ("S1", dict(mat="N1", depth=138.0, min_rise_time_T123_s=4e-6)),
     ("S2", dict(mat="N4", depth=138.0, dp_T4_max_Pa=0.9 * (P5 - P1))),
     ("S2", dict(mat="N2", depth=138.0, dp_T3_max_Pa=0.7 * (P5 - P1))),
+    ("S2t", dict(mat="N4", depth=138.0, dp_T4_max_Pa=0.9 * (P5 - P1))),
     ("E1", dict(mat="N3", depth=84.0, duration_s=0.5e-3)),
     ("E1", dict(mat="N3", depth=22.0, duration_s=3.5e-3, linear_found=True)),
 ])
@@ -246,3 +249,20 @@ def test_write_ledger(tmp_path):
     assert len(table) == 2 + len(rows)
     assert "a \\| b c" in md
     assert not list((tmp_path / "out").glob("*.tmp*"))
+
+
+def test_s2_readings_are_separate_rows():
+    # N2 at 2.3 bar absolute, N4 at half of it (absolute): the absolute reading holds,
+    # the gauge reading does not (N2 is 0.62 of p5 - p1), the tendency holds
+    runs = good_runs()
+    runs = _mutate(runs, "N2", 138.0, dp_T3_max_Pa=2.3e5 - P1, dp_T4_max_Pa=2.3e5 - P1)
+    runs = _mutate(runs, "N4", 138.0, dp_T3_max_Pa=1.15e5 - P1, dp_T4_max_Pa=1.15e5 - P1)
+    got = {r["id"]: r for r in C.evaluate_claims(runs)}
+    assert got["S2a"]["outcome"] == C.REPRODUCED, got["S2a"]
+    assert got["S2"]["outcome"] == C.NOT_REPRODUCED
+    assert got["S2t"]["outcome"] == C.REPRODUCED
+    assert "2.300 bar abs" in got["S2a"]["simulated"]
+    # absolute N4 below 35 % of N2's absolute is impossible above p1 = 1 bar: N4 at p1
+    runs = _mutate(runs, "N4", 138.0, dp_T3_max_Pa=0.0, dp_T4_max_Pa=0.0)
+    got = {r["id"]: r for r in C.evaluate_claims(runs)}
+    assert got["S2a"]["outcome"] == C.REPRODUCED       # 1.0/2.3 = 0.43 is "about half"

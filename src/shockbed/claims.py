@@ -45,8 +45,8 @@ __all__ = [
     "DigitisedSet",
     "production_runs",
     "check_T1", "check_T2", "check_G1", "check_G2", "check_R1", "check_R2",
-    "check_R3", "check_S1", "check_S2", "check_E1", "check_E2", "check_M1",
-    "check_M2", "check_X1",
+    "check_R3", "check_S1", "check_S2", "check_S2a", "check_S2t", "check_E1", "check_E2",
+    "check_M1", "check_M2", "check_X1",
     "evaluate_claims",
     "apply_test_windows",
     "write_ledger",
@@ -84,6 +84,12 @@ CLAIMS: dict[str, tuple[str, str]] = {
     "S2": ("4.2", "Within the test time the gas inside N2 reaches about 2.3 bar while inside "
            "a long N4 sample it reaches only about half of that; the computations show "
            "about the same."),
+    "S2a": ("4.2", "Within the test time the gas inside N2 reaches about 2.3 bar (read as "
+            "absolute pressure) while inside a long N4 sample it reaches only about half of "
+            "that."),
+    "S2t": ("4.2", "Within the test time the gas inside a long N4 sample stays well below "
+            "the level reached inside N2 (the tendency of S2, whatever the reading of the "
+            "level)."),
     "E1": ("4.3", "The duration of the almost linear part of the end-wall signal T4 grows "
            "strongly with L; for short layers it is shorter than the 3 ms test time."),
     "E2": ("4.3", "Beyond a layer depth L* computed and measured end-wall pressure rates of "
@@ -106,6 +112,7 @@ LOW_F_MM2 = 5e-4          # R3: "low permeability" = N4, N5 (f < 5e-4 mm2)
 S1_MIN_RISE_S = 2e-5      # S1: 10 samples at the paper's 500 kHz
 S2_N2_TOL = 0.10          # S2: N2 within 10 % of p5 - p1
 S2_RATIO = (0.35, 0.65)   # S2: N4/N2
+S2_ABSOLUTE_PA = 2.3e5    # S2a: the text's 2.3 bar read as absolute
 TEST_TIME_S = 3e-3
 M1_TOL = {"C_R": 0.05, "C_E": 0.05, "slope_Pa_s": 0.05}   # abs, rel, rel
 M1_EPS_REL = (0.05, 0.15)  # a porosity perturbation of "about 10 %"
@@ -584,8 +591,52 @@ def check_S1(runs: pd.DataFrame) -> dict:
                 "also depends on the grid: a captured shock is as sharp as the mesh allows")
 
 
+def _s2_levels(runs: pd.DataFrame, cid: str, test: str):
+    """The in-layer levels of claim S2 at L = 138 mm, or a ledger row saying what is missing.
+
+    Returns ``(levels, p1, p5 - p1, notes)`` with ``levels[probe] = (N2, N4)``, the max
+    0.1-ms mean overpressures at T3 and T4 within the test-time window (the full tube's
+    window when :func:`apply_test_windows` has added it).
+    """
+    cols = ["material", "depth_mm", "dp_T3_max_Pa", "dp_T4_max_Pa", "p5", "p1"]
+    if _need(runs, cols):
+        return _missing_row(cid, test, f"missing columns {_need(runs, cols)}")
+    r = _at_depth(production_runs(runs), DEPTH_DEEP).set_index("material")
+    if not {"N2", "N4"} <= set(r.index):
+        return _missing_row(cid, test, "N2 and N4 runs at L = 138 +- 2 mm needed")
+    n2, n4 = r.loc["N2"], r.loc["N4"]
+    levels, window_notes = {}, []
+    for c in ("dp_T3_max_Pa", "dp_T4_max_Pa"):
+        a, b = float(n2[c]), float(n4[c])
+        if f"{c}_tw" in r and pd.notna(n2.get(f"{c}_tw")) and pd.notna(n4.get(f"{c}_tw")):
+            a, b = float(n2[f"{c}_tw"]), float(n4[f"{c}_tw"])
+            window_notes.append(str(n2.get(f"tw_note_{c[3:5]}", "")))
+        levels[c[3:5]] = (a, b)
+    notes = [n for n in dict.fromkeys(window_notes) if n]
+    return levels, float(n2["p1"]), float(n2["p5"] - n2["p1"]), notes
+
+
+def _s2_row(cid: str, test: str, runs: pd.DataFrame, verdict, reading: str) -> dict:
+    """One reading of S2: ``verdict(n2, n4, p1, ref) -> (ok, text)`` per probe."""
+    got = _s2_levels(runs, cid, test)
+    if isinstance(got, dict):
+        return got
+    levels, p1, ref, notes = got
+    ok, parts = True, []
+    for probe, (a, b) in levels.items():
+        good, text = verdict(a, b, p1, ref)
+        ok = ok and good
+        parts.append(f"{probe}: {text}")
+    notes = [f"p1 = {p1 / 1e5:.3f} bar, p5 - p1 = {ref / 1e5:.3f} bar; {reading}"] + notes
+    return _row(cid, "; ".join(parts), test, REPRODUCED if ok else NOT_REPRODUCED,
+                "; ".join(notes))
+
+
 def check_S2(runs: pd.DataFrame) -> dict:
-    """S2: at L = 138 mm, N2 reaches p5 - p1 (+-10 %) by 3 ms and N4 about half of N2.
+    """S2, gauge reading: at L = 138 mm N2 reaches p5 - p1 (+-10 %), N4 about half of N2.
+
+    "Reaches the equilibrium value" points to P5, so the 2.3 bar is read here as an
+    overpressure (p5 - p1 = 2.11 bar at Ms = 1.3); :func:`check_S2a` reads it as absolute.
 
     Parameters
     ----------
@@ -598,31 +649,76 @@ def check_S2(runs: pd.DataFrame) -> dict:
     dict
         Ledger row.
     """
-    test = (f"L = 138 +- 2 mm, T3 and T4, 0 <= t <= 3 ms: N2 overpressure within "
+    test = (f"gauge: L = 138 +- 2 mm, T3 and T4, 0 <= t <= 3 ms: N2 overpressure within "
             f"{S2_N2_TOL:.0%} of p5 - p1; N4/N2 overpressure ratio in "
             f"[{S2_RATIO[0]}, {S2_RATIO[1]}]")
-    cols = ["material", "depth_mm", "dp_T3_max_Pa", "dp_T4_max_Pa", "p5", "p1"]
-    if _need(runs, cols):
-        return _missing_row("S2", test, f"missing columns {_need(runs, cols)}")
-    r = _at_depth(production_runs(runs), DEPTH_DEEP).set_index("material")
-    if not {"N2", "N4"} <= set(r.index):
-        return _missing_row("S2", test, "N2 and N4 runs at L = 138 +- 2 mm needed")
-    n2, n4 = r.loc["N2"], r.loc["N4"]
-    ref = float(n2["p5"] - n2["p1"])
-    ok, parts = True, []
-    window_notes = []
-    for c in ("dp_T3_max_Pa", "dp_T4_max_Pa"):
-        a, b = float(n2[c]), float(n4[c])
-        if f"{c}_tw" in r and pd.notna(n2.get(f"{c}_tw")) and pd.notna(n4.get(f"{c}_tw")):
-            a, b = float(n2[f"{c}_tw"]), float(n4[f"{c}_tw"])
-            window_notes.append(str(n2.get(f"tw_note_{c[3:5]}", "")))
+
+    def verdict(a, b, p1, ref):
         ratio = b / a if a else math.nan
-        ok = ok and abs(a / ref - 1.0) <= S2_N2_TOL and S2_RATIO[0] <= ratio <= S2_RATIO[1]
-        parts.append(f"{c[3:5]}: N2 {a / 1e5:.3f} bar ({a / ref:.2f} of p5-p1), "
-                     f"N4 {b / 1e5:.3f} bar, N4/N2 {_fmt(ratio, '.2f')}")
-    notes = f"p5 - p1 = {ref / 1e5:.3f} bar; the paper's 2.3 bar read as overpressure"
-    notes = "; ".join([notes] + [n for n in dict.fromkeys(window_notes) if n])
-    return _row("S2", "; ".join(parts), test, REPRODUCED if ok else NOT_REPRODUCED, notes)
+        ok = abs(a / ref - 1.0) <= S2_N2_TOL and S2_RATIO[0] <= ratio <= S2_RATIO[1]
+        return ok, (f"N2 {a / 1e5:.3f} bar ({a / ref:.2f} of p5-p1), N4 {b / 1e5:.3f} bar, "
+                    f"N4/N2 {_fmt(ratio, '.2f')}")
+
+    return _s2_row("S2", test, runs, verdict, "the paper's 2.3 bar read as overpressure "
+                   "(the 'equilibrium value' P5)")
+
+
+def check_S2a(runs: pd.DataFrame) -> dict:
+    """S2, absolute reading: N2's absolute pressure within 10 % of 2.3 bar, N4 about half.
+
+    Same tolerances as :func:`check_S2`, on absolute pressures: 2.3 bar absolute lies
+    between p2 (1.8 bar) and p5 (3.1 bar), so it is possible inside a layer.
+
+    Parameters
+    ----------
+    runs : pandas.DataFrame
+        Metrics table (as for :func:`check_S2`; absolute = p1 + overpressure).
+
+    Returns
+    -------
+    dict
+        Ledger row.
+    """
+    test = (f"absolute: L = 138 +- 2 mm, T3 and T4, 0 <= t <= 3 ms: N2 absolute pressure "
+            f"within {S2_N2_TOL:.0%} of {S2_ABSOLUTE_PA / 1e5:g} bar; N4/N2 absolute-pressure "
+            f"ratio in [{S2_RATIO[0]}, {S2_RATIO[1]}]")
+
+    def verdict(a, b, p1, ref):
+        pa, pb = p1 + a, p1 + b
+        ratio = pb / pa
+        ok = abs(pa / S2_ABSOLUTE_PA - 1.0) <= S2_N2_TOL and S2_RATIO[0] <= ratio <= S2_RATIO[1]
+        return ok, (f"N2 {pa / 1e5:.3f} bar abs ({pa / S2_ABSOLUTE_PA:.2f} of 2.3 bar), "
+                    f"N4 {pb / 1e5:.3f} bar abs, N4/N2 {ratio:.2f}")
+
+    return _s2_row("S2a", test, runs, verdict, "the paper's 2.3 bar read as absolute; above "
+                   "p1 the N4/N2 ratio cannot fall below p1/p_N2 (0.43 at 2.3 bar), so its "
+                   "lower bound tests little under this reading")
+
+
+def check_S2t(runs: pd.DataFrame) -> dict:
+    """S2, the tendency: inside the long N4 sample the gas stays well below N2's level.
+
+    "Well below" is taken as at most the upper end of "about half": N4/N2 overpressure
+    ratio <= 0.65 at T3 and T4 (the ratio of overpressures; either reading of the level).
+
+    Parameters
+    ----------
+    runs : pandas.DataFrame
+        Metrics table (as for :func:`check_S2`).
+
+    Returns
+    -------
+    dict
+        Ledger row.
+    """
+    test = (f"tendency: L = 138 +- 2 mm, T3 and T4, 0 <= t <= 3 ms: N4/N2 overpressure "
+            f"ratio <= {S2_RATIO[1]}")
+
+    def verdict(a, b, p1, ref):
+        ratio = b / a if a else math.nan
+        return ratio <= S2_RATIO[1], f"N4/N2 overpressure {_fmt(ratio, '.2f')}"
+
+    return _s2_row("S2t", test, runs, verdict, "independent of the reading of the level")
 
 
 # ------------------------------------------------------------ end-wall (T4)
@@ -933,8 +1029,8 @@ def evaluate_claims(
     return [
         check_T1(materials), check_T2(materials), check_G1(runs), check_G2(runs),
         check_R1(runs), check_R2(runs), check_R3(runs), check_S1(runs), check_S2(runs),
-        check_E1(runs), check_E2(runs, digitised), check_M1(runs),
-        check_M2(runs, datasets, levels), check_X1(runs),
+        check_S2a(runs), check_S2t(runs), check_E1(runs), check_E2(runs, digitised),
+        check_M1(runs), check_M2(runs, datasets, levels), check_X1(runs),
     ]
 
 

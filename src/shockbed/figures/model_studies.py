@@ -253,18 +253,30 @@ def add_bands(fig, number: int, bands=None, trace_bands=None, runs=None, runs_ds
     return drawn
 
 
-def _legend_entry(fig, label):
-    """Add one grey entry to the legend of every axes that carries a band."""
+def _band_handle(ax):
+    """A legend handle that looks like the axes' first band: its error bar or its fill."""
+    from matplotlib.collections import PolyCollection
     from matplotlib.patches import Patch
 
+    for c in ax.containers:     # error bars (figures 3, 9-13): the bar itself is the handle
+        if any(str(a.get_gid()).startswith("band|") for a in c.lines[2]):
+            return c
+    for a in ax.collections:    # filled band (figure 5): a patch of its colour and alpha
+        if isinstance(a, PolyCollection) and str(a.get_gid()).startswith("band|"):
+            return Patch(facecolor=a.get_facecolor()[0], edgecolor="none")
+    return None
+
+
+def _legend_entry(fig, label):
+    """Add one entry, drawn like the band it names, to the legend of every axes with one."""
     for ax in fig.axes:
-        has = any(str(a.get_gid()).startswith("band|") for a in (*ax.collections, *ax.lines))
+        handle = _band_handle(ax)
         old = ax.get_legend()
-        if not has or old is None:
+        if handle is None or old is None:
             continue
         handles = list(old.legend_handles)
         labels = [t.get_text() for t in old.get_texts()]
-        handles.append(Patch(color="0.6", alpha=0.6, label=label))
+        handles.append(handle)
         labels.append(label)
         ax.legend(handles, labels, loc=old._loc, fontsize=old.get_texts()[0].get_fontsize()
                   if labels[:-1] else 6)
