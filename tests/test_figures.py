@@ -365,3 +365,38 @@ def test_save_figure_atomic(tmp_path, runs):
     assert img.shape[1] == round(F.SINGLE_COLUMN_IN * 300)
     with pytest.raises(ValueError):
         F.save_figure(fig, tmp_path / "fig10.pdf")
+
+
+def _overlapping_texts(fig):
+    """Pairs of visible, non-empty texts of a drawn figure whose boxes intersect."""
+    from matplotlib.text import Text
+
+    fig.canvas.draw()
+    renderer = fig.canvas.get_renderer()
+    # tick labels outside the view interval exist but are not drawn
+    hidden = set()
+    for ax in fig.axes:
+        for axis in (ax.xaxis, ax.yaxis):
+            lo, hi = sorted(axis.get_view_interval())
+            tol = 1e-9 * max(abs(lo), abs(hi), 1.0)
+            for tick in axis.get_major_ticks() + axis.get_minor_ticks():
+                if not lo - tol <= tick.get_loc() <= hi + tol:
+                    hidden.update((id(tick.label1), id(tick.label2)))
+    boxes = [(t.get_text(), t.get_window_extent(renderer)) for t in fig.findobj(Text)
+             if t.get_visible() and t.get_text().strip() and id(t) not in hidden]
+    return [(a, b) for i, (a, ba) in enumerate(boxes) for b, bb in boxes[i + 1:]
+            if ba.overlaps(bb) and ba.width > 0 and bb.width > 0]
+
+
+@pytest.mark.parametrize("func, mats", [(F.fig07, ("N1", "N2", "N3")), (F.fig08, ("N4", "N5"))])
+def test_fig07_fig08_depth_labels_never_overlap(func, mats, runs_ds, runs):
+    # the 11 production depths (the traces of the 4 test depths, reused)
+    many = (10.0, 15.0, 22.0, 30.0, 37.0, 50.0, 65.0, 84.0, 100.0, 120.0, 138.0)
+    ds11 = {(m, d): runs_ds[(m, DEPTHS[k % len(DEPTHS)])]
+            for m in mats for k, d in enumerate(many)}
+    fig = func(ds11, runs, note="a note")
+    bars = [ax for ax in fig.axes if str(ax.get_gid()).startswith("depth_colorbar")]
+    assert len(bars) == len(mats)
+    for ax in bars:     # every depth named once, in order
+        assert [t.get_text() for t in ax.get_yticklabels()] == [f"{d:g}" for d in many]
+    assert _overlapping_texts(fig) == []

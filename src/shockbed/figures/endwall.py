@@ -57,22 +57,20 @@ def t4_vs_depth(runs_ds: dict, runs, materials, *, depths=None, probe: str = "T4
         else:
             ls = list(depths) if depths is not None else depths_of(runs_ds, mat)
         tangent = None
-        # many depths: label the curves where they pass 55 % of their rise, not in a legend
+        # many depths: a colour bar names the shade of each depth (labels on the curves
+        # pile up where the shallow traces rise together)
         inline = len(ls) > 5
-        for depth, c in zip(ls, shades(material_color(mat), len(ls))):
+        colors = shades(material_color(mat), len(ls))
+        for depth, c in zip(ls, colors):
             ds = get_run(runs_ds, mat, depth)
             t, dp = overpressure_bar(ds, probe)
             ax.plot(t, dp, color=c, label=f"computed: L = {depth:g} mm",
                     gid=gid("computed", mat, depth, probe))
-            if inline:
-                k = int(np.argmax(dp >= 0.55 * np.nanmax(dp)))
-                ax.annotate(f"{depth:g}", (t[k], dp[k]), xytext=(2, -1), textcoords="offset points",
-                            fontsize=5, color=c, ha="left", va="top")
             row = runs_row(runs, mat, depth)
             if linear_found(row):
                 tx, ty = tangent_line(row, t, dp)
                 (tline,) = ax.plot(tx, ty, color="black", ls="--", lw=0.8,
-                                   label="computed: tangent, linear part",
+                                   label="computed: tangent,\nlinear part",
                                    gid=gid("tangent", mat, depth, probe))
                 tangent = tangent or tline
             ov.draw(ax, dict(material=mat, depth_mm=depth, probe=probe), units=("ms", "bar"))
@@ -81,12 +79,14 @@ def t4_vs_depth(runs_ds: dict, runs, materials, *, depths=None, probe: str = "T4
                    if not str(h.get_gid()).startswith("tangent")]
         if inline:
             handles = [Line2D([], [], color=material_color(mat),
-                              label=f"computed: {probe}, labelled by L (mm)")]
+                              label=f"computed: {probe}\n(shade: L)")]
+            depth_colorbar(fig, ax, ls, colors, mat)
         if tangent is not None:
             handles.append(tangent)
         if j == 0:
             handles.append(text_fact("paper (text): the linear part\nlengthens with L"))
-        ax.legend(handles=handles, loc="lower right" if inline else "best", fontsize=6)
+        ax.legend(handles=handles, loc="lower right" if inline else "best",
+                  fontsize=5 if inline else 6)
         ax.set_title(f"{mat}: {probe} at the end-wall")
         ax.set_xlabel(TIME_LABEL)
         if j == 0:
@@ -96,6 +96,21 @@ def t4_vs_depth(runs_ds: dict, runs, materials, *, depths=None, probe: str = "T4
     ov.warn_unused()
     add_note(fig, note)
     return fig
+
+
+def depth_colorbar(fig, ax, depths, colors, name: str = ""):
+    """A discrete colour bar beside ``ax``: one cell and one tick label per depth."""
+    from matplotlib.cm import ScalarMappable
+    from matplotlib.colors import BoundaryNorm, ListedColormap
+
+    n = len(depths)
+    sm = ScalarMappable(norm=BoundaryNorm(np.arange(n + 1) - 0.5, n), cmap=ListedColormap(colors))
+    cb = fig.colorbar(sm, ax=ax, ticks=np.arange(n), fraction=0.08, pad=0.02, aspect=30)
+    cb.ax.set_yticklabels([f"{d:g}" for d in depths], fontsize=5)
+    cb.ax.tick_params(length=1.5, pad=1)
+    cb.set_label(DEPTH_LABEL, fontsize=6)
+    cb.ax.set_gid(f"depth_colorbar|{name}")
+    return cb
 
 
 @styled
@@ -211,5 +226,5 @@ def fig13(runs, *, note: str = "", digitised=None):
     return linear_section_vs_depth(runs, "N5", figure=13, note=note, digitised=digitised)
 
 
-__all__ = ["t4_vs_depth", "fig07", "fig08", "linear_section_vs_depth",
+__all__ = ["t4_vs_depth", "depth_colorbar", "fig07", "fig08", "linear_section_vs_depth",
            "fig09", "fig10", "fig11", "fig12", "fig13"]
