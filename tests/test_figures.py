@@ -237,11 +237,16 @@ def test_fig04_side_wall_probes(runs_ds):
 def test_fig05_references(runs_ds):
     fig = F.fig05(runs_ds)
     check_common(fig, 2)
-    np.testing.assert_allclose(line(fig, "text|N2|2.3").get_ydata(), 2.3)
-    np.testing.assert_allclose(line(fig, "text|N4|1.15").get_ydata(), 1.15)
+    # both readings of S2: gauge levels as drawn, absolute ones less p1
+    np.testing.assert_allclose(line(fig, "text|N2|gauge|2.3").get_ydata(), 2.3)
+    np.testing.assert_allclose(line(fig, "text|N4|gauge|1.15").get_ydata(), 1.15)
+    np.testing.assert_allclose(line(fig, "text|N2|absolute|2.3").get_ydata(), 2.3 - P1 / 1e5)
+    np.testing.assert_allclose(line(fig, "text|N4|absolute|1.15").get_ydata(), 1.15 - P1 / 1e5)
+    assert line(fig, "text|N2|gauge|2.3").get_linestyle() != \
+        line(fig, "text|N2|absolute|2.3").get_linestyle()
     texts = legend_texts(fig)
-    assert any("paper (text): $P_e$ ≈ 2.3 bar (N2)" in t for t in texts)
-    assert any("paper (text): about half (N4)" in t for t in texts)
+    assert any("paper (text), gauge: $P_e$ ≈ 2.3 bar" in t for t in texts)
+    assert any("paper (text), absolute: about half" in t for t in texts)
     ln = line(fig, "computed|N4|138|T3")
     np.testing.assert_allclose(ln.get_ydata(), overpressure(runs_ds[("N4", 138.0)], "T3"))
 
@@ -400,3 +405,39 @@ def test_fig07_fig08_depth_labels_never_overlap(func, mats, runs_ds, runs):
     for ax in bars:     # every depth named once, in order
         assert [t.get_text() for t in ax.get_yticklabels()] == [f"{d:g}" for d in many]
     assert _overlapping_texts(fig) == []
+
+
+def test_band_legend_entries_look_like_their_bands(runs_ds):
+    """Figure 5's band is a fill of the trace's colour, figures 9-13's an error bar."""
+    from matplotlib.patches import Patch
+
+    from shockbed.figures import model_studies
+    from shockbed.figures.model_studies import add_bands
+
+    fig = F.fig05(runs_ds)
+    for ax in fig.axes:
+        t = next(ln for ln in ax.get_lines() if str(ln.get_gid()).endswith("|T4"))
+        ax.fill_between(t.get_xdata(), t.get_ydata() - 0.1, t.get_ydata() + 0.1,
+                        color=t.get_color(), alpha=0.25, lw=0, gid="band|x|T4")
+    model_studies._legend_entry(fig, "input uncertainty")
+    for ax in fig.axes:
+        leg = ax.get_legend()
+        k = [t.get_text() for t in leg.get_texts()].index("input uncertainty")
+        handle = leg.legend_handles[k]
+        band = next(c for c in ax.collections if c.get_gid() == "band|x|T4")
+        assert isinstance(handle, Patch)
+        np.testing.assert_allclose(handle.get_facecolor(), band.get_facecolor()[0])
+    runs = pd.DataFrame({"material": ["N4"] * 2, "depth_mm": [37.0, 84.0],
+                         "origin_s": [3e-4, 1e-3], "duration_s": [1e-3, 2e-3],
+                         "slope_Pa_s": [1.7e8, 5e7], "linear_found": [True] * 2})
+    bands = pd.DataFrame({"material": ["N4"], "depth_mm": [37.0], "lower_origin": [-1e-5],
+                          "upper_origin": [1e-5], "lower_slope": [-0.05], "upper_slope": [0.05]})
+    fig = F.fig12(runs)
+    assert add_bands(fig, 12, bands=bands, runs=runs) == 2
+    for ax in fig.axes:     # drawn as a vertical bar of the band's colour, not a patch
+        leg = ax.get_legend()
+        labels = [t.get_text() for t in leg.get_texts()]
+        handle = leg.legend_handles[labels.index("input uncertainty (one-at-a-time, RSS)")]
+        bar = next(c for c in ax.collections if str(c.get_gid()).startswith("band|"))
+        assert not isinstance(handle, Patch)
+        np.testing.assert_allclose(handle.get_color()[0], bar.get_color()[0])

@@ -12,8 +12,13 @@ from .style import (DOUBLE_COLUMN_IN, FIELD_CMAP, OVERPRESSURE_LABEL, TEXT_FACT_
 
 # Section 4.2: "P_e ~ 2.3 bar" inside N2, "only half of this value" inside long N4
 # (read as overpressures, see notes/physics.md section 1).
-FIG05_REFERENCES = ((2.3, "N2", "paper (text): $P_e$ ≈ 2.3 bar (N2)"),
-                    (1.15, "N4", "paper (text): about half (N4)"))
+#: the text's levels (bar), panel, label and reading: "gauge" (an overpressure, the
+#: equilibrium value P5) or "absolute" (drawn at level - p1); claims S2 and S2a
+FIG05_REFERENCES = ((2.3, "N2", "paper (text), gauge: $P_e$ ≈ 2.3 bar", "gauge"),
+                    (1.15, "N4", "paper (text), gauge: about half", "gauge"),
+                    (2.3, "N2", "paper (text), absolute: 2.3 bar", "absolute"),
+                    (1.15, "N4", "paper (text), absolute: about half", "absolute"))
+_READING_STYLE = {"gauge": ":", "absolute": "-."}
 NOT_MODELLED = "compaction wave and T5 (stress) not computed\nby this rigid-skeleton model"
 
 
@@ -88,9 +93,10 @@ def fig05(runs_ds: dict, depth: float = 138, *, materials=("N2", "N4"), probes=(
         Layer depth in mm (paper: 138).
     materials, probes : sequences of str
         Panels (one per material) and lines (T4 solid, T3 dashed).
-    references : sequence of (float, str, str)
-        Text-quoted levels ``(overpressure bar, material panel, label)``; default the
-        text's P_e ~ 2.3 bar for N2 and "about half" (1.15 bar) for N4.
+    references : sequence of (float, str, str, str)
+        Text-quoted levels ``(bar, material panel, label, reading)``; default the text's
+        P_e ~ 2.3 bar for N2 and "about half" (1.15 bar) for N4 under both readings:
+        ``"gauge"`` (drawn as that overpressure) and ``"absolute"`` (drawn at level - p1).
     note : str
         Small grey text under the axes.
     digitised : list of pandas.DataFrame, optional
@@ -115,10 +121,11 @@ def fig05(runs_ds: dict, depth: float = 138, *, materials=("N2", "N4"), probes=(
                     label=f"computed: {probe} (x = {probe_x_mm(ds, probe):.0f} mm)",
                     gid=gid("computed", mat, depth, probe))
             ov.draw(ax, dict(material=mat, depth_mm=depth, probe=probe), units=("ms", "bar"))
-        for level, ref_mat, label in references:
+        for level, ref_mat, label, reading in references:
             if str(ref_mat) == str(mat):
-                ax.axhline(level, color=TEXT_FACT_COLOR, ls=":", lw=0.9, label=label,
-                           gid=gid("text", mat, level))
+                y = level - (float(ds.attrs["p1"]) / PA_PER_BAR if reading == "absolute" else 0)
+                ax.axhline(y, color=TEXT_FACT_COLOR, ls=_READING_STYLE[reading], lw=0.9,
+                           label=label, gid=gid("text", mat, reading, level))
         ax.legend(handles=[*ax.get_legend_handles_labels()[0],
                            text_fact("paper (text): measured T4 spike > 2× T3\n"
                                      "(compaction wave) — not in this model")],
