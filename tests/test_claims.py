@@ -266,3 +266,38 @@ def test_s2_readings_are_separate_rows():
     runs = _mutate(runs, "N4", 138.0, dp_T3_max_Pa=0.0, dp_T4_max_Pa=0.0)
     got = {r["id"]: r for r in C.evaluate_claims(runs)}
     assert got["S2a"]["outcome"] == C.REPRODUCED       # 1.0/2.3 = 0.43 is "about half"
+
+
+@pytest.mark.parametrize("material", ["N1", "N2"])
+def test_thin_layer_first_jump_at_G_is_reflection_and_end_wall_echo(material):
+    """C_R > 1 at L = 10 mm (ledger, G1 and R1 notes): in the x-t field the end-wall echo
+    overtakes the shock reflected from the layer below G, so the first jump at G is both.
+
+    The level 6 us behind the reflected shock, as a fraction of P6 - P2: the layer's
+    reflection alone just above the surface, the rigid-wall value or more at G.
+    """
+    from pathlib import Path
+
+    import yaml
+
+    from shockbed import metrics, pipeline
+    from shockbed.scene import Scene
+    from shockbed.simulate import simulate
+
+    cfg = pipeline.variant_config(yaml.safe_load(
+        (Path(__file__).resolve().parents[1] / "config" / "config.yaml").read_text()))
+    ds = simulate(Scene.from_dict(pipeline.scene_for(cfg, material, 10.0, {
+        "output.t_end_ms": 0.8, "output.field": True, "output.field_dt_us": 2.0,
+        "output.field_dx_mm": 0.5})))
+    pf = ds["pressure_field"].transpose("time_field", "x").values
+    t, x = ds["time_field"].values, ds["x"].values * 1e3
+    p2, p6 = ds.attrs["p2"], ds.attrs["p5"]
+
+    def first_jump(x_mm):
+        col = pf[:, int(np.argmin(np.abs(x - x_mm)))]
+        k = int(np.argmax((col > 0.5 * (p2 + p6)) & (t > 0)))
+        return (col[k + 3] - p2) / (p6 - p2)
+
+    assert first_jump(20.0) < 0.75          # 10 mm above the surface: the layer alone
+    assert first_jump(float(ds["x_probe"].sel(probe="G")) * 1e3) >= 1.0   # at G: merged
+    assert metrics.reflection_metrics(ds)["C_R"] > 1.0

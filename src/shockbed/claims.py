@@ -121,6 +121,13 @@ EPS_TOL_T1, F_TOL_T1, TAU_TOL_T2 = 0.01, 0.15, 0.05
 TAU_QUOTED = {"N1": 50.0, "N3": 26.0}
 TAU_MAX_QUOTED = (("N2", "N4", "N5"), 8.5)
 PRESSURE_UNCERTAINTY = 0.05   # the paper's stated 5 %
+THIN_MM = 10.0 + DEPTH_TOL    # G1: layers this thin, where the end-wall echo reaches G merged
+#: what the x-t field of N1 and N2 at L = 10 mm shows (tests/test_claims.py, the thin-layer
+#: test; the numbers: /work/notes/metric.md)
+THIN_LAYER_NOTE = ("C_R >= 1 at L = 10 mm is not the layer's reflection alone: in the x-t "
+                   "field the end-wall echo leaves the layer right behind the reflected "
+                   "shock and overtakes it 65-120 mm above the surface, below G; just above "
+                   "the surface the first jump is 0.64-0.68 of P6 - P2, at G 1.01-1.02")
 
 
 # ------------------------------------------------------------------ row helpers
@@ -145,8 +152,34 @@ def _need(runs: pd.DataFrame | None, cols: Iterable[str]) -> list[str]:
     return [c for c in cols if c not in runs.columns]
 
 
+_RUNS_DOC = """
+
+    Parameters
+    ----------
+    runs : pandas.DataFrame
+        Metrics table.
+
+    Returns
+    -------
+    dict
+        Ledger row.
+    """
+
+
+def _runs_check(fn):
+    """Decorator: the Parameters and Returns of a check that reads the metrics table only."""
+    fn.__doc__ = fn.__doc__.rstrip() + _RUNS_DOC
+    return fn
+
+
 def _missing_row(cid: str, test: str, what: str) -> dict:
     return _row(cid, "", test, MISSING, what)
+
+
+def _lacking(cid: str, test: str, runs: pd.DataFrame | None, cols) -> dict | None:
+    """The "missing input" row of a claim whose metrics table lacks ``cols``, else None."""
+    absent = _need(runs, cols)
+    return _missing_row(cid, test, f"missing columns {absent}") if absent else None
 
 
 def _study(runs: pd.DataFrame) -> pd.Series:
@@ -390,8 +423,8 @@ def check_G1(runs: pd.DataFrame) -> dict:
             "0.1-ms moving average behind the jump never falls more than 2 % of (P6 - P2) "
             "below its running maximum")
     cols = ["material", "depth_mm", "P_R", "P_e", "P6", "max_drop_frac", "reflection_found"]
-    if _need(runs, cols):
-        return _missing_row("G1", test, f"missing columns {_need(runs, cols)}")
+    if (lacking := _lacking("G1", test, runs, cols)) is not None:
+        return lacking
     r, left_out = _with_values(production_runs(runs), cols[2:])
     if r.empty:
         return _missing_row("G1", test, "no runs")
@@ -406,32 +439,25 @@ def check_G1(runs: pd.DataFrame) -> dict:
                           bad["P6"], bad["max_drop_frac"]))
     extra = (f"{left_out} runs at a model level not validated for the G trace not counted"
              if left_out else "")
-    notes = "; ".join(x for x in (("failing: " + notes) if notes else "", extra) if x)
+    thin = bad[(bad["P_R"] >= bad["P6"]) & (bad["depth_mm"].astype(float) <= THIN_MM)]
+    notes = "; ".join(x for x in (("failing: " + notes) if notes else "", extra,
+                                  THIN_LAYER_NOTE if len(thin) else "") if x)
     return _row("G1", sim, test, REPRODUCED if bool(ok.all()) else NOT_REPRODUCED, notes)
 
 
+@_runs_check
 def check_G2(runs: pd.DataFrame) -> dict:
     """G2: smoothness behind the reflected shock orders with depth and permeability.
 
     The smoothness measure is ``max_rate_after_R_Pa_s`` (max slope of the 0.1-ms moving
     average at G behind the reflected jump; smaller = smoother). ``rise_time_s`` is
     reported alongside but does not decide.
-
-    Parameters
-    ----------
-    runs : pandas.DataFrame
-        Metrics table.
-
-    Returns
-    -------
-    dict
-        Ledger row.
     """
     test = ("max_rate_after_R strictly decreases with L for every material with >= 2 "
             "depths, and strictly increases with f at every depth with >= 2 materials")
     cols = ["material", "depth_mm", "f_mm2", "max_rate_after_R_Pa_s", "rise_time_s"]
-    if _need(runs, cols):
-        return _missing_row("G2", test, f"missing columns {_need(runs, cols)}")
+    if (lacking := _lacking("G2", test, runs, cols)) is not None:
+        return lacking
     r = production_runs(runs).dropna(subset=["max_rate_after_R_Pa_s"])
     parts, verdicts = [], []
     for mat, g in r.groupby("material"):
@@ -464,24 +490,15 @@ def check_G2(runs: pd.DataFrame) -> dict:
                 REPRODUCED if all(verdicts) else NOT_REPRODUCED, notes)
 
 
+@_runs_check
 def check_R1(runs: pd.DataFrame) -> dict:
     """R1: C_R < 1 and C_R decreasing in f at L = 37 +- 2 mm (and along an f sweep).
-
-    Parameters
-    ----------
-    runs : pandas.DataFrame
-        Metrics table.
-
-    Returns
-    -------
-    dict
-        Ledger row.
     """
     test = ("at L = 37 +- 2 mm: C_R < 1 for every material and C_R strictly decreasing "
             "with f across materials (and across the f-sweep runs, if any)")
     cols = ["material", "depth_mm", "f_mm2", "C_R"]
-    if _need(runs, cols):
-        return _missing_row("R1", test, f"missing columns {_need(runs, cols)}")
+    if (lacking := _lacking("R1", test, runs, cols)) is not None:
+        return lacking
     r = _at_depth(production_runs(runs), DEPTH_R).sort_values("f_mm2")
     if len(r) < 2:
         return _missing_row("R1", test, "fewer than 2 materials at L = 37 +- 2 mm")
@@ -499,24 +516,15 @@ def check_R1(runs: pd.DataFrame) -> dict:
     return _row("R1", sim, test, REPRODUCED if ok else NOT_REPRODUCED, notes)
 
 
+@_runs_check
 def check_R2(runs: pd.DataFrame) -> dict:
     """R2: 0.97 <= C_E <= 1.03 at L = 37 +- 2 mm within 3 ms after the reflection.
-
-    Parameters
-    ----------
-    runs : pandas.DataFrame
-        Metrics table.
-
-    Returns
-    -------
-    dict
-        Ledger row.
     """
     test = (f"{C_E_BAND[0]} <= C_E <= {C_E_BAND[1]} for every material at L = 37 +- 2 mm "
             "(P_e within 3 ms after the reflected jump)")
     cols = ["material", "depth_mm", "C_E"]
-    if _need(runs, cols):
-        return _missing_row("R2", test, f"missing columns {_need(runs, cols)}")
+    if (lacking := _lacking("R2", test, runs, cols)) is not None:
+        return lacking
     r, left_out = _with_values(_at_depth(production_runs(runs), DEPTH_R), ["C_E"])
     if r.empty:
         return _missing_row("R2", test, "no run at L = 37 +- 2 mm")
@@ -531,24 +539,15 @@ def check_R2(runs: pd.DataFrame) -> dict:
     return _row("R2", sim, test, REPRODUCED if ok else NOT_REPRODUCED, "; ".join(notes))
 
 
+@_runs_check
 def check_R3(runs: pd.DataFrame) -> dict:
     """R3: C_E < 0.97 at L = 138 mm for the low-permeability materials (f < 5e-4 mm2).
-
-    Parameters
-    ----------
-    runs : pandas.DataFrame
-        Metrics table.
-
-    Returns
-    -------
-    dict
-        Ledger row.
     """
     test = (f"C_E < {C_E_BAND[0]} at L = 138 +- 2 mm for every material with "
             f"f < {LOW_F_MM2:g} mm2 (N4, N5); other materials reported")
     cols = ["material", "depth_mm", "f_mm2", "C_E"]
-    if _need(runs, cols):
-        return _missing_row("R3", test, f"missing columns {_need(runs, cols)}")
+    if (lacking := _lacking("R3", test, runs, cols)) is not None:
+        return lacking
     r, _ = _with_values(_at_depth(production_runs(runs), DEPTH_DEEP), ["C_E"])
     ce, window_note = _windowed(r, "C_E", "R3")
     low = r["f_mm2"] < LOW_F_MM2
@@ -560,27 +559,18 @@ def check_R3(runs: pd.DataFrame) -> dict:
 
 
 # ---------------------------------------------------------- inside the layer
+@_runs_check
 def check_S1(runs: pd.DataFrame) -> dict:
     """S1: no sharp front in T1-T3 at L = 138 mm.
 
     Sharpness is ``min_rise_time_T123_s``: the shortest time in which one of T1-T3 gains
     10 % of its total rise (:func:`shockbed.metrics.min_rise_time`).
-
-    Parameters
-    ----------
-    runs : pandas.DataFrame
-        Metrics table.
-
-    Returns
-    -------
-    dict
-        Ledger row.
     """
     test = (f"min over T1-T3 of the 10 %-rise time >= {S1_MIN_RISE_S * 1e6:g} us for every "
             "material at L = 138 +- 2 mm (20 us = 10 samples at 500 kHz)")
     cols = ["material", "depth_mm", "min_rise_time_T123_s"]
-    if _need(runs, cols):
-        return _missing_row("S1", test, f"missing columns {_need(runs, cols)}")
+    if (lacking := _lacking("S1", test, runs, cols)) is not None:
+        return lacking
     r = _at_depth(production_runs(runs), DEPTH_DEEP).dropna(subset=["min_rise_time_T123_s"])
     if r.empty:
         return _missing_row("S1", test, "no run with T1-T3 at L = 138 +- 2 mm")
@@ -738,8 +728,8 @@ def check_E1(runs: pd.DataFrame) -> dict:
     test = ("for every material with >= 2 depths where a linear section is found: duration "
             "strictly increasing with L, and < 3 ms at the shallowest depth")
     cols = ["material", "depth_mm", "duration_s", "linear_found"]
-    if _need(runs, cols):
-        return _missing_row("E1", test, f"missing columns {_need(runs, cols)}")
+    if (lacking := _lacking("E1", test, runs, cols)) is not None:
+        return lacking
     r, left_out = _with_values(production_runs(runs), ["linear_found"])
     parts, verdicts, notes = [], [], []
     if left_out:
@@ -800,8 +790,8 @@ def check_E2(runs: pd.DataFrame, digitised: list | None = None) -> dict:
             "computed slope-vs-L curve for all depths >= some L*, with >= 2 such points "
             "per material")
     cols = ["material", "depth_mm", "slope_Pa_s", "linear_found"]
-    if _need(runs, cols):
-        return _missing_row("E2", test, f"missing columns {_need(runs, cols)}")
+    if (lacking := _lacking("E2", test, runs, cols)) is not None:
+        return lacking
     r, _ = _with_values(production_runs(runs), ["linear_found"])
     r = r[_true(r["linear_found"])].sort_values(["material", "depth_mm"])
     sim = "; ".join(f"{m}: " + ", ".join(f"{d:g} mm {s:.3g} Pa/s" for d, s in
@@ -864,8 +854,8 @@ def check_M1(runs: pd.DataFrame) -> dict:
     test = ("eps changed by 5-15 %: |dC_R| <= 0.05, |dC_E/C_E| <= 5 %, |dslope/slope| <= 5 % "
             "(not sensitive = within the 5 % pressure uncertainty)")
     cols = ["material", "depth_mm", "eps", "C_R", "C_E", "slope_Pa_s"]
-    if _need(runs, cols):
-        return _missing_row("M1", test, f"missing columns {_need(runs, cols)}")
+    if (lacking := _lacking("M1", test, runs, cols)) is not None:
+        return lacking
     base = production_runs(runs)
     if "level" in base.columns:     # the porosity runs are full-model runs: so the baseline
         base = base[base["level"].fillna("full") == "full"]

@@ -366,6 +366,28 @@ def _not_found(**extra) -> dict:
     return d
 
 
+def _end_wall_trace(ds, probe, t_max, snr_min, arrival_fraction):
+    """Steps 1-2 of both T4 sections: (t, p, s, A, sigma, arrival index), or a not-found
+    record (no probe, too short, no signal above the noise, no arrival)."""
+    if not _has_probe(ds, probe):
+        return _not_found()
+    t, p = _trace(ds, probe)
+    if t_max is not None:
+        keep = t <= t_max
+        t, p = t[keep], p[keep]
+    if t.size < 16:
+        return _not_found()
+    s = _moving_median(p)
+    amp = float(s.max() - s.min())
+    sigma = _noise_sigma(p)
+    if not amp > max(snr_min * sigma, 1e-9 * float(np.mean(np.abs(p)))):
+        return _not_found(amplitude_Pa=amp)
+    i_a = int(np.argmax(s >= s[0] + arrival_fraction * amp))
+    if s[i_a] < s[0] + arrival_fraction * amp:
+        return _not_found(amplitude_Pa=amp)
+    return t, p, s, amp, sigma, i_a
+
+
 @njit(cache=True)   # no fast-math: the same arithmetic, in the same order, as numpy
 def _longest_line(tb, yb, tol_abs, min_rise_abs, min_duration, min_points):
     """Longest window of (tb, yb) fitted by a rising line within ``tol_abs``.
@@ -509,27 +531,16 @@ def longest_line_section(
        the section outward from that core, sample by sample on s, while
        |s - line| <= ``refine_tol`` * A + ``noise_k`` * sigma_s, sigma_s being the
        robust spread of s about the line on the core (a run of 5 out-of-band samples
-       ends the walk; never beyond the stage-1 window by more than one bin). This places origin and end at sample
-       resolution instead of leaving the corners to the coarser stage-1 tolerance.
+       ends the walk; never beyond the stage-1 window by more than one bin). This places
+       origin and end at sample resolution instead of leaving the corners to the coarser
+       stage-1 tolerance.
     5. origin = first sample of the section, duration = last - first, slope and
        p_origin from a least-squares line through the raw samples of the section.
     """
-    if not _has_probe(ds, probe):
-        return _not_found()
-    t, p = _trace(ds, probe)
-    if t_max is not None:
-        keep = t <= t_max
-        t, p = t[keep], p[keep]
-    if t.size < 16:
-        return _not_found()
-    s = _moving_median(p)
-    amp = float(s.max() - s.min())
-    sigma = _noise_sigma(p)
-    if not amp > max(snr_min * sigma, 1e-9 * float(np.mean(np.abs(p)))):
-        return _not_found(amplitude_Pa=amp)
-    i_a = int(np.argmax(s >= s[0] + arrival_fraction * amp))
-    if s[i_a] < s[0] + arrival_fraction * amp:
-        return _not_found(amplitude_Pa=amp)
+    pre = _end_wall_trace(ds, probe, t_max, snr_min, arrival_fraction)
+    if isinstance(pre, dict):
+        return pre
+    t, p, s, amp, sigma, i_a = pre
     t_a = float(t[i_a])
 
     # stage 1 on block averages
@@ -783,22 +794,10 @@ def linear_section(
     property of the rise (a broad maximum of r), so it moves smoothly with L and the
     grid, and halving or doubling ``tol`` leaves it in place.
     """
-    if not _has_probe(ds, probe):
-        return _not_found()
-    t, p = _trace(ds, probe)
-    if t_max is not None:
-        keep = t <= t_max
-        t, p = t[keep], p[keep]
-    if t.size < 16:
-        return _not_found()
-    s = _moving_median(p)
-    amp = float(s.max() - s.min())
-    sigma = _noise_sigma(p)
-    if not amp > max(snr_min * sigma, 1e-9 * float(np.mean(np.abs(p)))):
-        return _not_found(amplitude_Pa=amp)
-    i_a = int(np.argmax(s >= s[0] + arrival_fraction * amp))
-    if s[i_a] < s[0] + arrival_fraction * amp:
-        return _not_found(amplitude_Pa=amp)
+    pre = _end_wall_trace(ds, probe, t_max, snr_min, arrival_fraction)
+    if isinstance(pre, dict):
+        return pre
+    t, p, s, amp, sigma, i_a = pre
     t_a = float(t[i_a])
     dt = float(t[1] - t[0])
 
