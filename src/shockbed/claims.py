@@ -127,7 +127,7 @@ THIN_MM = 10.0 + DEPTH_TOL    # G1: layers this thin, where the end-wall echo re
 THIN_LAYER_NOTE = ("C_R >= 1 at L = 10 mm is not the layer's reflection alone: in the x-t "
                    "field the end-wall echo leaves the layer right behind the reflected "
                    "shock and overtakes it 65-120 mm above the surface, below G; just above "
-                   "the surface the first jump is 0.64-0.68 of P6 - P2, at G 1.01-1.02")
+                   "the surface the first jump is 0.64-0.68 of P6 - P2, at G above 1")
 
 
 # ------------------------------------------------------------------ row helpers
