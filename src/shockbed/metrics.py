@@ -8,7 +8,9 @@ algorithm that needs no experimental curve:
   claim G2 (rise time and maximal rate of the quasi-steady pressure behind the
   reflected shock) and a monotonicity measure for claim G1.
 - :func:`linear_section` -- origin, duration and slope of the near-linear filtration
-  part of the end-wall signal T4 (section 4.3, figures 7-13).
+  part of the end-wall signal T4 (section 4.3, figures 7-13): the filtration tangent,
+  taken at the steepest point of the rise; :func:`longest_line_section` is the former
+  longest-line definition, kept as an alternative.
 - :func:`min_rise_time` -- the sharpness of the side-wall traces T1-T3 (claim S1).
 - :func:`max_overpressure` and :func:`overpressure_ratio` -- levels reached inside the
   layer during the test time (claims S2 and X1).
