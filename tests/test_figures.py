@@ -441,3 +441,15 @@ def test_band_legend_entries_look_like_their_bands(runs_ds):
         bar = next(c for c in ax.collections if str(c.get_gid()).startswith("band|"))
         assert not isinstance(handle, Patch)
         np.testing.assert_allclose(handle.get_color()[0], bar.get_color()[0])
+
+
+@pytest.mark.parametrize("name, material", [("fig09", "N1"), ("fig10", "N2"), ("fig11", "N3"),
+                                            ("fig12", "N4"), ("fig13", "N5")])
+def test_fig09_to_fig13_texts_never_overlap(name, material, runs):
+    # five depths without a section (the production N1, N2 case): the note is long
+    rows = runs.copy()
+    extra = pd.DataFrame([dict(material=material, depth_mm=d, linear_found=False,
+                               origin_s=np.nan, duration_s=np.nan, slope_Pa_s=np.nan)
+                          for d in (10.0, 15.0, 30.0)])
+    fig = getattr(F, name)(pd.concat([rows, extra], ignore_index=True), note="a note")
+    assert _overlapping_texts(fig) == []

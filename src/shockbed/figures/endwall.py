@@ -182,13 +182,14 @@ def linear_section_vs_depth(runs, material: str, *, figure: int | None = None,
                        units=units):
             ax.text(0.98, 0.04, NEEDS_DIGITISED, transform=ax.transAxes, ha="right",
                     va="bottom", fontsize=6, color=NOTE_COLOR, gid="needs_digitised")
+        # the origin rises with L, the rate falls: each legend where its points are not
         ax.legend(handles=[*ax.get_legend_handles_labels()[0], extra[ax]],
-                  loc="upper left", fontsize=6)
+                  loc="upper left" if ax is ax_a else "upper right", fontsize=6)
     missing = rows[~ok]["depth_mm"].to_numpy(float) if len(rows) else []
     if len(missing):
-        ax_b.text(0.02, 0.04, "no linear part found at L = "
+        ax_b.text(0.02, 0.04, "no linear part found\nat L = "
                   + ", ".join(f"{d:g}" for d in missing) + " mm", transform=ax_b.transAxes,
-                  fontsize=6, color=NOTE_COLOR, gid="no_linear")
+                  fontsize=6, color=NOTE_COLOR, va="bottom", gid="no_linear")
     ax_a.set_title(f"(a) {material}: origin of the linear part of T4")
     ax_b.set_title(f"(b) {material}: end-wall pressure-rise rate")
     ax_a.set_ylabel(ORIGIN_LABEL)
