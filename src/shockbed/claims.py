@@ -653,21 +653,12 @@ def check_S2(runs: pd.DataFrame) -> dict:
                    "(the 'equilibrium value' P5)")
 
 
+@_runs_check
 def check_S2a(runs: pd.DataFrame) -> dict:
     """S2, absolute reading: N2's absolute pressure within 10 % of 2.3 bar, N4 about half.
 
     Same tolerances as :func:`check_S2`, on absolute pressures: 2.3 bar absolute lies
     between p2 (1.8 bar) and p5 (3.1 bar), so it is possible inside a layer.
-
-    Parameters
-    ----------
-    runs : pandas.DataFrame
-        Metrics table (as for :func:`check_S2`; absolute = p1 + overpressure).
-
-    Returns
-    -------
-    dict
-        Ledger row.
     """
     test = (f"absolute: L = 138 +- 2 mm, T3 and T4, 0 <= t <= 3 ms: N2 absolute pressure "
             f"within {S2_N2_TOL:.0%} of {S2_ABSOLUTE_PA / 1e5:g} bar; N4/N2 absolute-pressure "
@@ -685,21 +676,12 @@ def check_S2a(runs: pd.DataFrame) -> dict:
                    "lower bound tests little under this reading")
 
 
+@_runs_check
 def check_S2t(runs: pd.DataFrame) -> dict:
     """S2, the tendency: inside the long N4 sample the gas stays well below N2's level.
 
     "Well below" is taken as at most the upper end of "about half": N4/N2 overpressure
     ratio <= 0.65 at T3 and T4 (the ratio of overpressures; either reading of the level).
-
-    Parameters
-    ----------
-    runs : pandas.DataFrame
-        Metrics table (as for :func:`check_S2`).
-
-    Returns
-    -------
-    dict
-        Ledger row.
     """
     test = (f"tendency: L = 138 +- 2 mm, T3 and T4, 0 <= t <= 3 ms: N4/N2 overpressure "
             f"ratio <= {S2_RATIO[1]}")
