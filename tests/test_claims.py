@@ -75,7 +75,7 @@ def test_claims_csv_matches_module():
                              "units", "uncertainty"]
     assert [r["id"] for r in rows] == list(C.CLAIMS)
     assert [r["id"] for r in rows] == ["T1", "T2", "G1", "G2", "R1", "R2", "R3", "S1", "S2",
-                                       "E1", "E2", "M1", "M2", "X1"]
+                                       "S2a", "S2t", "E1", "E2", "M1", "M2", "X1"]
     for r in rows:
         assert (r["section"], r["statement"]) == C.CLAIMS[r["id"]]
         assert r["test"] and r["quantity"]
@@ -93,14 +93,16 @@ def test_everything_holds_on_a_consistent_table():
     assert [r["id"] for r in rows] == list(C.CLAIMS)
     assert all(r["outcome"] in C.OUTCOMES for r in rows)
     expected = {k: C.REPRODUCED for k in C.CLAIMS}
-    expected.update(E2=C.NEEDS_DIGITISED, X1=C.NOT_TESTABLE)
+    # the table's N2 reaches p5 - p1 (the gauge reading): 3.1 bar absolute, not 2.3
+    expected.update(E2=C.NEEDS_DIGITISED, X1=C.NOT_TESTABLE, S2a=C.NOT_REPRODUCED)
     assert got == expected, [r for r in rows if r["outcome"] != expected[r["id"]]]
 
 
 def test_missing_inputs_are_not_verdicts():
     rows = C.evaluate_claims(pd.DataFrame())
     got = {r["id"]: r["outcome"] for r in rows}
-    for cid in ("T1", "T2", "G1", "G2", "R1", "R2", "R3", "S1", "S2", "E1", "M1", "M2"):
+    for cid in ("T1", "T2", "G1", "G2", "R1", "R2", "R3", "S1", "S2", "S2a", "S2t", "E1",
+                "M1", "M2"):
         assert got[cid] == C.MISSING, cid
     assert got["X1"] == C.NOT_TESTABLE
 
@@ -125,6 +127,7 @@ def _mutate(runs, mat, depth, **cols):
     ("S1", dict(mat="N1", depth=138.0, min_rise_time_T123_s=4e-6)),
     ("S2", dict(mat="N4", depth=138.0, dp_T4_max_Pa=0.9 * (P5 - P1))),
     ("S2", dict(mat="N2", depth=138.0, dp_T3_max_Pa=0.7 * (P5 - P1))),
+    ("S2t", dict(mat="N4", depth=138.0, dp_T4_max_Pa=0.9 * (P5 - P1))),
     ("E1", dict(mat="N3", depth=84.0, duration_s=0.5e-3)),
     ("E1", dict(mat="N3", depth=22.0, duration_s=3.5e-3, linear_found=True)),
 ])
@@ -246,3 +249,55 @@ def test_write_ledger(tmp_path):
     assert len(table) == 2 + len(rows)
     assert "a \\| b c" in md
     assert not list((tmp_path / "out").glob("*.tmp*"))
+
+
+def test_s2_readings_are_separate_rows():
+    # N2 at 2.3 bar absolute, N4 at half of it (absolute): the absolute reading holds,
+    # the gauge reading does not (N2 is 0.62 of p5 - p1), the tendency holds
+    runs = good_runs()
+    runs = _mutate(runs, "N2", 138.0, dp_T3_max_Pa=2.3e5 - P1, dp_T4_max_Pa=2.3e5 - P1)
+    runs = _mutate(runs, "N4", 138.0, dp_T3_max_Pa=1.15e5 - P1, dp_T4_max_Pa=1.15e5 - P1)
+    got = {r["id"]: r for r in C.evaluate_claims(runs)}
+    assert got["S2a"]["outcome"] == C.REPRODUCED, got["S2a"]
+    assert got["S2"]["outcome"] == C.NOT_REPRODUCED
+    assert got["S2t"]["outcome"] == C.REPRODUCED
+    assert "2.300 bar abs" in got["S2a"]["simulated"]
+    # absolute N4 below 35 % of N2's absolute is impossible above p1 = 1 bar: N4 at p1
+    runs = _mutate(runs, "N4", 138.0, dp_T3_max_Pa=0.0, dp_T4_max_Pa=0.0)
+    got = {r["id"]: r for r in C.evaluate_claims(runs)}
+    assert got["S2a"]["outcome"] == C.REPRODUCED       # 1.0/2.3 = 0.43 is "about half"
+
+
+@pytest.mark.parametrize("material", ["N1", "N2"])
+def test_thin_layer_first_jump_at_G_is_reflection_and_end_wall_echo(material):
+    """C_R > 1 at L = 10 mm (ledger, G1 and R1 notes): in the x-t field the end-wall echo
+    overtakes the shock reflected from the layer below G, so the first jump at G is both.
+
+    The level 6 us behind the reflected shock, as a fraction of P6 - P2: the layer's
+    reflection alone just above the surface, the rigid-wall value or more at G.
+    """
+    from pathlib import Path
+
+    import yaml
+
+    from shockbed import metrics, runs
+    from shockbed.scene import Scene
+    from shockbed.simulate import simulate
+
+    cfg = runs.variant_config(yaml.safe_load(
+        (Path(__file__).resolve().parents[1] / "config" / "config.yaml").read_text()))
+    ds = simulate(Scene.from_dict(runs.scene_for(cfg, material, 10.0, {
+        "output.t_end_ms": 0.8, "output.field": True, "output.field_dt_us": 2.0,
+        "output.field_dx_mm": 0.5})))
+    pf = ds["pressure_field"].transpose("time_field", "x").values
+    t, x = ds["time_field"].values, ds["x"].values * 1e3
+    p2, p6 = ds.attrs["p2"], ds.attrs["p5"]
+
+    def first_jump(x_mm):
+        col = pf[:, int(np.argmin(np.abs(x - x_mm)))]
+        k = int(np.argmax((col > 0.5 * (p2 + p6)) & (t > 0)))
+        return (col[k + 3] - p2) / (p6 - p2)
+
+    assert first_jump(20.0) < 0.75          # 10 mm above the surface: the layer alone
+    assert first_jump(float(ds["x_probe"].sel(probe="G")) * 1e3) >= 1.0   # at G: merged
+    assert metrics.reflection_metrics(ds)["C_R"] > 1.0

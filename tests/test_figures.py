@@ -237,11 +237,16 @@ def test_fig04_side_wall_probes(runs_ds):
 def test_fig05_references(runs_ds):
     fig = F.fig05(runs_ds)
     check_common(fig, 2)
-    np.testing.assert_allclose(line(fig, "text|N2|2.3").get_ydata(), 2.3)
-    np.testing.assert_allclose(line(fig, "text|N4|1.15").get_ydata(), 1.15)
+    # both readings of S2: gauge levels as drawn, absolute ones less p1
+    np.testing.assert_allclose(line(fig, "text|N2|gauge|2.3").get_ydata(), 2.3)
+    np.testing.assert_allclose(line(fig, "text|N4|gauge|1.15").get_ydata(), 1.15)
+    np.testing.assert_allclose(line(fig, "text|N2|absolute|2.3").get_ydata(), 2.3 - P1 / 1e5)
+    np.testing.assert_allclose(line(fig, "text|N4|absolute|1.15").get_ydata(), 1.15 - P1 / 1e5)
+    assert line(fig, "text|N2|gauge|2.3").get_linestyle() != \
+        line(fig, "text|N2|absolute|2.3").get_linestyle()
     texts = legend_texts(fig)
-    assert any("paper (text): $P_e$ ≈ 2.3 bar (N2)" in t for t in texts)
-    assert any("paper (text): about half (N4)" in t for t in texts)
+    assert any("paper (text), gauge: $P_e$ ≈ 2.3 bar" in t for t in texts)
+    assert any("paper (text), absolute: about half" in t for t in texts)
     ln = line(fig, "computed|N4|138|T3")
     np.testing.assert_allclose(ln.get_ydata(), overpressure(runs_ds[("N4", 138.0)], "T3"))
 
@@ -365,3 +370,86 @@ def test_save_figure_atomic(tmp_path, runs):
     assert img.shape[1] == round(F.SINGLE_COLUMN_IN * 300)
     with pytest.raises(ValueError):
         F.save_figure(fig, tmp_path / "fig10.pdf")
+
+
+def _overlapping_texts(fig):
+    """Pairs of visible, non-empty texts of a drawn figure whose boxes intersect."""
+    from matplotlib.text import Text
+
+    fig.canvas.draw()
+    renderer = fig.canvas.get_renderer()
+    # tick labels outside the view interval exist but are not drawn
+    hidden = set()
+    for ax in fig.axes:
+        for axis in (ax.xaxis, ax.yaxis):
+            lo, hi = sorted(axis.get_view_interval())
+            tol = 1e-9 * max(abs(lo), abs(hi), 1.0)
+            for tick in axis.get_major_ticks() + axis.get_minor_ticks():
+                if not lo - tol <= tick.get_loc() <= hi + tol:
+                    hidden.update((id(tick.label1), id(tick.label2)))
+    boxes = [(t.get_text(), t.get_window_extent(renderer)) for t in fig.findobj(Text)
+             if t.get_visible() and t.get_text().strip() and id(t) not in hidden]
+    return [(a, b) for i, (a, ba) in enumerate(boxes) for b, bb in boxes[i + 1:]
+            if ba.overlaps(bb) and ba.width > 0 and bb.width > 0]
+
+
+@pytest.mark.parametrize("func, mats", [(F.fig07, ("N1", "N2", "N3")), (F.fig08, ("N4", "N5"))])
+def test_fig07_fig08_depth_labels_never_overlap(func, mats, runs_ds, runs):
+    # the 11 production depths (the traces of the 4 test depths, reused)
+    many = (10.0, 15.0, 22.0, 30.0, 37.0, 50.0, 65.0, 84.0, 100.0, 120.0, 138.0)
+    ds11 = {(m, d): runs_ds[(m, DEPTHS[k % len(DEPTHS)])]
+            for m in mats for k, d in enumerate(many)}
+    fig = func(ds11, runs, note="a note")
+    bars = [ax for ax in fig.axes if str(ax.get_gid()).startswith("depth_colorbar")]
+    assert len(bars) == len(mats)
+    for ax in bars:     # every depth named once, in order
+        assert [t.get_text() for t in ax.get_yticklabels()] == [f"{d:g}" for d in many]
+    assert _overlapping_texts(fig) == []
+
+
+def test_band_legend_entries_look_like_their_bands(runs_ds):
+    """Figure 5's band is a fill of the trace's colour, figures 9-13's an error bar."""
+    from matplotlib.patches import Patch
+
+    from shockbed.figures import model_studies
+    from shockbed.figures.model_studies import add_bands
+
+    fig = F.fig05(runs_ds)
+    for ax in fig.axes:
+        t = next(ln for ln in ax.get_lines() if str(ln.get_gid()).endswith("|T4"))
+        ax.fill_between(t.get_xdata(), t.get_ydata() - 0.1, t.get_ydata() + 0.1,
+                        color=t.get_color(), alpha=0.25, lw=0, gid="band|x|T4")
+    model_studies._legend_entry(fig, "input uncertainty")
+    for ax in fig.axes:
+        leg = ax.get_legend()
+        k = [t.get_text() for t in leg.get_texts()].index("input uncertainty")
+        handle = leg.legend_handles[k]
+        band = next(c for c in ax.collections if c.get_gid() == "band|x|T4")
+        assert isinstance(handle, Patch)
+        np.testing.assert_allclose(handle.get_facecolor(), band.get_facecolor()[0])
+    runs = pd.DataFrame({"material": ["N4"] * 2, "depth_mm": [37.0, 84.0],
+                         "origin_s": [3e-4, 1e-3], "duration_s": [1e-3, 2e-3],
+                         "slope_Pa_s": [1.7e8, 5e7], "linear_found": [True] * 2})
+    bands = pd.DataFrame({"material": ["N4"], "depth_mm": [37.0], "lower_origin": [-1e-5],
+                          "upper_origin": [1e-5], "lower_slope": [-0.05], "upper_slope": [0.05]})
+    fig = F.fig12(runs)
+    assert add_bands(fig, 12, bands=bands, runs=runs) == 2
+    for ax in fig.axes:     # drawn as a vertical bar of the band's colour, not a patch
+        leg = ax.get_legend()
+        labels = [t.get_text() for t in leg.get_texts()]
+        handle = leg.legend_handles[labels.index("input uncertainty (one-at-a-time, RSS)")]
+        bar = next(c for c in ax.collections if str(c.get_gid()).startswith("band|"))
+        assert not isinstance(handle, Patch)
+        np.testing.assert_allclose(handle.get_color()[0], bar.get_color()[0])
+
+
+@pytest.mark.parametrize("name, material", [("fig09", "N1"), ("fig10", "N2"), ("fig11", "N3"),
+                                            ("fig12", "N4"), ("fig13", "N5")])
+def test_fig09_to_fig13_texts_never_overlap(name, material, runs):
+    # five depths without a section (the production N1, N2 case): the note is long
+    rows = runs.copy()
+    extra = pd.DataFrame([dict(material=material, depth_mm=d, linear_found=False,
+                               origin_s=np.nan, duration_s=np.nan, slope_Pa_s=np.nan)
+                          for d in (10.0, 15.0, 30.0)])
+    fig = getattr(F, name)(pd.concat([rows, extra], ignore_index=True), note="a note")
+    assert _overlapping_texts(fig) == []
