@@ -8,7 +8,9 @@ algorithm that needs no experimental curve:
   claim G2 (rise time and maximal rate of the quasi-steady pressure behind the
   reflected shock) and a monotonicity measure for claim G1.
 - :func:`linear_section` -- origin, duration and slope of the near-linear filtration
-  part of the end-wall signal T4 (section 4.3, figures 7-13).
+  part of the end-wall signal T4 (section 4.3, figures 7-13): the filtration tangent,
+  taken at the steepest point of the rise; :func:`longest_line_section` is the former
+  longest-line definition, kept as an alternative.
 - :func:`min_rise_time` -- the sharpness of the side-wall traces T1-T3 (claim S1).
 - :func:`max_overpressure` and :func:`overpressure_ratio` -- levels reached inside the
   layer during the test time (claims S2 and X1).
@@ -31,6 +33,7 @@ from numba import njit
 __all__ = [
     "reflection_metrics",
     "linear_section",
+    "longest_line_section",
     "min_rise_time",
     "max_overpressure",
     "overpressure_ratio",
@@ -232,42 +235,73 @@ def reflection_metrics(
     dt = float(t[1] - t[0])
     s = _moving_median(p)
     r = np.gradient(s, dt)
-    guard = _MEDIAN_SAMPLES // 2 + 1
-
     p1 = _attr(ds, "p1", float(np.median(p[: max(3, p.size // 50)])))
     p2_ref = out["P2_attr"]
     if not math.isfinite(p2_ref):
         ms = _attr(ds, "ms")
         p2_ref = _p2_from_ms(ms, p1) if math.isfinite(ms) else p1 + 0.2 * (P6 - p1)
-    mid = 0.5 * (p1 + p2_ref)
 
-    # 2. incident jump
-    if s[0] >= mid:
-        i0, r_ref = 0, None
-    else:
-        ic = int(np.argmax(s >= mid))
-        if s[ic] < mid:          # never crosses: no shock in this trace
-            return out
-        a, b = max(ic - 2 * guard, 0), min(ic + 2 * guard, r.size - 1)
-        ip = a + int(np.argmax(r[a:b + 1]))
-        lo, hi = _extent(r, ip, end_fraction)
-        out["t_incident"] = _first_crossing(t[lo:hi + 1], s[lo:hi + 1], mid)
-        out["incident_in_trace"] = True
-        i0, r_ref = hi + 1, r[ip]
+    # detection (steps 2-3)
+    incident = _incident_jump(t, s, r, 0.5 * (p1 + p2_ref), end_fraction)
+    if incident is None:
+        return out
+    i0, r_ref, t_inc = incident
+    if r_ref is not None:
+        out.update(t_incident=t_inc, incident_in_trace=True)
     if i0 >= r.size - 2:
         return out
-
-    # 3. reflected jump: first qualifying steep rise after the incident one
     if r_ref is None:
         r_ref = float(np.max(r[i0:]))
     if not r_ref > 0:
         return out
+    min_rise = max(min_jump_fraction * (P6 - p2_ref), 6.0 * _noise_sigma(p))
+    found = _reflected_jump(s, r, i0, r_ref, detect_fraction, end_fraction, min_rise)
+    if found is None:
+        return out
+    lo, hi = found
+
+    # measurement (steps 4-6)
+    P2, t_R, P_R = _jump_levels(t, p, s, i0, lo, hi, fit_window)
+    q, tq = _quasi_steady(t, p, hi, t_R + test_time, window)
+    P_e = float(q.max())
+
+    # the result record (steps 7-8)
+    dP = P6 - P2
+    out.update(P2=P2, P_R=P_R, P_e=P_e, t_R=t_R, t_R_end=float(t[hi]), found=True,
+               test_time_complete=bool(t[-1] >= t_R + test_time - 0.5 * dt),
+               C_R=(P_R - P2) / dP if dP > 0 else math.nan, C_E=P_e / P6)
+    out.update(_smoothness(q, tq, dt, P_R, P_e, dP, min_jump_fraction))
+    return out
+
+
+def _incident_jump(t, s, r, mid, end_fraction):
+    """Step 2: (first sample after the incident jump, its peak rate, its time).
+
+    The peak rate is None and the time NaN when the trace starts above ``mid`` (the
+    incident jump lies before the trace); None when there is no shock in the trace.
+    """
+    guard = _MEDIAN_SAMPLES // 2 + 1
+    if s[0] >= mid:
+        i0, r_ref, t_inc = 0, None, math.nan
+    else:
+        ic = int(np.argmax(s >= mid))
+        if s[ic] < mid:          # never crosses: no shock in this trace
+            return None
+        a, b = max(ic - 2 * guard, 0), min(ic + 2 * guard, r.size - 1)
+        ip = a + int(np.argmax(r[a:b + 1]))
+        lo, hi = _extent(r, ip, end_fraction)
+        t_inc = _first_crossing(t[lo:hi + 1], s[lo:hi + 1], mid)
+        i0, r_ref = hi + 1, r[ip]
+    return i0, r_ref, t_inc
+
+
+def _reflected_jump(s, r, i0, r_ref, detect_fraction, end_fraction, min_rise):
+    """Step 3: extent (lo, hi) of the first steep rise after ``i0`` raising s by
+    ``min_rise``, or None."""
     # noise floors: a jump must stand out of the noise of p and of its rate
     rr = r[i0:]
     sigma_r = 1.4826 * float(np.median(np.abs(rr - np.median(rr))))
-    min_rise = max(min_jump_fraction * (P6 - p2_ref), 6.0 * _noise_sigma(p))
     steep = np.flatnonzero(rr > max(detect_fraction * r_ref, 5.0 * sigma_r)) + i0
-    found = None
     k = 0
     while k < steep.size:
         start = steep[k]
@@ -279,45 +313,40 @@ def reflection_metrics(
         ip = start + int(np.argmax(r[start:stop + 1]))
         lo, hi = _extent(r, ip, end_fraction, lo_min=i0)
         if s[hi] - s[lo] >= min_rise:
-            found = (lo, hi)
-            break
+            return lo, hi
         while k < steep.size and steep[k] <= hi:   # skip runs inside this extent
             k += 1
-    if found is None:
-        return out
-    lo, hi = found
+    return None
 
-    # 4. plateau between the jumps
+
+def _jump_levels(t, p, s, i0, lo, hi, fit_window):
+    """Steps 4-5: P2 between the jumps, t_R and P_R of the reflected jump."""
+    guard = _MEDIAN_SAMPLES // 2 + 1
     a, b = i0 + guard, lo - guard
     if b - a + 1 < 3:
         a, b = i0, lo
     P2 = float(np.median(p[a:b + 1])) if b >= a else float(s[lo])
-
-    # 5. pressure just after the reflected jump
     t_R = _first_crossing(t[lo:hi + 1], s[lo:hi + 1], 0.5 * (s[lo] + s[hi]))
-    n_fit = max(3, int(round(fit_window / dt)))
+    n_fit = max(3, int(round(fit_window / float(t[1] - t[0]))))
     seg = slice(hi, min(hi + n_fit, p.size))
     slope_R, p_hi = _line(t[seg], p[seg])
     P_R = float(p_hi + slope_R * (t_R - t[hi]))   # back to mid-jump: undo the numerical smear
+    return P2, t_R, P_R
 
-    # 6. quasi-steady maximum within the test time
-    i_stop = int(np.searchsorted(t, t_R + test_time, side="right")) - 1
-    seg_p = p[hi:i_stop + 1]
-    seg_t = t[hi:i_stop + 1]
-    n_w = max(1, int(round(window / dt)))
+
+def _quasi_steady(t, p, hi, t_stop, window):
+    """Step 6: moving mean q (and its times) of the raw samples in [t[hi], t_stop]."""
+    i_stop = int(np.searchsorted(t, t_stop, side="right")) - 1
+    seg_p, seg_t = p[hi:i_stop + 1], t[hi:i_stop + 1]
+    n_w = max(1, int(round(window / float(t[1] - t[0]))))
     if seg_p.size >= n_w:
-        q = _moving_mean(seg_p, n_w)
-        tq = _moving_mean(seg_t, n_w)
-    else:
-        q, tq = np.array([seg_p.mean()]), np.array([seg_t.mean()])
-    P_e = float(q.max())
+        return _moving_mean(seg_p, n_w), _moving_mean(seg_t, n_w)
+    return np.array([seg_p.mean()]), np.array([seg_t.mean()])
 
-    dP = P6 - P2
-    out.update(P2=P2, P_R=P_R, P_e=P_e, t_R=t_R, t_R_end=float(t[hi]), found=True,
-               test_time_complete=bool(t[-1] >= t_R + test_time - 0.5 * dt),
-               C_R=(P_R - P2) / dP if dP > 0 else math.nan, C_E=P_e / P6)
 
-    # 8. smoothness and monotonicity of the profile behind the reflected shock
+def _smoothness(q, tq, dt, P_R, P_e, dP, min_jump_fraction) -> dict:
+    """Step 8: rise time, max rate and largest fall of the quasi-steady pressure."""
+    out = {}
     if q.size >= 2:
         out["max_rate_Pa_s"] = float(np.max(np.gradient(q, dt)))
     if dP > 0:
@@ -332,10 +361,33 @@ def reflection_metrics(
 # --------------------------------------------------------- linear section at T4
 def _not_found(**extra) -> dict:
     d = dict(found=False, origin_s=math.nan, duration_s=math.nan, slope_Pa_s=math.nan,
-             p_origin_Pa=math.nan, end_s=math.nan, truncated=False, arrival_s=math.nan,
+             p_origin_Pa=math.nan, end_s=math.nan, truncated=False, tangent_s=math.nan,
+             arrival_s=math.nan,
              amplitude_Pa=math.nan, tolerance_Pa=math.nan, max_residual_Pa=math.nan)
     d.update(extra)
     return d
+
+
+def _end_wall_trace(ds, probe, t_max, snr_min, arrival_fraction):
+    """Steps 1-2 of both T4 sections: (t, p, s, A, sigma, arrival index), or a not-found
+    record (no probe, too short, no signal above the noise, no arrival)."""
+    if not _has_probe(ds, probe):
+        return _not_found()
+    t, p = _trace(ds, probe)
+    if t_max is not None:
+        keep = t <= t_max
+        t, p = t[keep], p[keep]
+    if t.size < 16:
+        return _not_found()
+    s = _moving_median(p)
+    amp = float(s.max() - s.min())
+    sigma = _noise_sigma(p)
+    if not amp > max(snr_min * sigma, 1e-9 * float(np.mean(np.abs(p)))):
+        return _not_found(amplitude_Pa=amp)
+    i_a = int(np.argmax(s >= s[0] + arrival_fraction * amp))
+    if s[i_a] < s[0] + arrival_fraction * amp:
+        return _not_found(amplitude_Pa=amp)
+    return t, p, s, amp, sigma, i_a
 
 
 @njit(cache=True)   # no fast-math: the same arithmetic, in the same order, as numpy
@@ -410,7 +462,7 @@ def _grow(resid, k, step, limit, band, patience=_MEDIAN_SAMPLES):
     return last
 
 
-def linear_section(
+def longest_line_section(
     ds: xr.Dataset,
     probe: str = "T4",
     *,
@@ -424,7 +476,12 @@ def linear_section(
     snr_min: float = 20.0,
     t_max: float | None = None,
 ) -> dict:
-    """Near-linear filtration section of an end-wall trace (paper section 4.3).
+    """The longest line of an end-wall trace: the former definition, kept as an alternative.
+
+    Not the default (:func:`linear_section` is): on an S-shaped filtration trace the
+    longest window a line fits within ``tol`` is sometimes the steep middle and sometimes
+    the slow approach to the plateau, and which one wins flips from one depth or grid to
+    the next. Kept to show that difference (``shockbed.metrics.longest_line_section``).
 
     Parameters
     ----------
@@ -476,27 +533,16 @@ def linear_section(
        the section outward from that core, sample by sample on s, while
        |s - line| <= ``refine_tol`` * A + ``noise_k`` * sigma_s, sigma_s being the
        robust spread of s about the line on the core (a run of 5 out-of-band samples
-       ends the walk; never beyond the stage-1 window by more than one bin). This places origin and end at sample
-       resolution instead of leaving the corners to the coarser stage-1 tolerance.
+       ends the walk; never beyond the stage-1 window by more than one bin). This places
+       origin and end at sample resolution instead of leaving the corners to the coarser
+       stage-1 tolerance.
     5. origin = first sample of the section, duration = last - first, slope and
        p_origin from a least-squares line through the raw samples of the section.
     """
-    if not _has_probe(ds, probe):
-        return _not_found()
-    t, p = _trace(ds, probe)
-    if t_max is not None:
-        keep = t <= t_max
-        t, p = t[keep], p[keep]
-    if t.size < 16:
-        return _not_found()
-    s = _moving_median(p)
-    amp = float(s.max() - s.min())
-    sigma = _noise_sigma(p)
-    if not amp > max(snr_min * sigma, 1e-9 * float(np.mean(np.abs(p)))):
-        return _not_found(amplitude_Pa=amp)
-    i_a = int(np.argmax(s >= s[0] + arrival_fraction * amp))
-    if s[i_a] < s[0] + arrival_fraction * amp:
-        return _not_found(amplitude_Pa=amp)
+    pre = _end_wall_trace(ds, probe, t_max, snr_min, arrival_fraction)
+    if isinstance(pre, dict):
+        return pre
+    t, p, s, amp, sigma, i_a = pre
     t_a = float(t[i_a])
 
     # stage 1 on block averages
@@ -539,6 +585,243 @@ def linear_section(
                 truncated=bool(k1 >= ts.size - per), arrival_s=t_a, amplitude_Pa=amp,
                 tolerance_Pa=float(tol_abs),
                 max_residual_Pa=float(np.max(np.abs(ps[k0:k1 + 1] - fit))))
+
+
+# -------------------------------------------- the filtration tangent (default)
+def _local_slope(p: np.ndarray, half: int, dt: float) -> tuple[np.ndarray, np.ndarray]:
+    """Least-squares slope and mean of p over centred windows of 2 ``half`` + 1 samples.
+
+    The slope is the first-order Savitzky-Golay derivative: it averages the noise of
+    p and, unlike a difference of neighbours, is not decided by one sample. Entries
+    whose window leaves the trace are NaN.
+    """
+    n = p.size
+    slope = np.full(n, np.nan)
+    mean = np.full(n, np.nan)
+    if n < 2 * half + 1:
+        return slope, mean
+    k = np.arange(-half, half + 1, dtype=float)
+    w = np.lib.stride_tricks.sliding_window_view(p, 2 * half + 1)
+    slope[half:n - half] = (w @ k) / (float(k @ k) * dt)
+    mean[half:n - half] = w.mean(axis=1)
+    return slope, mean
+
+
+def _jump_samples(s: np.ndarray, short: int, long: int, ratio: float, min_jump: float) -> np.ndarray:
+    """Samples inside a jump: a rise much steeper than the rise around it.
+
+    Sample i starts a jump when s rises by more than ``min_jump`` over the ``short``
+    samples after it, at a mean rate more than ``ratio`` times the mean rate over the
+    ``long`` samples centred on that short interval. On a smooth curve the two rates
+    are equal (ratio 1); on a captured shock the short one is about long/short times
+    the long one. The ``short`` samples of each jump are flagged.
+    """
+    n = s.size
+    jump = np.zeros(n, dtype=bool)
+    if n < long + 1:
+        return jump
+    i = np.arange(n - short)
+    rise = s[i + short] - s[i]
+    a = np.clip(i - (long - short) // 2, 0, n - 1)
+    b = np.clip(a + long, 0, n - 1)
+    long_rate = (s[b] - s[a]) / np.maximum(b - a, 1)
+    start = (rise > min_jump) & (rise / short > ratio * np.maximum(long_rate, 0.0))
+    for k in np.flatnonzero(start):
+        jump[k:k + short + 1] = True
+    return jump
+
+
+@njit(cache=True)
+def _tangent_search(t, s, order, slope, level, valid, jump, band, patience, lo_min,
+                    min_duration, min_rise_abs):
+    """First candidate of ``order`` whose tangent the trace follows long enough.
+
+    For candidate c the tangent is level[c] + slope[c] (t - t[c]); the section is the
+    contiguous run of samples around c with |s - tangent| <= band, walking outward
+    until ``patience`` consecutive samples lie outside the band (an isolated excursion
+    does not end it), never into a jump nor before ``lo_min``. The candidate qualifies
+    when the section lasts ``min_duration`` and the tangent rises ``min_rise_abs``
+    over it. Returns (candidate, first, last), or (-1, -1, -1).
+    """
+    n = s.size
+    for q in range(order.size):
+        c = order[q]
+        b = slope[c]
+        if not b > 0.0:
+            break
+        ends = np.empty(2, dtype=np.int64)
+        for side in range(2):
+            step = -1 if side == 0 else 1
+            last, out = c, 0
+            j = c + step
+            while lo_min <= j < n and not jump[j]:
+                if abs(s[j] - level[c] - b * (t[j] - t[c])) <= band:
+                    last, out = j, 0
+                else:
+                    out += 1
+                    if out >= patience:
+                        break
+                j += step
+            ends[side] = last
+        dur = t[ends[1]] - t[ends[0]]
+        if not (dur >= min_duration and b * dur >= min_rise_abs):
+            continue
+        steepest = True          # an inflection: no steeper candidate in the section
+        for j in range(ends[0], ends[1] + 1):
+            if valid[j] and slope[j] > b:
+                steepest = False
+                break
+        if steepest:
+            return c, ends[0], ends[1]
+    return -1, -1, -1
+
+
+def _steepest_tangent(t, p, s, i_a, half, dt, band, amp, sigma, min_duration, min_rise,
+                      jump_window, jump_ratio, min_jump, noise_k):
+    """Steps 3-5 of :func:`linear_section` for one rate window of 2 ``half`` + 1 samples.
+
+    Returns (candidate, first, last, rate, level), or None when no tangent qualifies.
+    """
+    rate, level = _local_slope(p, half, dt)
+    short = max(2, int(round(jump_window / dt)))
+    jump = _jump_samples(s, short, 2 * half + 1, jump_ratio, min_jump * amp + noise_k * sigma)
+    near_jump = np.convolve(jump.astype(float), np.ones(2 * half + 1), mode="same") > 0
+    ok = np.isfinite(rate) & ~near_jump & (np.arange(t.size) >= i_a)
+    cand = np.flatnonzero(ok)
+    if cand.size == 0:
+        return None
+    order = cand[np.argsort(-rate[cand], kind="stable")]
+    c, k0, k1 = _tangent_search(t, s, order, rate, level, ok, jump, band, _MEDIAN_SAMPLES,
+                                i_a, min_duration, min_rise * amp)
+    return None if c < 0 else (c, k0, k1, rate, level)
+
+
+def linear_section(
+    ds: xr.Dataset,
+    probe: str = "T4",
+    *,
+    tol: float = 0.02,
+    rate_window: float = 1e-4,
+    min_duration: float = 1.5e-4,
+    min_rise: float = 0.1,
+    jump_window: float = 1e-5,
+    jump_ratio: float = 3.0,
+    min_jump: float = 0.01,
+    rate_noise: float = 0.01,
+    arrival_fraction: float = 0.05,
+    noise_k: float = 4.0,
+    snr_min: float = 20.0,
+    t_max: float | None = None,
+) -> dict:
+    """The filtration tangent of an end-wall trace: its linear section (section 4.3).
+
+    The paper's "continuous, almost linear increase of the gas pressure in the course
+    of the gas filtration" is read as the tangent at the steepest point of the
+    filtration rise: the largest rate of the smoothed trace, after the transmitted
+    wave has arrived, outside any jump, at a point the trace follows within ``tol``
+    for at least ``min_duration``. The section is the interval around that point where
+    the trace stays within the tolerance of the tangent; its start is the origin.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A run in the shockbed schema.
+    probe : str
+        Probe to analyse (the end-wall transducer T4 by default).
+    tol : float
+        Half-width of the band about the tangent, as a fraction of the trace's
+        overpressure amplitude A (plus ``noise_k`` times the noise). It sets the
+        section's ends, not its slope.
+    rate_window : float
+        Width of the centred least-squares fit that gives the rate and the level of
+        the tangent at each sample (s).
+    min_duration : float
+        Shortest admissible section (s): a jump's steepest point is followed for a few
+        samples only, so it never qualifies.
+    min_rise : float
+        The tangent must rise by at least this fraction of A over the section (excludes
+        the plateau and the ringing on it).
+    jump_window, jump_ratio, min_jump : float
+        A jump is a rise of more than ``min_jump`` A within ``jump_window`` (s) at a rate
+        more than ``jump_ratio`` times the mean rate over ``rate_window`` around it: the
+        reflected shock at the end-wall and its ringing. No rate window and no section
+        may contain a jump sample.
+    rate_noise : float
+        On a noisy trace the rate window is doubled (at most three times) until the
+        noise of the rate is below this fraction of the slope found.
+    arrival_fraction : float
+        The search starts when the trace first exceeds its initial value by this
+        fraction of A (arrival of the transmitted wave).
+    noise_k : float
+        Multiplier of the robust noise estimate added to the band and the jump rise.
+    snr_min : float
+        A must exceed ``snr_min`` times the noise, otherwise nothing is found.
+    t_max : float, optional
+        Ignore samples after this time (e.g. the end of the test time).
+
+    Returns
+    -------
+    dict
+        ``found, origin_s, duration_s, slope_Pa_s, p_origin_Pa`` (the spec's keys) and
+        ``end_s, truncated`` (section reaches the end of the trace), ``tangent_s``
+        (the point of maximum rate), ``arrival_s, amplitude_Pa, tolerance_Pa,
+        max_residual_Pa``. NaNs and ``found=False`` when there is no such section
+        (flat trace, noise, a jump and its ringing only).
+
+    Notes
+    -----
+    1. s = 5-sample moving median of p; A = max - min of s; noise sigma from the MAD
+       of first differences. Stop if A <= max(snr_min sigma, 1e-9 mean p).
+    2. Arrival: first sample with s >= s[0] + ``arrival_fraction`` A.
+    3. Rate r and level m at each sample: slope and mean of a least-squares line
+       through the raw samples of the centred ``rate_window`` (about 50 samples at the
+       paper's 2 us sampling, so one sample does not decide the rate). On a noisy
+       trace the window is doubled until the rate's noise, sigma sqrt(12/(n (n^2 - 1)))
+       / dt for n samples, is below ``rate_noise`` times the slope found (the largest
+       of noisy rates is biased up by about its noise); a simulated trace has sigma = 0.
+    4. Jumps (see ``jump_window``) are flagged on s; a sample is a candidate when it
+       lies after arrival and its rate window holds no jump sample.
+    5. Candidates are taken by decreasing r. The first whose tangent
+       m + r (t - t_c) the trace s follows within ``tol`` A + ``noise_k`` sigma for
+       ``min_duration``, rising ``min_rise`` A, is the filtration tangent; the section
+       is that walk (5 consecutive samples outside the band end it; it never enters
+       a jump nor goes before arrival).
+    6. slope = r at that point (the tangent's slope, not a fit over the section, so
+       the tolerance moves the ends only); origin = first sample of the section;
+       p_origin = the tangent's value there; duration = last - first sample.
+
+    Why this definition: the longest-line window of :func:`longest_line_section`
+    switches between the steep middle of an S-shaped rise and its slow approach to
+    the plateau as L or the grid change; the steepest followed tangent is a local
+    property of the rise (a broad maximum of r), so it moves smoothly with L and the
+    grid, and halving or doubling ``tol`` leaves it in place.
+    """
+    pre = _end_wall_trace(ds, probe, t_max, snr_min, arrival_fraction)
+    if isinstance(pre, dict):
+        return pre
+    t, p, s, amp, sigma, i_a = pre
+    t_a = float(t[i_a])
+    dt = float(t[1] - t[0])
+
+    band = tol * amp + noise_k * sigma
+    half = max(2, int(round(rate_window / (2.0 * dt))))
+    for _ in range(4):            # a noisy trace: widen the rate window (see Notes, 3)
+        found = _steepest_tangent(t, p, s, i_a, half, dt, band, amp, sigma, min_duration,
+                                  min_rise, jump_window, jump_ratio, min_jump, noise_k)
+        if found is None:
+            return _not_found(amplitude_Pa=amp, arrival_s=t_a, tolerance_Pa=band)
+        c, k0, k1, rate, level = found
+        n = 2 * half + 1
+        if sigma * math.sqrt(12.0 / (n * (n * n - 1.0))) / dt <= rate_noise * rate[c]:
+            break
+        half *= 2
+    slope = float(rate[c])
+    tangent = level[c] + slope * (t[k0:k1 + 1] - t[c])
+    return dict(found=True, origin_s=float(t[k0]), duration_s=float(t[k1] - t[k0]),
+                slope_Pa_s=slope, p_origin_Pa=float(tangent[0]), end_s=float(t[k1]),
+                truncated=bool(k1 >= t.size - 1 - _MEDIAN_SAMPLES), tangent_s=float(t[c]),
+                arrival_s=t_a, amplitude_Pa=amp, tolerance_Pa=float(band),
+                max_residual_Pa=float(np.max(np.abs(p[k0:k1 + 1] - tangent))))
 
 
 # ------------------------------------------------------------ other trace metrics

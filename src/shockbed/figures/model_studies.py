@@ -27,7 +27,7 @@ CAP = 1.0e3   # a ratio drawn at this height is infinite or off the axis
 
 
 @styled
-def hierarchy_figure(study, summary, choice, cfg, *, note: str = ""):
+def hierarchy_figure(study, summary, choice, cfg, observables, *, note: str = ""):
     """Worst difference/tolerance per level and observable (log scale), and the cost.
 
     Parameters
@@ -37,21 +37,22 @@ def hierarchy_figure(study, summary, choice, cfg, *, note: str = ""):
         per-figure choice).
     cfg : dict
         Variant config (tolerances for the labels).
+    observables : sequence of str
+        The observables compared, in the order drawn (the summary has a
+        ``ratio_<observable>`` column for each).
     note : str
         Small grey text under the axes.
     """
-    from ..studies.hierarchy import OBSERVABLES
-
     fig, axes = new_figure(DOUBLE_COLUMN_IN, 3.0, 1, 2, gridspec_kw={"width_ratios": [3, 1]})
     ax, ax_c = axes[0, 0], axes[0, 1]
     from matplotlib import colormaps
 
     levels = list(summary["level"])
     colors = [colormaps["tab10"](k % 10) for k in range(len(levels))]
-    x = np.arange(len(OBSERVABLES))
+    x = np.arange(len(observables))
     width = 0.8 / max(1, len(levels))
     for k, (_, row) in enumerate(summary.iterrows()):
-        ratios = np.array([row.get(f"ratio_{o}", np.nan) for o in OBSERVABLES], dtype=float)
+        ratios = np.array([row.get(f"ratio_{o}", np.nan) for o in observables], dtype=float)
         shown = np.where(np.isnan(ratios), np.nan,
                          np.where(np.isfinite(ratios), np.clip(ratios, 1e-3, CAP), CAP))
         ax.bar(x + (k - (len(levels) - 1) / 2) * width, shown, width, color=colors[k],
@@ -59,9 +60,9 @@ def hierarchy_figure(study, summary, choice, cfg, *, note: str = ""):
                hatch="////" if row["kind"] == "alternative" else None, edgecolor="white",
                lw=0.2, gid=f"ratio|{row['level']}")
     ax.axhline(1.0, color="black", lw=0.8, ls="--")
-    ax.text(len(OBSERVABLES) - 0.5, 1.1, "tolerance", ha="right", va="bottom", fontsize=6)
+    ax.text(len(observables) - 0.5, 1.1, "tolerance", ha="right", va="bottom", fontsize=6)
     ax.set_yscale("log")
-    ax.set_xticks(x, [OBS_LABELS[o] for o in OBSERVABLES], rotation=30, ha="right")
+    ax.set_xticks(x, [OBS_LABELS[o] for o in observables], rotation=30, ha="right")
     ax.set_ylabel("worst difference / tolerance")
     ax.set_ylim(5e-4, 3 * CAP)
     tol = cfg["model_studies"]["tolerances"]
@@ -253,18 +254,30 @@ def add_bands(fig, number: int, bands=None, trace_bands=None, runs=None, runs_ds
     return drawn
 
 
-def _legend_entry(fig, label):
-    """Add one grey entry to the legend of every axes that carries a band."""
+def _band_handle(ax):
+    """A legend handle that looks like the axes' first band: its error bar or its fill."""
+    from matplotlib.collections import PolyCollection
     from matplotlib.patches import Patch
 
+    for c in ax.containers:     # error bars (figures 3, 9-13): the bar itself is the handle
+        if any(str(a.get_gid()).startswith("band|") for a in c.lines[2]):
+            return c
+    for a in ax.collections:    # filled band (figure 5): a patch of its colour and alpha
+        if isinstance(a, PolyCollection) and str(a.get_gid()).startswith("band|"):
+            return Patch(facecolor=a.get_facecolor()[0], edgecolor="none")
+    return None
+
+
+def _legend_entry(fig, label):
+    """Add one entry, drawn like the band it names, to the legend of every axes with one."""
     for ax in fig.axes:
-        has = any(str(a.get_gid()).startswith("band|") for a in (*ax.collections, *ax.lines))
+        handle = _band_handle(ax)
         old = ax.get_legend()
-        if not has or old is None:
+        if handle is None or old is None:
             continue
         handles = list(old.legend_handles)
         labels = [t.get_text() for t in old.get_texts()]
-        handles.append(Patch(color="0.6", alpha=0.6, label=label))
+        handles.append(handle)
         labels.append(label)
         ax.legend(handles, labels, loc=old._loc, fontsize=old.get_texts()[0].get_fontsize()
                   if labels[:-1] else 6)
