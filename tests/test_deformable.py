@@ -1,4 +1,4 @@
-"""Verification of the deformable-skeleton level (shockbed.deformable, numerics.skeleton).
+"""Verification of the deformable-skeleton level (shockbed.models.deformable, numerics.skeleton).
 
 Rest states, round-off conservation in a closed box, the linear skeleton wave
 and its observed order, Biot's dispersion of the fast and slow waves, the
@@ -10,11 +10,11 @@ import numpy as np
 import pytest
 
 from shockbed import gas
-from shockbed.deformable import PHI_MAX, Skeleton, run
+from shockbed.models import SimulationError, deformable
+from shockbed.models.deformable import PHI_MAX, Skeleton, initial_conserved, run
 from shockbed.numerics import skeleton as sk
 from shockbed.scene import Model, Numerics, Scene
-from shockbed.simulate import _initial_state, domain, first_sample, probe_layout, simulate
-from shockbed.solver import SimulationError
+from shockbed.simulate import simulate
 
 P0, T0 = 1.0e5, 293.0
 RHO0 = P0 / (gas.R_AIR * T0)
@@ -78,7 +78,6 @@ def closed_box():
 
 def test_closed_box_conserves_each_mass_momentum_and_energy(closed_box):
     n, dx, state = closed_box
-    from shockbed.deformable import initial_conserved
 
     q0, q1, q2, s0, s1, s2 = initial_conserved(state["rho"], state["u"], state["p"],
                                                state["skeleton"], state["solid_v"],
@@ -107,7 +106,6 @@ def test_closed_tube_with_the_layer_surface_conserves_to_round_off():
     p = np.where(x > 0.1, 2.5e5, 1e5)
     rho = p / (gas.R_AIR * np.where(x > 0.1, 350.0, 293.0))
     skel = Skeleton(nl, 0.54, D, RHO_P, CP_S, 200.0)
-    from shockbed.deformable import initial_conserved
 
     q = initial_conserved(rho, 0.0, p, skel, None, T0)
     res = run(rho, np.zeros(n), p, dx, 2e-3, skeleton=skel, solid_T=T0, bc_right="wall")
@@ -274,17 +272,17 @@ def test_piston_on_the_skeleton_alone_follows_rankine_hugoniot(speed):
 
 
 def _deformable_scene(scene, c_s):
-    material, d_mm, eps, solid_cp = scene.layer.props
-    dx, n, nl, face = domain(scene)
-    rho, u, p, t_hit, bc_right, _ = _initial_state(scene, dx, n, nl, face)
-    names, cells, weights, _, _ = probe_layout(scene, dx, nl, n)
+    """Probe names and the run of a scene's tube at the deformable level (many grain sub-cycles)."""
+    setup = deformable.build(scene.with_overrides({"model.skeleton": "deformable",
+                                                   "model.skeleton_wave_speed": c_s}))
+    tube = setup.tube
+    names, cells, weights, _, _ = tube.probes
     sdt = scene.output.sample_us * 1e-6
-    first = first_sample(scene, dx, nl, sdt)
-    skel = Skeleton(nl, 1.0 - eps, d_mm * 1e-3, material.rho_p, solid_cp, c_s)
-    res = run(rho, u, p, dx, t_hit + scene.output.t_end_ms * 1e-3, skeleton=skel,
-              solid_T=scene.ambient.T1, model=scene.model, numerics=scene.numerics,
-              bc_right=bc_right, probe_cells=cells, probe_weights=weights,
-              sample_t0=t_hit + first * sdt, sample_dt=sdt, max_sub=1000)
+    res = run(*tube.state, tube.dx, tube.t_hit + scene.output.t_end_ms * 1e-3,
+              skeleton=setup.skeleton, solid_T=scene.ambient.T1, model=scene.model,
+              numerics=scene.numerics, bc_right=tube.bc_right, probe_cells=cells,
+              probe_weights=weights, sample_t0=tube.t_hit + tube.first * sdt, sample_dt=sdt,
+              max_sub=1000)
     return names, res
 
 

@@ -26,6 +26,9 @@ VARIABLES = {
     "temperature": ("K", "gas temperature at the probe", "air_temperature"),
     "velocity": ("m s-1", "interstitial gas velocity at the probe, positive away from the end-wall", None),
     "pressure_field": ("Pa", "absolute gas pressure in the tube", "air_pressure"),
+    "wall_stress": ("Pa", "total normal stress on the end-wall, gas pressure plus "
+                          "intergranular stress (T5, the unscreened transducer)", None),
+    "porosity_field": ("1", "porosity (gas volume fraction) in the tube", None),
 }
 
 

@@ -117,6 +117,21 @@ class Probes:
 
 EQUATIONS = ("euler", "filtration")
 
+#: ``model.skeleton``: the paper's rigid layer, or grains that move (beyond the paper)
+SKELETONS = ("rigid", "deformable")
+
+DEFAULT_SKELETON_WAVE_SPEED = 200.0
+"""Default dry-skeleton wave speed in m/s (``model.skeleton_wave_speed``).
+
+An ASSUMPTION, not in the paper: P-wave speeds of loose dry sand and glass
+beads at 0.01-0.1 MPa (Bachrach, Dvorkin & Nur 1998, Geophysics 63(4); 2000,
+Geophysics 65(2); Zimmer et al. 2007, Geophysics 72(1)) are 40 to a few
+hundred m/s; uncertain by a factor of about 2 (100-400 m/s).
+:mod:`shockbed.numerics.skeleton` holds the stress law it sets."""
+
+#: allowed ``model.skeleton_wave_speed`` (m/s); the top stands for the rigid limit
+SKELETON_WAVE_SPEED_RANGE = (1.0, 1.0e6)
+
 
 @dataclass(frozen=True)
 class Model:
@@ -132,6 +147,13 @@ class Model:
     solid, energy conserved).  ``nusselt_floor`` (``none``, ``2``, ``wakao``)
     puts a floor under the Colburn coefficient, which vanishes in stagnant
     gas; it applies to ``colburn`` only.
+
+    ``skeleton``: ``rigid`` (the paper's assumptions 9-10) or ``deformable``
+    (:mod:`shockbed.models.deformable`, beyond the paper: the grains move and
+    carry an intergranular stress when compressed, whose small-strain wave
+    speed is ``skeleton_wave_speed`` in m/s; Euler equations and the
+    consistent energy source only).  :attr:`level` names the model level the
+    options select.
     """
 
     drag: str = "ergun"
@@ -141,6 +163,8 @@ class Model:
     ergun_B: float = 1.8
     nusselt_floor: str = "none"
     equations: str = "euler"
+    skeleton: str = "rigid"
+    skeleton_wave_speed: float = DEFAULT_SKELETON_WAVE_SPEED
 
     def __post_init__(self):
         _check_choice("model.drag", self.drag, DRAG_CODES)
@@ -150,6 +174,13 @@ class Model:
         _check_range("model.ergun_B", self.ergun_B, 0.0, 100.0)
         _check_choice("model.nusselt_floor", self.nusselt_floor, NUSSELT_CODES)
         _check_choice("model.equations", self.equations, EQUATIONS)
+        _check_choice("model.skeleton", self.skeleton, SKELETONS)
+        _check_range("model.skeleton_wave_speed", self.skeleton_wave_speed,
+                     *SKELETON_WAVE_SPEED_RANGE, unit="m/s")
+        if self.skeleton == "deformable":
+            if self.equations != "euler":
+                raise ValueError(f"model.skeleton = 'deformable' needs model.equations = 'euler' "
+                                 f"(got {self.equations!r})")
         if self.nusselt_floor != "none" and self.heat_exchange != "colburn":
             raise ValueError(f"model.nusselt_floor = {self.nusselt_floor!r} applies to "
                              f"model.heat_exchange = 'colburn' only (got "
@@ -162,6 +193,11 @@ class Model:
                 raise ValueError("model.equations = 'filtration' has no energy equation: "
                                  "model.energy_source must be 'consistent' and "
                                  "model.nusselt_floor 'none'")
+
+    @property
+    def level(self) -> str:
+        """Name of the model level these options select (``euler``, ``filtration``, ``deformable``)."""
+        return "deformable" if self.skeleton == "deformable" else self.equations
 
 
 @dataclass(frozen=True)
@@ -194,6 +230,27 @@ class Numerics:
                              f"{self.time_integration} at order {self.order}: allowed (0, {limit}]")
         _check_range("numerics.cfl", self.cfl, 0.0, 10.0, lo_open=True)
         _check_range("numerics.filtration_dt_us", self.filtration_dt_us, 0.01, 1000.0, unit="us")
+
+
+#: the options the deformable skeleton implements: (section, field, the one value allowed)
+DEFORMABLE_ONLY = (("model", "energy_source", "consistent"), ("numerics", "sources", "exact"),
+                   ("numerics", "time_integration", "hancock"),
+                   ("numerics", "interface", "wellbalanced"))
+
+
+def check_deformable(model: Model, numerics: Numerics):
+    """Refuse, in one line, an option the deformable skeleton does not implement.
+
+    Raises
+    ------
+    ValueError
+        Naming the field, its value and the one value allowed.
+    """
+    for section, name, only in DEFORMABLE_ONLY:
+        value = getattr(model if section == "model" else numerics, name)
+        if value != only:
+            raise ValueError(f"{section}.{name} = {value!r}: model.skeleton = 'deformable' "
+                             f"implements {only!r} only")
 
 
 @dataclass(frozen=True)
@@ -278,6 +335,8 @@ class Scene:
         if self.probes.T4_mm > depth:
             raise ValueError(f"probes.T4_mm = {self.probes.T4_mm} lies deeper than the layer "
                              f"allows: it must be within [0, {depth}] mm (T4 is the end-wall probe)")
+        if self.model.skeleton == "deformable":
+            check_deformable(self.model, self.numerics)
         geo = self.geometry
         if geo.tube == "shock_tube":
             if self.probes.G_mm >= geo.channel_mm - 5.0:

@@ -1,6 +1,7 @@
 """From a :class:`~shockbed.scene.Scene` to probe traces in an xarray Dataset.
 
-The scene's ``model.equations`` picks the model level (:data:`LEVELS`, one
+The scene's ``model.level`` (``model.equations``, or ``deformable`` when
+``model.skeleton = "deformable"``) picks the model level (:data:`LEVELS`, one
 module of :mod:`shockbed.models` each); the level builds its state from the
 scene and runs it, and this module turns the probe traces it returns into
 the run file's Dataset, the same schema whatever the level.
@@ -13,11 +14,11 @@ import xarray as xr
 
 from . import __version__, gas
 from .io import annotate
-from .models import euler, filtration
+from .models import deformable, euler, filtration
 from .scene import Scene
 
-#: model level (``model.equations``) -> its module: ``build(scene)``, ``solve(setup)``
-LEVELS = {euler.LEVEL: euler, filtration.LEVEL: filtration}
+#: model level (``scene.model.level``) -> its module: ``build(scene)``, ``solve(setup)``
+LEVELS = {level.LEVEL: level for level in (euler, filtration, deformable)}
 
 ASSUMPTIONS = (
     "Rigid layer of constant porosity (paper assumption 10); probe positions G, T1, T2 "
@@ -46,10 +47,13 @@ def base_attrs(scene: Scene) -> dict:
     }
 
 
-def probe_dataset(names, xs, time, samples, attrs, field=None) -> xr.Dataset:
+def probe_dataset(names, xs, time, samples, attrs, field=None, series=None,
+                  fields=None) -> xr.Dataset:
     """Assemble the run Dataset: samples (n_probes, 3, n_times) of p, T, u.
 
-    ``field`` is None or (times, x, pressure) of the pressure field.
+    ``field`` is None or (times, x, pressure) of the pressure field;
+    ``series`` further variables on ``time`` and ``fields`` further fields on
+    the grid of ``field`` (name -> array, units from :data:`shockbed.io.VARIABLES`).
     """
     coords = {"probe": ("probe", list(names)), "time": ("time", np.asarray(time)),
               "x_probe": ("probe", np.array(xs, dtype=float))}
@@ -62,6 +66,10 @@ def probe_dataset(names, xs, time, samples, attrs, field=None) -> xr.Dataset:
         coords["time_field"] = ("time_field", field[0])
         coords["x"] = ("x", field[1])
         data["pressure_field"] = (("time_field", "x"), field[2])
+    for name, values in (series or {}).items():
+        data[name] = (("time",), np.asarray(values))
+    for name, values in (fields or {}).items():
+        data[name] = (("time_field", "x"), np.asarray(values))
     ds = xr.Dataset(data, coords=coords)
     ds.attrs.update(attrs)
     return annotate(ds)
@@ -81,17 +89,18 @@ def simulate(scene: Scene, progress=None) -> xr.Dataset:
     -------
     xarray.Dataset
         ``pressure``, ``temperature``, ``velocity`` (probe, time) and, if
-        ``scene.output.field``, ``pressure_field`` (time_field, x); provenance
-        in the attributes.
+        ``scene.output.field``, ``pressure_field`` (time_field, x); at the
+        deformable level also ``wall_stress`` (time) and, with the field,
+        ``porosity_field``; provenance in the attributes.
 
     Raises
     ------
     shockbed.models.SimulationError
         If the level cannot continue the run.
     """
-    level = LEVELS[scene.model.equations]
+    level = LEVELS[scene.model.level]
     result = level.solve(level.build(scene), progress)
     attrs = base_attrs(scene)
     attrs.update(result.attrs)
     return probe_dataset(result.names, result.x, result.time, result.samples, attrs,
-                         result.field)
+                         result.field, result.series, result.fields)

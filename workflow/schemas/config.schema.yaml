@@ -58,6 +58,8 @@ $defs:
           ergun_B: {type: number, minimum: 0, maximum: 100}
           nusselt_floor: {type: string, enum: [none, "2", wakao]}
           equations: {type: string, enum: [euler, filtration]}
+          skeleton: {type: string, enum: [rigid, deformable]}
+          skeleton_wave_speed: {type: number, minimum: 1, maximum: 1.0e+6}
       numerics:
         type: object
         additionalProperties: false

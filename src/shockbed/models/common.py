@@ -7,6 +7,9 @@ of different levels compare sample by sample.
 
 from __future__ import annotations
 
+import dataclasses
+import inspect
+import time
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -40,6 +43,12 @@ class ProbeRun:
         The level's own attributes of the run file (grid, steps, cost, ...).
     field : tuple, optional
         (times, x, pressure) of the pressure field, if the level records it.
+    series : dict
+        Further traces on ``time``, name -> 1D array (the deformable level's
+        ``wall_stress``); the run file's variable of that name.
+    fields : dict
+        Further fields on the grid of ``field``, name -> 2D array (the
+        deformable level's ``porosity_field``).
     """
 
     names: list
@@ -48,6 +57,9 @@ class ProbeRun:
     samples: np.ndarray
     attrs: dict = field(default_factory=dict)
     field: tuple | None = None
+    # (``dataclasses.field``: the attribute ``field`` above hides the function here)
+    series: dict = dataclasses.field(default_factory=dict)
+    fields: dict = dataclasses.field(default_factory=dict)
 
 
 def layer_grid(scene: Scene) -> tuple[float, int]:
@@ -107,3 +119,19 @@ def first_sample(scene: Scene, dx: float, n_layer: int, sample_dt: float) -> flo
     if scene.geometry.tube == "column":
         start = shock_face(scene, dx) * dx - n_layer * dx
     return float(np.ceil(-start / wave_speed / sample_dt - 1e-9))
+
+
+def compile_loop(loop, args) -> float:
+    """Compile (or load from the cache) a compiled loop on a throw-away copy; return its cost in s.
+
+    ``loop`` is a numba dispatcher with an argument ``t_stop``; with
+    ``t_stop = 0`` the loop returns after one pass over the cells, so the
+    timed run afterwards measures the computation alone.
+    """
+    if loop.signatures:
+        return 0.0
+    start = time.perf_counter()
+    dry = [a.copy() if isinstance(a, np.ndarray) else a for a in args]
+    dry[list(inspect.signature(loop.py_func).parameters).index("t_stop")] = 0.0
+    loop(*dry)
+    return time.perf_counter() - start

@@ -7,7 +7,6 @@ tests use it directly for Sod, closed tubes, rest states and the Darcy limit.
 
 from __future__ import annotations
 
-import inspect
 import time
 from dataclasses import dataclass, field
 
@@ -21,7 +20,7 @@ from ...numerics.reconstruction import LIMITER_CODES
 from ...numerics.sources import DRAG_CODES, ENERGY_CODES, HEAT_CODES, NUSSELT_CODES, SOURCE_CODES
 from ...numerics.stepper import TIME_CODES
 from ...scene import Model, Numerics
-from ..common import SimulationError
+from ..common import SimulationError, compile_loop
 
 BCS = {"wall": stepper.BC_WALL, "transmissive": stepper.BC_TRANSMISSIVE,
        "reservoir": stepper.BC_RESERVOIR}
@@ -73,25 +72,6 @@ class RunResult:
     def cell_updates_per_s(self) -> float:
         """Throughput of the compiled loop."""
         return self.rho.size * self.steps / max(self.wall_time_s, 1e-12)
-
-
-# position of t_stop in the arguments of stepper.advance (read from its signature)
-_T_STOP = list(inspect.signature(stepper.advance.py_func).parameters).index("t_stop")
-
-
-def _compile(args):
-    """Compile (or load from the cache) the loop on a throw-away copy; return its cost in s.
-
-    With t_stop = 0 the loop returns after one pass over the cells, so the
-    timed run afterwards measures the computation alone.
-    """
-    if stepper.advance.signatures:
-        return 0.0
-    start = time.perf_counter()
-    dry = [a.copy() if isinstance(a, np.ndarray) else a for a in args]
-    dry[_T_STOP] = 0.0
-    stepper.advance(*dry)
-    return time.perf_counter() - start
 
 
 def run(rho, u, p, dx, t_end, *, porous: Porous | None = None, solid_T=None,
@@ -182,7 +162,7 @@ def run(rho, u, p, dx, t_end, *, porous: Porous | None = None, solid_T=None,
         float(sample_t0), float(sample_dt), samples,
         int(field_stride), float(field_t0), float(field_dt), field_out, int(max_steps),
         bool(skip_uniform), NUSSELT_CODES[model.nusselt_floor]]
-    compile_s = _compile(args)
+    compile_s = compile_loop(stepper.advance, args)
     start = time.perf_counter()
     status, steps, t, bad, chokes = stepper.advance(*args)
     wall = time.perf_counter() - start

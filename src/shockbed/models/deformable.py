@@ -1,41 +1,51 @@
-"""Run the deformable-skeleton kernel on any 1D problem: arrays in, arrays out.
+"""The deformable-skeleton level (beyond the paper): gas and moving grains.
 
-The level beyond the paper's computations (its section 3.1 model without
-assumptions 9-10): the grains move, drag and heat exchange act on the
-relative velocity, and the skeleton carries the intergranular stress of
-:func:`shockbed.numerics.skeleton.stress` when compressed beyond its
-initial packing.  The equations, the energy balance and the scheme are in
-the docstring of :mod:`shockbed.numerics.skeleton`.  Like
-:func:`shockbed.solver.run`, this is the layer the verification tests call
-directly; scenes come on top of it.
+The paper's general model of its section 3.1 without assumptions 9-10: the
+grains move, drag and heat exchange act on the gas velocity relative to the
+grains, and the skeleton carries the intergranular stress of
+:func:`shockbed.numerics.skeleton.stress` when compressed beyond its initial
+packing; its stiffness is the ASSUMED dry-skeleton wave speed
+``model.skeleton_wave_speed`` (:data:`shockbed.scene.DEFAULT_SKELETON_WAVE_SPEED`).
+The equations, the energy balance and the scheme are in the docstring of
+:mod:`shockbed.numerics.skeleton`.  Selected by ``model.skeleton =
+"deformable"``.
+
+Two parts, as the rigid level's: :func:`run` advances any 1D problem with
+the compiled loop (arrays in, arrays out; the verification tests call it
+directly), and :func:`build` and :func:`solve` set up a scene's tube (the
+rigid level's grid, initial gas state and probes) and run it.  Besides the
+probe traces a run returns the end-wall stress T5 = p + sigma
+(``wall_stress``) and, with field output, the porosity field.
 """
 
 from __future__ import annotations
 
-import inspect
 import time
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import gas
-from .numerics import skeleton as kernel
-from .numerics.fluxes import FLUX_CODES
-from .numerics.reconstruction import LIMITER_CODES
-from .numerics.sources import DRAG_CODES, HEAT_CODES, NUSSELT_CODES
-from .numerics.stepper import BC_TRANSMISSIVE, BC_WALL
-from .scene import Model, Numerics
-from .solver import SimulationError
+from .. import gas
+from ..numerics import skeleton as kernel
+from ..numerics.fluxes import FLUX_CODES
+from ..numerics.reconstruction import LIMITER_CODES
+from ..numerics.sources import DRAG_CODES, HEAT_CODES, NUSSELT_CODES
+from ..numerics.stepper import BC_TRANSMISSIVE, BC_WALL
+from ..scene import DEFAULT_SKELETON_WAVE_SPEED, Model, Numerics, Scene, check_deformable
+from . import euler
+from .common import ProbeRun, SimulationError, compile_loop
+
+#: the level's entry points, and the solver of any 1D problem below them
+__all__ = ["LEVEL", "READS", "Setup", "build", "solve", "PHI_MAX", "Skeleton",
+           "DeformableResult", "initial_conserved", "run"]
 
 PHI_MAX = 0.64
 """Limit packing of the stress law: random close packing of equal spheres
 (Scott & Kilgour 1969, J. Phys. D 2; Torquato, Truskett & Debenedetti 2000,
 PRL 84: 0.64).  The stress diverges there."""
 
-DEFAULT_WAVE_SPEED = 200.0
-"""Default dry-skeleton wave speed c_s in m/s (``model.skeleton_wave_speed``).
-An assumption: see :mod:`shockbed.numerics.skeleton` and the docs for the
-sources and the uncertainty (a factor of about 2)."""
+#: grain sub-cycles per gas step allowed in a scene run (a stiffer skeleton shortens the gas step)
+SCENE_MAX_SUB = 64
 
 BCS = {"wall": BC_WALL, "transmissive": BC_TRANSMISSIVE}
 
@@ -70,7 +80,7 @@ class Skeleton:
     d: float
     rho_p: float
     solid_cp: float
-    wave_speed: float = DEFAULT_WAVE_SPEED
+    wave_speed: float = DEFAULT_SKELETON_WAVE_SPEED
     phi0: float | None = None
     phi_max: float = PHI_MAX
 
@@ -109,36 +119,6 @@ class DeformableResult:
     wall_time_s: float
     compile_s: float = 0.0
     extra: dict = field(default_factory=dict)
-
-
-def check_options(model: Model, numerics: Numerics):
-    """Refuse the options the deformable level does not implement (one line each)."""
-    if model.energy_source != "consistent":
-        raise ValueError(f"model.energy_source = {model.energy_source!r}: the deformable skeleton "
-                         f"implements 'consistent' only (drag work goes to the grains, "
-                         f"dissipation to the gas)")
-    if numerics.sources != "exact":
-        raise ValueError(f"numerics.sources = {numerics.sources!r}: the deformable skeleton "
-                         f"uses 'exact' source steps only")
-    if numerics.time_integration != "hancock":
-        raise ValueError(f"numerics.time_integration = {numerics.time_integration!r}: the "
-                         f"deformable skeleton uses 'hancock' only")
-    if numerics.interface != "wellbalanced":
-        raise ValueError(f"numerics.interface = {numerics.interface!r}: the deformable "
-                         f"skeleton uses 'wellbalanced' only")
-
-
-_T_STOP = list(inspect.signature(kernel.advance.py_func).parameters).index("t_stop")
-
-
-def _compile(args):
-    if kernel.advance.signatures:
-        return 0.0
-    start = time.perf_counter()
-    dry = [a.copy() if isinstance(a, np.ndarray) else a for a in args]
-    dry[_T_STOP] = 0.0
-    kernel.advance(*dry)
-    return time.perf_counter() - start
 
 
 def initial_conserved(rho, u, p, skeleton: Skeleton, solid_v=None, solid_T=None,
@@ -197,11 +177,11 @@ def run(rho, u, p, dx, t_end, *, skeleton: Skeleton, solid_v=None, solid_T=None,
     solid_v, solid_T : array_like, optional
         Initial grain velocity (default 0) and temperature (default: the gas's).
     model, numerics : Model, Numerics
-        Options as in a scene (see :func:`check_options` for what is refused).
+        Options as in a scene (see :func:`shockbed.scene.check_deformable` for what is refused).
     bc_right : {"wall", "transmissive"}
         Far boundary (of the grains too when they fill the domain).
     probe_cells, probe_weights, sample_t0, sample_dt :
-        Gas probes as in :func:`shockbed.solver.run`; the end-wall values are
+        Gas probes as in :func:`shockbed.models.euler.run`; the end-wall values are
         sampled on the same grid.
     field_stride, field_t0, field_dt, field_cells :
         Pressure and porosity fields every ``field_stride`` cells (0: off).
@@ -223,7 +203,7 @@ def run(rho, u, p, dx, t_end, *, skeleton: Skeleton, solid_v=None, solid_T=None,
     ValueError
         Bad arguments or options this level does not implement.
     """
-    check_options(model, numerics)
+    check_deformable(model, numerics)
     rho = np.array(rho, dtype=float)
     n = rho.size
     ns = int(skeleton.n_cells)
@@ -267,7 +247,7 @@ def run(rho, u, p, dx, t_end, *, skeleton: Skeleton, solid_v=None, solid_T=None,
             np.asarray(probe_weights, dtype=float), float(sample_t0), float(sample_dt), samples,
             wall, int(field_stride), float(field_t0), float(field_dt), field_p, field_e,
             int(max_steps), bool(skip_uniform), impulse]
-    compile_s = _compile(args)
+    compile_s = compile_loop(kernel.advance, args)
     start = time.perf_counter()
     status, steps, t, bad, chokes, contacts = kernel.advance(*args)
     wall_s = time.perf_counter() - start
@@ -316,3 +296,85 @@ def _raise(status, t, steps, bad, dx, ns, rho, u, p, phi, v, skeleton, max_steps
         f"non-physical state at t = {t:.6e} s (step {steps}) {where}: rho = {rho[bad]:.6g} "
         f"kg/m3, u = {u[bad]:.6g} m/s, p = {p[bad]:.6g} Pa{solid}; try a smaller numerics.cfl "
         f"or a finer grid")
+
+
+# ------------------------------------------------------------------ the level
+LEVEL = "deformable"
+
+#: the scene fields this level reads: the rigid level's and the skeleton's stiffness
+READS = euler.READS + ("model.skeleton", "model.skeleton_wave_speed")
+
+ASSUMPTIONS = (
+    "Deformable skeleton: BEYOND THE PAPER (its section 3.1 model without assumptions 9-10; "
+    "the paper computes a rigid layer). Intergranular stress law of shockbed.numerics.skeleton "
+    "with an ASSUMED dry-skeleton wave speed (model.skeleton_wave_speed, attribute "
+    "skeleton_wave_speed_m_s), limit packing 0.64; grains cannot rise above the initial "
+    "surface (a lid when they move up); gravity pre-stress left out; probe positions G, T1, T2 "
+    "assumed (only T3 = 18 mm above T4 is in the paper); ambient p1, T1 assumed; solid heat "
+    "capacities assumed (not in the paper); Ergun B = 1.8 (text) although eq. [14] implies 4.0; "
+    "consistent energy source."
+)
+
+
+@dataclass
+class Setup:
+    """A scene's tube with its grains: the rigid level's setup and the skeleton."""
+
+    tube: euler.Setup
+    skeleton: Skeleton
+
+
+def build(scene: Scene) -> Setup:
+    """The rigid level's grid, initial gas state and probes, and the grains of the layer."""
+    tube = euler.build(scene)
+    material, d_mm, eps, solid_cp = scene.layer.props
+    return Setup(tube=tube, skeleton=Skeleton(tube.n_layer, 1.0 - eps, d_mm * 1e-3,
+                                              material.rho_p, solid_cp,
+                                              scene.model.skeleton_wave_speed))
+
+
+def solve(setup: Setup, progress=None) -> ProbeRun:
+    """Run a built scene to ``output.t_end_ms``: probe traces, ``wall_stress`` and fields.
+
+    Raises
+    ------
+    shockbed.models.SimulationError
+        As :func:`run`.
+    """
+    tube, skel = setup.tube, setup.skeleton
+    scene, dx, t_hit = tube.scene, tube.dx, tube.t_hit
+    out = scene.output
+    sample_dt = out.sample_us * 1e-6
+    names, cells, weights, xs, left_out = tube.probes
+    if progress:
+        progress(f"{scene.layer.props[0].id} L={scene.layer.depth_mm:g} mm ({scene.geometry.tube}, "
+                 f"deformable skeleton c_s = {skel.wave_speed:g} m/s): {tube.n} cells, "
+                 f"dx={dx * 1e3:.4g} mm, to t={out.t_end_ms:g} ms")
+    res = run(*tube.state, dx, t_hit + out.t_end_ms * 1e-3, skeleton=skel,
+              solid_T=scene.ambient.T1, model=scene.model, numerics=scene.numerics,
+              bc_right=tube.bc_right, probe_cells=cells, probe_weights=weights,
+              sample_t0=t_hit + tube.first * sample_dt, sample_dt=sample_dt,
+              max_sub=SCENE_MAX_SUB, **tube.field_kw)
+    field, fields = None, {}
+    if out.field:
+        field = (res.field_times - t_hit, res.field_x, res.field)
+        fields = {"porosity_field": res.field_eps}
+    attrs = {
+        "cells": int(tube.n), "cells_layer": int(tube.n_layer), "dx": float(dx),
+        "steps": int(res.steps), "wall_time_s": float(res.wall_time_s),
+        "cell_updates_per_s": float(tube.n * res.steps / max(res.wall_time_s, 1e-12)),
+        "jump_choked_steps": int(res.chokes), "compile_s": float(res.compile_s),
+        "probes_not_covered": " ".join(left_out), **tube.extra,
+        "model_level": "deformable skeleton, beyond the paper (its section 3.1 model without "
+                       "assumptions 9-10)",
+        "skeleton": "deformable",
+        "skeleton_wave_speed_m_s": float(skel.wave_speed),
+        "skeleton_wave_speed_note": "ASSUMED dry-skeleton wave speed at the initial packing "
+                                    "(not in the paper)",
+        "skeleton_phi_max": float(skel.phi_max),
+        "grain_steps": int(res.substeps), "lid_contact_steps": int(res.lid_contacts),
+        "assumptions": ASSUMPTIONS,
+    }
+    times = (tube.first + np.arange(res.samples.shape[2])) * sample_dt
+    return ProbeRun(names, xs, times, res.samples, attrs, field,
+                    series={"wall_stress": res.wall[0]}, fields=fields)
