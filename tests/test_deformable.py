@@ -6,6 +6,8 @@ Rankine-Hugoniot compaction front, the rigid limit and the stops on a bad
 packing.
 """
 
+import json
+
 import numpy as np
 import pytest
 
@@ -336,3 +338,26 @@ def test_options_the_level_does_not_implement_are_refused(key, value):
     with pytest.raises(ValueError, match=f"model.{key}"):
         run(np.full(20, RHO0), np.zeros(20), np.full(20, P0), 1e-3, 1e-4,
             skeleton=Skeleton(10, 0.54, D, RHO_P, CP_S), model=Model(**{key: value}))
+
+
+def test_a_deformable_scene_round_trips_through_simulate_and_its_file(tmp_path):
+    from shockbed.io import read_dataset, write_dataset
+
+    scene = Scene().with_overrides({"layer.material": "N4", "layer.depth_mm": 37.0,
+                                    "numerics.cells_per_mm": 1.0, "output.t_end_ms": 1.0,
+                                    "output.field": True, "output.field_dx_mm": 2.0,
+                                    "model.skeleton": "deformable"})
+    back = read_dataset(write_dataset(simulate(scene), tmp_path / "run.nc"))
+    assert Scene.from_dict(json.loads(back.attrs["scene"])) == scene
+    assert back.attrs["skeleton_wave_speed_m_s"] == 200.0
+    assert "BEYOND THE PAPER" in back.attrs["assumptions"] and "ASSUMED" in back.attrs["assumptions"]
+    stress = back.wall_stress
+    assert stress.dims == ("time",) and stress.attrs["units"] == "Pa" and "T5" in stress.attrs["long_name"]
+    t4 = back.pressure.sel(probe="T4").values
+    # T5 = p + sigma >= T4 (the stress is never a tension); the grains do get compressed
+    assert np.all(stress.values >= t4) and stress.values.max() > t4.max() + 1e3
+    eps = back.porosity_field
+    assert eps.dims == back.pressure_field.dims and eps.attrs["units"] == "1"
+    in_layer = eps.x.values < 37e-3
+    assert np.all(eps.values[:, ~in_layer] == 1.0) and eps.values[0, in_layer] == pytest.approx(0.4)
+    assert eps.values[:, in_layer].min() < 0.4 - 1e-4

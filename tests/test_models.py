@@ -7,7 +7,7 @@ import pytest
 
 from shockbed import scene as scene_module
 from shockbed.models import ProbeRun
-from shockbed.scene import Scene
+from shockbed.scene import Model, Scene
 from shockbed.simulate import LEVELS, simulate
 
 SMALL = {"numerics.cells_per_mm": 1.0, "layer.depth_mm": 37.0, "output.t_end_ms": 1.0}
@@ -30,7 +30,9 @@ def _reads(level, key):
 
 
 def test_every_model_equation_has_a_level_with_the_entry_points():
-    assert set(LEVELS) == set(scene_module.EQUATIONS)
+    selectable = {Model(equations=e).level for e in scene_module.EQUATIONS}
+    selectable |= {Model(skeleton=s).level for s in scene_module.SKELETONS}
+    assert set(LEVELS) == selectable == {"euler", "filtration", "deformable"}
     fields = _scene_fields()
     for name, level in LEVELS.items():
         assert level.LEVEL == name
@@ -38,17 +40,25 @@ def test_every_model_equation_has_a_level_with_the_entry_points():
         assert set(level.READS) <= fields, set(level.READS) - fields
 
 
-@pytest.mark.parametrize("equations,unread,read", [
+LEVEL_OPTIONS = {"euler": {}, "filtration": {"model.equations": "filtration"},
+                 "deformable": {"model.skeleton": "deformable"}}
+
+
+@pytest.mark.parametrize("name,unread,read", [
     # fields the filtration level does not read leave it unchanged; its own time step does not
     ("filtration", {"numerics.flux": "hll", "numerics.limiter": "mc", "numerics.cfl": 0.4,
                     "geometry.column_mm": 900.0, "output.field_dt_us": 20.0},
      {"numerics.filtration_dt_us": 10.0}),
-    # the Euler level ignores the filtration time step; the limiter it reads changes the run
-    ("euler", {"numerics.filtration_dt_us": 50.0}, {"numerics.limiter": "minmod"}),
+    # the Euler level ignores the filtration time step and the skeleton's stiffness; the
+    # limiter it reads changes the run
+    ("euler", {"numerics.filtration_dt_us": 50.0, "model.skeleton_wave_speed": 400.0},
+     {"numerics.limiter": "minmod"}),
+    # the deformable level reads the stiffness
+    ("deformable", {"numerics.filtration_dt_us": 50.0}, {"model.skeleton_wave_speed": 400.0}),
 ])
-def test_a_level_reads_what_it_declares(equations, unread, read):
-    level = LEVELS[equations]
-    base = Scene().with_overrides({**SMALL, "model.equations": equations})
+def test_a_level_reads_what_it_declares(name, unread, read):
+    level = LEVELS[name]
+    base = Scene().with_overrides({**SMALL, **LEVEL_OPTIONS[name]})
     for key in unread:
         assert not _reads(level, key), key
     for key in read:
@@ -63,8 +73,9 @@ def test_a_level_reads_what_it_declares(equations, unread, read):
 
 def test_levels_share_the_sample_grid_and_the_probes():
     euler = simulate(Scene().with_overrides(SMALL))
-    filtration = simulate(Scene().with_overrides({**SMALL, "model.equations": "filtration"}))
-    assert list(euler.probe.values) == list(filtration.probe.values)
-    assert np.array_equal(euler.time.values, filtration.time.values)
-    assert np.array_equal(euler.x_probe.values, filtration.x_probe.values)
-    assert set(euler.attrs) - set(filtration.attrs) == set()
+    for name in ("filtration", "deformable"):
+        other = simulate(Scene().with_overrides({**SMALL, **LEVEL_OPTIONS[name]}))
+        assert list(euler.probe.values) == list(other.probe.values)
+        assert np.array_equal(euler.time.values, other.time.values)
+        assert np.array_equal(euler.x_probe.values, other.x_probe.values)
+        assert set(euler.attrs) - set(other.attrs) == set()

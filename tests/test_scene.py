@@ -43,6 +43,11 @@ BAD_VALUES = [
     ("output.field_dx_mm", 0.0, "output.field_dx_mm"),
     ("geometry.column_mm", 1.0, "geometry.column_mm"),
     ("geometry.shock_offset_mm", -1.0, "geometry.shock_offset_mm"),
+    ("model.skeleton", "elastic", "model.skeleton"),
+    ("model.skeleton_wave_speed", 0.0, "model.skeleton_wave_speed"),
+    ("model.skeleton_wave_speed", -200.0, "model.skeleton_wave_speed"),
+    ("model.skeleton_wave_speed", 2.0e6, "model.skeleton_wave_speed"),
+    ("model.skeleton_wave_speed", float("inf"), "model.skeleton_wave_speed"),
 ]
 
 
@@ -69,6 +74,33 @@ def test_unknown_keys_list_the_valid_ones():
         Scene().with_overrides({"solver.cfl": 0.5})
     with pytest.raises(ValueError, match="unknown key"):
         Scene.from_dict({"numerics": {"cfll": 0.5}})
+
+
+def test_wave_speed_message_states_the_range():
+    with pytest.raises(ValueError, match=r"model\.skeleton_wave_speed = 0\.5 is out of range; "
+                                         r"allowed \[1\.0, 1000000\.0\] m/s"):
+        Scene().with_overrides({"model.skeleton": "deformable", "model.skeleton_wave_speed": "0.5"})
+
+
+@pytest.mark.parametrize("key,value", [
+    ("model.equations", "filtration"), ("model.energy_source", "paper"),
+    ("numerics.sources", "explicit"), ("numerics.time_integration", "ssprk2"),
+    ("numerics.interface", "naive")])
+def test_options_the_deformable_skeleton_does_not_implement_are_refused(key, value):
+    overrides = {key: value, "numerics.cfl": 0.5}
+    Scene().with_overrides(overrides)                     # valid for the rigid layer
+    with pytest.raises(ValueError, match=rf"{key.replace('.', '[.]')} = '{value}'.*"
+                                         r"model\.skeleton = 'deformable'"):
+        Scene().with_overrides({**overrides, "model.skeleton": "deformable"})
+
+
+def test_the_skeleton_selects_the_level():
+    assert Scene().model.level == "euler"
+    assert Scene().with_overrides({"model.equations": "filtration"}).model.level == "filtration"
+    deformable = Scene().with_overrides({"model.skeleton": "deformable",
+                                         "model.skeleton_wave_speed": "400"})
+    assert deformable.model.level == "deformable" and deformable.model.skeleton_wave_speed == 400.0
+    assert Scene.from_dict(deformable.to_dict()) == deformable
 
 
 def test_shock_must_start_inside_the_domain():

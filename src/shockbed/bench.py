@@ -6,8 +6,11 @@ second), and l1_density where an exact solution exists.  The first call's
 extra time is reported once as ``compile_s``.
 
 Cases: ``sod`` (the standard Sod problem, 3200 cells, t = 0.2, HLLC +
-MUSCL-Hancock, CFL 0.8), ``full`` (N4, L = 84 mm, the production grid) and
-``full_4x`` (the same on a 4x finer grid).
+MUSCL-Hancock, CFL 0.8), ``full`` (N4, L = 84 mm, the production grid),
+``full_4x`` (the same on a 4x finer grid) and ``deformable`` (N4, L = 138 mm,
+6 ms, the production grid, ``model.skeleton = deformable`` at the default
+stiffness; its line adds ``rigid_wall_s``, the rigid run of the same scene,
+and ``ratio_to_rigid``, the deformable wall time over that).
 
 If ``clawpack`` is importable, a ``pyclaw_sod`` line follows the ``sod`` case:
 PyClaw (Roe solver with entropy fix, MC limiter, Fortran kernels) on the
@@ -93,7 +96,21 @@ def _sod_case():
     return result.rho.size, result.steps, result.wall_time_s, l1
 
 
-CASES = {"sod": _sod_case, "full": lambda: _full(1), "full_4x": lambda: _full(4)}
+#: the ``deformable`` case: the scene of the issue's cost bound (3x the rigid run)
+DEFORMABLE_SCENE = {"layer.material": "N4", "layer.depth_mm": 138.0, "output.t_end_ms": 6.0,
+                    "numerics.cells_per_mm": 4.0}
+
+
+def _deformable_case():
+    scene = Scene().with_overrides(DEFORMABLE_SCENE)
+    rigid = simulate(scene).attrs["wall_time_s"]
+    ds = simulate(scene.with_overrides({"model.skeleton": "deformable"}))
+    return ds.attrs["cells"], ds.attrs["steps"], ds.attrs["wall_time_s"], None, \
+        {"rigid_wall_s": rigid}
+
+
+CASES = {"sod": _sod_case, "full": lambda: _full(1), "full_4x": lambda: _full(4),
+         "deformable": _deformable_case}
 
 
 # ------------------------------------------------------------------ PyClaw
@@ -275,14 +292,19 @@ def main(cases=None, repeat=3, pyclaw=None):
     _sod_case()                       # compiles (or loads the cache)
     emit({"case": "compile", "compile_s": round(time.perf_counter() - start, 3)})
     for name in names:
-        best = None
+        best, extra = None, {}
         for _ in range(max(1, repeat)):
-            cells, steps, wall, l1 = CASES[name]()
+            cells, steps, wall, l1, *more = CASES[name]()
             best = wall if best is None else min(best, wall)
+            for key, value in (more[0] if more else {}).items():   # other timings: fastest too
+                extra[key] = min(value, extra.get(key, value))
         line = {"case": name, "cells": int(cells), "steps": int(steps), "wall_s": round(best, 4),
                 "mcups": round(cells * steps / best / 1e6, 2)}
         if l1 is not None:
             line["l1_density"] = l1
+        if "rigid_wall_s" in extra:
+            line["rigid_wall_s"] = round(extra["rigid_wall_s"], 4)
+            line["ratio_to_rigid"] = round(best / extra["rigid_wall_s"], 3)
         emit(line)
         if name == "sod" and pyclaw:
             emit(pyclaw_case(l1, best, repeat=repeat))

@@ -179,8 +179,8 @@ class Model:
                      *SKELETON_WAVE_SPEED_RANGE, unit="m/s")
         if self.skeleton == "deformable":
             if self.equations != "euler":
-                raise ValueError(f"model.skeleton = 'deformable' needs model.equations = 'euler' "
-                                 f"(got {self.equations!r})")
+                raise ValueError(f"model.equations = {self.equations!r}: model.skeleton = "
+                                 f"'deformable' implements 'euler' only")
         if self.nusselt_floor != "none" and self.heat_exchange != "colburn":
             raise ValueError(f"model.nusselt_floor = {self.nusselt_floor!r} applies to "
                              f"model.heat_exchange = 'colburn' only (got "
