@@ -1,9 +1,15 @@
-"""Air as a calorically perfect gas: constants, viscosity [13] and shock states.
+"""Calorically perfect gases: air's constants and viscosity [13], gas presets, shock states.
 
 The shock relations are the textbook Rankine-Hugoniot relations for a normal
 shock moving into gas at rest and for its head-on reflection from a rigid
 end-wall. They give the two reference levels of the paper: the post-incident
 pressure P2 and the rigid-wall reflected pressure (state 5 here, the paper's P6).
+They take the gas's ratio of specific heats and gas constant (default: air).
+
+:class:`GasProperties` holds one gas (gamma, R, a viscosity law, a constant
+thermal conductivity); :data:`GAS_PRESETS` names air (the paper's constants,
+the default), nitrogen, argon, helium and carbon dioxide, each constant with
+its source in :data:`PRESET_SOURCES`.
 """
 
 from __future__ import annotations
@@ -27,6 +33,11 @@ __all__ = [
     "reflected_shock",
     "diaphragm_pressure_ratio",
     "shock_mach_from_ratio",
+    "GasProperties",
+    "GAS_PRESETS",
+    "PRESET_SOURCES",
+    "VISCOSITY_LAWS",
+    "AIR",
 ]
 
 GAMMA = 1.4
@@ -87,7 +98,7 @@ def sound_speed(T, gamma: float = GAMMA, R: float = R_AIR):
 
 @dataclass(frozen=True)
 class GasState:
-    """Uniform state of air.
+    """Uniform state of a perfect gas (default air).
 
     Attributes
     ----------
@@ -98,21 +109,25 @@ class GasState:
     u : float
         Velocity, m/s. For :func:`normal_shock` this is the speed (magnitude)
         of the flow induced behind the shock; behind the reflected shock it is 0.
+    gamma, R : float
+        Ratio of specific heats and gas constant, J/(kg K) (default air).
     """
 
     p: float
     T: float
     u: float = 0.0
+    gamma: float = GAMMA
+    R: float = R_AIR
 
     @property
     def rho(self) -> float:
         """Density ``p / (R T)``, kg/m3."""
-        return self.p / (R_AIR * self.T)
+        return self.p / (self.R * self.T)
 
     @property
     def a(self) -> float:
         """Speed of sound, m/s."""
-        return float(sound_speed(self.T))
+        return float(sound_speed(self.T, self.gamma, self.R))
 
 
 def _check_inputs(ms: float, p1: float, T1: float) -> None:
@@ -132,8 +147,9 @@ def _shock_jump(m: float, gamma: float = GAMMA) -> tuple[float, float]:
     return p_ratio, rho_ratio
 
 
-def normal_shock(ms: float, p1: float = 1.0e5, T1: float = 293.0) -> GasState:
-    """State behind a normal shock moving into air at rest.
+def normal_shock(ms: float, p1: float = 1.0e5, T1: float = 293.0, gamma: float = GAMMA,
+                 R: float = R_AIR) -> GasState:
+    """State behind a normal shock moving into a perfect gas at rest (default air).
 
     Parameters
     ----------
@@ -143,6 +159,8 @@ def normal_shock(ms: float, p1: float = 1.0e5, T1: float = 293.0) -> GasState:
         Ambient (pre-shock) absolute pressure, Pa, ``> 0``.
     T1 : float, optional
         Ambient temperature, K, ``> 0``.
+    gamma, R : float, optional
+        Ratio of specific heats and gas constant, J/(kg K) (default air).
 
     Returns
     -------
@@ -163,15 +181,15 @@ def normal_shock(ms: float, p1: float = 1.0e5, T1: float = 293.0) -> GasState:
     """
     ms, p1, T1 = float(ms), float(p1), float(T1)
     _check_inputs(ms, p1, T1)
-    p_ratio, rho_ratio = _shock_jump(ms)
-    w = ms * float(sound_speed(T1))
+    p_ratio, rho_ratio = _shock_jump(ms, gamma)
+    w = ms * float(sound_speed(T1, gamma, R))
     # Mass conservation in the shock frame: rho1 W = rho2 (W - u2).
     u2 = w * (1.0 - 1.0 / rho_ratio)
-    return GasState(p=p1 * p_ratio, T=T1 * p_ratio / rho_ratio, u=u2)
+    return GasState(p=p1 * p_ratio, T=T1 * p_ratio / rho_ratio, u=u2, gamma=gamma, R=R)
 
 
 def reflected_shock(
-    ms: float, p1: float = 1.0e5, T1: float = 293.0
+    ms: float, p1: float = 1.0e5, T1: float = 293.0, gamma: float = GAMMA, R: float = R_AIR
 ) -> tuple[GasState, float, float]:
     """Head-on reflection of a normal shock from a rigid end-wall.
 
@@ -191,6 +209,8 @@ def reflected_shock(
         Ambient absolute pressure, Pa, ``> 0``.
     T1 : float, optional
         Ambient temperature, K, ``> 0``.
+    gamma, R : float, optional
+        Ratio of specific heats and gas constant, J/(kg K) (default air).
 
     Returns
     -------
@@ -207,17 +227,17 @@ def reflected_shock(
     ValueError
         If an input is outside its allowed range.
     """
-    g = GAMMA
-    s2 = normal_shock(ms, p1, T1)
+    g = gamma
+    s2 = normal_shock(ms, p1, T1, gamma, R)
     ms = float(ms)
     c = ms / (ms * ms - 1.0) * math.sqrt(
         1.0 + 2.0 * (g - 1.0) / (g + 1.0) ** 2 * (ms * ms - 1.0) * (g + 1.0 / (ms * ms))
     )
     # c M^2 - M - c = 0, positive root (> 1 for any c > 0).
     m_r = (1.0 + math.sqrt(1.0 + 4.0 * c * c)) / (2.0 * c)
-    p_ratio, rho_ratio = _shock_jump(m_r)
+    p_ratio, rho_ratio = _shock_jump(m_r, g)
     speed = m_r * s2.a - s2.u
-    state5 = GasState(p=s2.p * p_ratio, T=s2.T * p_ratio / rho_ratio, u=0.0)
+    state5 = GasState(p=s2.p * p_ratio, T=s2.T * p_ratio / rho_ratio, u=0.0, gamma=g, R=R)
     return state5, speed, m_r
 
 
@@ -307,3 +327,125 @@ def shock_mach_from_ratio(p41: float, T1: float = 293.0, T4: float | None = None
         if hi - lo <= 1e-12 * mid:
             break
     return 0.5 * (lo + hi)
+
+
+# ------------------------------------------------------------------ gas presets
+VISCOSITY_LAWS = ("power", "sutherland")
+"""Viscosity laws: ``power`` mu_ref (T/T_ref)^n; ``sutherland`` mu_ref (T/T_ref)^1.5 (T_ref+S)/(T+S)."""
+
+R_UNIVERSAL = 8.314462618
+"""Molar gas constant, J/(mol K) (CODATA 2018, exact)."""
+
+
+@dataclass(frozen=True)
+class GasProperties:
+    """A calorically perfect gas with its transport properties.
+
+    Attributes
+    ----------
+    name : str
+        Preset name (or ``custom``).
+    gamma : float
+        Ratio of specific heats.
+    R : float
+        Specific gas constant, J/(kg K).
+    viscosity_law : {"power", "sutherland"}
+        Temperature law of the dynamic viscosity.
+    mu_ref : float
+        Viscosity at ``T_ref``, Pa s.
+    T_ref : float
+        Reference temperature of the law, K.
+    mu_exponent : float
+        Exponent n of the power law (unused by Sutherland's law).
+    sutherland_S : float
+        Sutherland constant S, K (unused by the power law).
+    k : float
+        Thermal conductivity, W/(m K), constant (as the paper's [13] for air).
+    """
+
+    name: str
+    gamma: float
+    R: float
+    viscosity_law: str
+    mu_ref: float
+    T_ref: float
+    mu_exponent: float
+    sutherland_S: float
+    k: float
+
+    @property
+    def cp(self) -> float:
+        """Specific heat at constant pressure, J/(kg K)."""
+        return self.gamma * self.R / (self.gamma - 1.0)
+
+    def viscosity(self, T):
+        """Dynamic viscosity (Pa s) at temperature(s) ``T`` (K) by the gas's law."""
+        T = np.asarray(T, dtype=float)
+        if self.viscosity_law == "power":
+            return self.mu_ref * (T / self.T_ref) ** self.mu_exponent
+        S = self.sutherland_S
+        return self.mu_ref * (T / self.T_ref) ** 1.5 * (self.T_ref + S) / (T + S)
+
+    def prandtl(self, T) -> float:
+        """Prandtl number cp mu(T) / k at temperature ``T`` (K)."""
+        return float(self.cp * self.viscosity(T) / self.k)
+
+    def kernel_viscosity(self) -> tuple:
+        """Viscosity law as the kernels take it: (law code, ln mu_ref, T_ref, n, S).
+
+        Law codes are those of :mod:`shockbed.numerics.sources` (0 power, 1 Sutherland).
+        """
+        return (VISCOSITY_LAWS.index(self.viscosity_law), math.log(self.mu_ref),
+                float(self.T_ref), float(self.mu_exponent), float(self.sutherland_S))
+
+
+def _preset(name, molar_mass_g, gamma, law, mu_ref, T_ref, n_or_S, k):
+    return GasProperties(name, gamma, R_UNIVERSAL / (molar_mass_g * 1e-3), law, mu_ref, T_ref,
+                         n_or_S if law == "power" else 0.0,
+                         n_or_S if law == "sutherland" else 0.0, k)
+
+
+_CP_CO2_300K = 851.0    # J/(kg K), CO2 at 300 K (Incropera & DeWitt, table A.4)
+_R_CO2 = R_UNIVERSAL / 44.0095e-3
+
+#: the named gases; air is the paper's (its constants are those the model always used)
+GAS_PRESETS = {
+    "air": GasProperties("air", GAMMA, R_AIR, "power", 1.71e-5, 273.0, 0.73, 0.0, K_AIR),
+    "nitrogen": _preset("nitrogen", 28.0134, 1.4, "sutherland", 1.663e-5, 273.0, 107.0, 25.9e-3),
+    "argon": _preset("argon", 39.948, 5.0 / 3.0, "sutherland", 2.125e-5, 273.0, 144.0, 17.7e-3),
+    "helium": _preset("helium", 4.002602, 5.0 / 3.0, "sutherland", 1.9e-5, 273.0, 79.4, 152e-3),
+    "co2": _preset("co2", 44.0095, _CP_CO2_300K / (_CP_CO2_300K - _R_CO2), "sutherland",
+                   1.370e-5, 273.0, 222.0, 16.55e-3),
+}
+
+#: where each preset constant comes from (the docs print this table)
+PRESET_SOURCES = {
+    "air": {"gamma": "1.4, the paper (section 3)", "R": "287.05 J/(kg K), the paper's air",
+            "viscosity": "power law [13] of the paper: 1.71e-5 (T/273)^0.73 Pa s",
+            "k": "2.532e-2 W/(m K), [13] of the paper"},
+    "nitrogen": {"gamma": "1.4 (diatomic, rigid rotor)",
+                 "R": "R_u / M, M = 28.0134 g/mol (IUPAC), R_u = 8.314462618 J/(mol K) (CODATA 2018)",
+                 "viscosity": "Sutherland, mu0 = 1.663e-5 Pa s at 273 K, S = 107 K "
+                              "(White, Viscous Fluid Flow, table of Sutherland constants)",
+                 "k": "25.9e-3 W/(m K) at 300 K (Incropera & DeWitt, Fundamentals of Heat and "
+                      "Mass Transfer, table A.4)"},
+    "argon": {"gamma": "5/3 (monatomic)", "R": "R_u / M, M = 39.948 g/mol (IUPAC)",
+              "viscosity": "Sutherland, mu0 = 2.125e-5 Pa s at 273 K, S = 144 K (White, "
+                           "Viscous Fluid Flow)",
+              "k": "17.7e-3 W/(m K) at 300 K, 0.1 MPa (NIST Chemistry WebBook, Lemmon & "
+                   "Jacobsen 2004 correlation)"},
+    "helium": {"gamma": "5/3 (monatomic)", "R": "R_u / M, M = 4.002602 g/mol (IUPAC)",
+               "viscosity": "Sutherland, mu0 = 1.9e-5 Pa s at 273 K, S = 79.4 K (tabulation "
+                            "of Sutherland constants in Wikipedia 'Viscosity', after Tan 2014, "
+                            "Air Pollution and Greenhouse Gases)",
+               "k": "152e-3 W/(m K) at 300 K (Incropera & DeWitt, table A.4)"},
+    "co2": {"gamma": "cp / (cp - R) with cp = 851 J/(kg K) at 300 K (Incropera & DeWitt, "
+                     "table A.4): 1.285; CO2's cp rises with T, a perfect gas is an approximation",
+            "R": "R_u / M, M = 44.0095 g/mol (IUPAC)",
+            "viscosity": "Sutherland, mu0 = 1.370e-5 Pa s at 273 K, S = 222 K (White, "
+                         "Viscous Fluid Flow)",
+            "k": "16.55e-3 W/(m K) at 300 K (Incropera & DeWitt, table A.4)"},
+}
+
+AIR = GAS_PRESETS["air"]
+"""The paper's air: gamma 1.4, R 287.05, viscosity [13], k [13]."""

@@ -118,7 +118,7 @@ def run(rho, u, p, dx, t_end, *, porous: Porous | None = None, solid_T=None,
         bc_left="wall", bc_right="transmissive", reservoir=(1.0, 1.0),
         probe_cells=(), probe_weights=(), sample_t0=0.0, sample_dt=None,
         field_stride=0, field_t0=0.0, field_dt=None, field_cells=None, max_steps=10_000_000,
-        gamma=gas.GAMMA, r_gas=gas.R_AIR, skip_uniform=True):
+        gamma=gas.GAMMA, r_gas=gas.R_AIR, skip_uniform=True, transport=gas.AIR):
     """Advance a 1D state to ``t_end`` with the compiled loop.
 
     Parameters
@@ -149,6 +149,9 @@ def run(rho, u, p, dx, t_end, *, porous: Porous | None = None, solid_T=None,
         Safety limit.
     skip_uniform : bool
         Leave cells holding the undisturbed far state out of the update (exact).
+    transport : shockbed.gas.GasProperties
+        The gas's viscosity law and conductivity (default air); ``gamma`` and
+        ``r_gas`` are passed on their own.
 
     Returns
     -------
@@ -190,7 +193,7 @@ def run(rho, u, p, dx, t_end, *, porous: Porous | None = None, solid_T=None,
     field_out = np.zeros((n_ft, n_fx))
 
     args = [q0, q1, q2, tp, porous.n_cells, float(dx), float(t_end), float(numerics.cfl),
-        gamma, r_gas, gas.K_AIR,
+        gamma, r_gas, float(transport.k), transport.kernel_viscosity(),
         FLUX_CODES[numerics.flux], int(numerics.order), LIMITER_CODES[numerics.limiter],
         INTERFACE_CODES[numerics.interface], TIME_CODES[numerics.time_integration],
         float(porous.eps), float(porous.d), float(porous.solid_capacity),

@@ -45,10 +45,27 @@ _MU_REF = 1.71e-5       # eq. [13]: mu = 1.71e-5 (T/273)^0.73 Pa s
 _LOG_MU_REF = math.log(_MU_REF)
 
 
+# viscosity laws of the gas (codes of shockbed.gas.GasProperties.kernel_viscosity)
+VISCOSITY_POWER = 0        # mu_ref (T / T_ref)^n, air's [13]
+VISCOSITY_SUTHERLAND = 1   # mu_ref (T / T_ref)^1.5 (T_ref + S) / (T + S)
+
+
 @kernel
 def log_viscosity(T):
     """ln of the air viscosity of eq. [13] (one log, one multiply; no pow)."""
     return _LOG_MU_REF + 0.73 * math.log(T / 273.0)
+
+
+@kernel
+def log_viscosity_law(T, law, log_mu_ref, t_ref, exponent, s):
+    """ln of the gas viscosity at ``T`` by its law (power or Sutherland).
+
+    The power law is computed exactly as :func:`log_viscosity` (same
+    operations), so air's [13] passed as parameters gives the same numbers.
+    """
+    if law == VISCOSITY_SUTHERLAND:
+        return log_mu_ref + 1.5 * math.log(T / t_ref) + math.log((t_ref + s) / (T + s))
+    return log_mu_ref + exponent * math.log(T / t_ref)
 
 
 @kernel

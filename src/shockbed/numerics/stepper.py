@@ -25,7 +25,7 @@ from .reconstruction import hancock_predictor, limited_slope
 from .sources import (DRAG_NONE, ENERGY_PAPER, HEAT_ISOTHERMAL, HEAT_NONE, SOURCES_EXPLICIT,
                       drag_factors, drag_rates, drag_step, drag_velocity,
                       equilibrium_temperature, exchange_temperatures, heat_conductance,
-                      log_viscosity)
+                      log_viscosity_law)
 
 BC_WALL = 0
 BC_TRANSMISSIVE = 1
@@ -60,7 +60,7 @@ def _drag_half_step(u, m, alpha, beta, dt, decay, reach, method, energy):
 
 @kernel
 def _apply_sources(q0, q1, q2, tp, n_layer, h, eps, d, solid_capacity, drag, heat,
-                   energy, method, ergun_a, ergun_b, gamma, r_gas, k_gas, nusselt):
+                   energy, method, ergun_a, ergun_b, gamma, r_gas, k_gas, nusselt, visc):
     """Source step of length h in every porous cell: drag(h/2) heat(h) drag(h/2).
 
     The symmetric composition is second order in h, so that consecutive steps
@@ -68,7 +68,8 @@ def _apply_sources(q0, q1, q2, tp, n_layer, h, eps, d, solid_capacity, drag, hea
     step (evaluated once), so the two exact drag half-steps share one
     exponential.  The isothermal level replaces the heat step by the
     equilibrium projection (a projection composes with itself, so merging
-    stays exact).
+    stays exact).  ``visc`` is the gas's viscosity law (law code, ln mu_ref,
+    T_ref, exponent, Sutherland S).
     """
     cv = r_gas / (gamma - 1.0)
     cp = cv + r_gas
@@ -81,7 +82,8 @@ def _apply_sources(q0, q1, q2, tp, n_layer, h, eps, d, solid_capacity, drag, hea
         m = q0[i]
         rho = m / eps
         u = q1[i] / m
-        log_mu = log_viscosity((q2[i] / m - 0.5 * u * u) / cv)
+        log_mu = log_viscosity_law((q2[i] / m - 0.5 * u * u) / cv, visc[0], visc[1], visc[2],
+                                   visc[3], visc[4])
         if drag != DRAG_NONE:
             alpha = alpha_unit * math.exp(log_mu) / rho
             if method != SOURCES_EXPLICIT:
@@ -283,7 +285,7 @@ def _sample(out, slot, probe_cell, probe_weight, r, u, p, r_gas, frac, prev, now
 
 
 @kernel
-def advance(q0, q1, q2, tp, n_layer, dx, t_stop, cfl, gamma, r_gas, k_gas,
+def advance(q0, q1, q2, tp, n_layer, dx, t_stop, cfl, gamma, r_gas, k_gas, visc,
             flux, order, limiter, interface, time_integration,
             eps, d, solid_capacity, drag, heat, energy, method, ergun_a, ergun_b,
             bc_left, bc_right, rho_res, p_res,
@@ -303,6 +305,9 @@ def advance(q0, q1, q2, tp, n_layer, dx, t_stop, cfl, gamma, r_gas, k_gas,
         Cell size (m), end time (s), Courant number.
     gamma, r_gas, k_gas : float
         Gas properties.
+    visc : tuple
+        Viscosity law (law code, ln mu_ref, T_ref, exponent, Sutherland S), as
+        :meth:`shockbed.gas.GasProperties.kernel_viscosity` gives it.
     flux, order, limiter, interface, time_integration : int
         Scheme codes (see ``fluxes``, ``reconstruction``, ``porosity_jump``,
         TIME_*); ``order`` is 1 (Godunov) or 2 (MUSCL).
@@ -406,7 +411,7 @@ def advance(q0, q1, q2, tp, n_layer, dx, t_stop, cfl, gamma, r_gas, k_gas,
                or (next_field < n_field_t and field_t0 + next_field * field_dt <= t_next * (1.0 + 1e-14)))
         if due and pending > 0.0:
             _apply_sources(q0, q1, q2, tp, n_layer, pending, eps, d, solid_capacity, drag,
-                           heat, energy, method, ergun_a, ergun_b, gamma, r_gas, k_gas, nusselt)
+                           heat, energy, method, ergun_a, ergun_b, gamma, r_gas, k_gas, nusselt, visc)
             pending = 0.0
             bad, _ = _primitives(q0, q1, q2, r, u, p, n, n_layer, eps, gamma, 0, n_layer)
             if bad >= 0:
@@ -436,7 +441,7 @@ def advance(q0, q1, q2, tp, n_layer, dx, t_stop, cfl, gamma, r_gas, k_gas,
 
         if has_sources:
             _apply_sources(q0, q1, q2, tp, n_layer, pending + 0.5 * dt, eps, d, solid_capacity,
-                           drag, heat, energy, method, ergun_a, ergun_b, gamma, r_gas, k_gas, nusselt)
+                           drag, heat, energy, method, ergun_a, ergun_b, gamma, r_gas, k_gas, nusselt, visc)
             bad, _ = _primitives(q0, q1, q2, r, u, p, n, n_layer, eps, gamma, 0, n_layer)
             if bad >= 0:
                 return STATUS_NONPHYSICAL, steps, t, bad, chokes
