@@ -20,6 +20,8 @@ __all__ = [
     "carman_kozeny_f",
     "data_path",
     "load_materials",
+    "materials_from",
+    "custom_material",
     "get_material",
     "table_rows",
     "MATERIALS",
@@ -177,8 +179,17 @@ def load_materials(path: str | os.PathLike | None = None) -> dict[str, Material]
         If the file does not exist.
     ValueError
         If a column is missing or a value cannot be parsed.
+
+    Notes
+    -----
+    A file of one's own materials uses the same columns; ``eps_printed`` may be
+    left empty (then eq. [1]: eps = 1 - rho_c / rho_p), and so may
+    ``f_mm2_printed`` (then Carman-Kozeny [1] from d and eps) and
+    ``solid_cp_source``.
     """
     path = Path(path) if path is not None else data_path()
+    if not path.is_file():
+        raise ValueError(f"materials file {path} does not exist")
     with open(path, newline="", encoding="utf-8") as fh:
         reader = csv.DictReader(fh)
         missing = [c for c in _COLUMNS if c not in (reader.fieldnames or [])]
@@ -188,19 +199,28 @@ def load_materials(path: str | os.PathLike | None = None) -> dict[str, Material]
         for line, row in enumerate(reader, start=2):
             try:
                 # g/cm3 -> kg/m3
+                rho_p = float(row["rho_p_g_cm3"]) * 1000.0
+                rho_c = float(row["rho_c_g_cm3"]) * 1000.0
+                d_mm = float(row["d_mm"])
+                eps_text = (row["eps_printed"] or "").strip()
+                eps = float(eps_text) if eps_text else 1.0 - rho_c / rho_p    # eq. [1]
+                f_text = (row["f_mm2_printed"] or "").strip()
                 mat = Material(
                     id=row["id"].strip(),
                     name=row["material"].strip(),
-                    d_mm=float(row["d_mm"]),
-                    rho_p=float(row["rho_p_g_cm3"]) * 1000.0,
-                    rho_c=float(row["rho_c_g_cm3"]) * 1000.0,
-                    eps_printed=float(row["eps_printed"]),
-                    f_printed_mm2=float(row["f_mm2_printed"]),
+                    d_mm=d_mm,
+                    rho_p=rho_p,
+                    rho_c=rho_c,
+                    eps_printed=eps,
+                    f_printed_mm2=float(f_text) if f_text else carman_kozeny_f(d_mm, eps),
                     solid_cp=float(row["solid_cp_J_kgK"]),
-                    solid_cp_source=row["solid_cp_source"].strip(),
+                    solid_cp_source=(row["solid_cp_source"] or "").strip(),
                 )
-            except (TypeError, ValueError) as exc:
+            except (TypeError, ValueError, ZeroDivisionError) as exc:
                 raise ValueError(f"{path}, line {line}: cannot parse row {row}: {exc}") from exc
+            if not (mat.d_mm > 0 and mat.rho_p > 0 and 0 < mat.eps < 1 and mat.solid_cp > 0):
+                raise ValueError(f"{path}, line {line}: material {mat.id!r} needs d_mm > 0, "
+                                 f"rho_p_g_cm3 > 0, 0 < eps < 1 and solid_cp_J_kgK > 0")
             out[mat.id] = mat
     return out
 
@@ -222,25 +242,68 @@ def __getattr__(name: str):
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
-def get_material(material_id: str) -> Material:
-    """Material of Table 1 by code number.
+_files: dict = {}
+
+
+def materials_from(path: str | os.PathLike | None = None) -> dict[str, Material]:
+    """The materials of a CSV in Table 1's format (None: Table 1), read once per file version."""
+    if path is None:
+        return _materials()
+    p = Path(path).resolve()
+    key = (str(p), p.stat().st_mtime_ns if p.is_file() else None)
+    if key not in _files:
+        _files[key] = load_materials(p)
+    return _files[key]
+
+
+def custom_material(d_mm: float, rho_p: float, solid_cp: float, eps: float | None = None,
+                    rho_c: float | None = None) -> Material:
+    """A layer described by its own numbers (``layer.material = custom``).
+
+    Parameters
+    ----------
+    d_mm : float
+        Particle diameter, mm.
+    rho_p : float
+        Particle density, kg/m3.
+    solid_cp : float
+        Solid specific heat, J/(kg K).
+    eps, rho_c : float, optional
+        Porosity, or the bulk density (kg/m3) that gives it by eq. [1]
+        (eps = 1 - rho_c / rho_p); exactly one of them.
+    """
+    if (eps is None) == (rho_c is None):
+        raise ValueError("a custom layer needs exactly one of layer.eps and layer.rho_c_g_cm3")
+    if eps is None:
+        eps = 1.0 - rho_c / rho_p
+    else:
+        rho_c = rho_p * (1.0 - eps)
+    return Material("custom", "custom", float(d_mm), float(rho_p), float(rho_c), float(eps),
+                    carman_kozeny_f(float(d_mm), float(eps)), float(solid_cp), "set by the user")
+
+
+def get_material(material_id: str, path: str | os.PathLike | None = None) -> Material:
+    """Material by code number, from Table 1 or from a file in its format.
 
     Parameters
     ----------
     material_id : str
-        ``"N1"`` .. ``"N5"``.
+        ``"N1"`` .. ``"N5"`` (or an id of ``path``).
+    path : path-like, optional
+        Materials CSV in Table 1's format (default: Table 1).
 
     Raises
     ------
     ValueError
         If the id is unknown; the message lists the valid ids.
     """
-    mats = _materials()
+    mats = materials_from(path)
     try:
         return mats[material_id]
     except (KeyError, TypeError):
+        where = f" in {path}" if path is not None else ""
         raise ValueError(
-            f"unknown material {material_id!r}; valid ids: {', '.join(mats)}"
+            f"unknown material {material_id!r}{where}; valid ids: {', '.join(mats)}"
         ) from None
 
 

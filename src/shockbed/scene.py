@@ -1,9 +1,12 @@
 """One immutable description of a run, validated when it is built.
 
 A :class:`Scene` holds everything a simulation depends on: the layer (a
-Table 1 material, optionally with its diameter or porosity overridden), the
-incident shock and ambient state, the probe positions, the model options and
-the numerics.  Every field is checked in ``__post_init__``: a bad value raises
+Table 1 material, optionally with its diameter, porosity, density or heat
+capacity overridden, a material of one's own materials file, or a ``custom``
+layer given by its own numbers), the gas (a named preset, any constant
+overridable), the incident shock and ambient state, the probes (any list of
+named positions; the paper's five by default), the model options and the
+numerics.  Every field is checked in ``__post_init__``: a bad value raises
 ``ValueError`` naming the field and what is allowed.  Scenes are built from
 nested dicts (the workflow's config) or changed with dotted keys
 (``scene.with_overrides({"model.drag": "none"})``, the CLI's ``--set``).
@@ -14,16 +17,18 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
+import re
 from dataclasses import dataclass, field, fields
 
-from .materials import MATERIALS, get_material
+from . import gas as _gas
+from .materials import custom_material, get_material, materials_from
 from .numerics.fluxes import FLUX_CODES
 from .numerics.porosity_jump import INTERFACE_CODES
 from .numerics.reconstruction import LIMITER_CODES
 from .numerics.sources import DRAG_CODES, ENERGY_CODES, HEAT_CODES, NUSSELT_CODES, SOURCE_CODES
 from .numerics.stepper import TIME_CODES
 
-MAX_DEPTH_MM = 140.0   # the test section is 0.14 m long
+MAX_DEPTH_MM = 140.0   # the paper's test section is 0.14 m long (geometry.test_section_mm)
 # Stable Courant numbers: Godunov and MUSCL-Hancock up to 1; MUSCL with SSP-RK2
 # is TVD only up to 1/2 (forward-Euler TVD limit of limited slopes, SSP coefficient 1).
 CFL_LIMITS = {("hancock", 1): 1.0, ("hancock", 2): 1.0, ("ssprk2", 1): 1.0, ("ssprk2", 2): 0.5}
@@ -44,12 +49,20 @@ def _check_range(name, value, lo, hi, lo_open=False, hi_open=False, unit=""):
         raise ValueError(f"{name} = {value!r} is out of range; allowed {left}{lo}, {hi}{right} {unit}".rstrip())
 
 
+CUSTOM = "custom"
+
+
 @dataclass(frozen=True)
 class Layer:
-    """The granular layer: a Table 1 material on the end-wall.
+    """The granular layer on the end-wall.
 
-    ``d_mm``, ``eps`` and ``solid_cp`` default (None) to the material's values;
-    set them to build synthetic layers (permeability sweeps, uncertainty).
+    ``material`` is a Table 1 code (N1-N5), a code of ``materials_file`` (a CSV
+    in Table 1's format), or ``custom``: a layer by its own numbers, which
+    needs ``d_mm``, ``rho_p_g_cm3``, ``solid_cp`` and one of ``eps`` and
+    ``rho_c_g_cm3`` (eq. [1]: eps = 1 - rho_c / rho_p).  For a named material
+    ``d_mm``, ``eps``, ``rho_p_g_cm3`` and ``solid_cp`` default (None) to its
+    values; set them to build synthetic layers (permeability sweeps,
+    uncertainty).  The depth is bounded by ``geometry.test_section_mm``.
     """
 
     material: str = "N2"
@@ -57,21 +70,66 @@ class Layer:
     d_mm: float | None = None
     eps: float | None = None
     solid_cp: float | None = None
+    rho_p_g_cm3: float | None = None
+    rho_c_g_cm3: float | None = None
+    materials_file: str | None = None
 
     def __post_init__(self):
-        _check_choice("layer.material", self.material, MATERIALS.keys())
-        _check_range("layer.depth_mm", self.depth_mm, 0.0, MAX_DEPTH_MM, lo_open=True, unit="mm")
+        if self.material != CUSTOM:
+            try:
+                known = materials_from(self.materials_file)
+            except (OSError, ValueError) as exc:
+                raise ValueError(f"layer.materials_file: {exc}") from None
+            _check_choice("layer.material", self.material, [*known, CUSTOM])
+        _check_range("layer.depth_mm", self.depth_mm, 0.0, 1.0e5, lo_open=True, unit="mm")
         if self.d_mm is not None:
             _check_range("layer.d_mm", self.d_mm, 0.0, 20.0, lo_open=True, unit="mm")
         if self.eps is not None:
             _check_range("layer.eps", self.eps, 0.0, 1.0, lo_open=True, hi_open=True)
         if self.solid_cp is not None:
             _check_range("layer.solid_cp", self.solid_cp, 0.0, 1e5, lo_open=True, unit="J/(kg K)")
+        if self.rho_p_g_cm3 is not None:
+            _check_range("layer.rho_p_g_cm3", self.rho_p_g_cm3, 0.0, 30.0, lo_open=True,
+                         unit="g/cm3")
+        if self.rho_c_g_cm3 is not None:
+            if self.material != CUSTOM:
+                raise ValueError("layer.rho_c_g_cm3 is for layer.material = 'custom' only; "
+                                 "a named material's porosity is set with layer.eps")
+            _check_range("layer.rho_c_g_cm3", self.rho_c_g_cm3, 0.0, 30.0, lo_open=True,
+                         unit="g/cm3")
+        if self.material == CUSTOM:
+            need = {"layer.d_mm": self.d_mm, "layer.rho_p_g_cm3": self.rho_p_g_cm3,
+                    "layer.solid_cp": self.solid_cp}
+            missing = [k for k, v in need.items() if v is None]
+            if self.eps is None and self.rho_c_g_cm3 is None:
+                missing.append("layer.eps or layer.rho_c_g_cm3")
+            if missing:
+                raise ValueError(f"layer.material = 'custom' needs {', '.join(missing)} "
+                                 "(d in mm, rho_p in g/cm3, solid_cp in J/(kg K))")
+            if self.eps is not None and self.rho_c_g_cm3 is not None:
+                raise ValueError("layer.material = 'custom' takes one of layer.eps and "
+                                 "layer.rho_c_g_cm3, not both (eq. [1] ties them)")
+            if self.rho_c_g_cm3 is not None and not self.rho_c_g_cm3 < self.rho_p_g_cm3:
+                raise ValueError(f"layer.rho_c_g_cm3 = {self.rho_c_g_cm3} must be below "
+                                 f"layer.rho_p_g_cm3 = {self.rho_p_g_cm3} (eps = 1 - rho_c/rho_p)")
+            if self.materials_file is not None:
+                raise ValueError("layer.materials_file names materials by code: it does not "
+                                 "apply to layer.material = 'custom'")
 
     @property
     def props(self):
-        """Resolved layer properties: material with any overrides applied."""
-        m = get_material(self.material)
+        """Resolved layer properties: (material, d_mm, eps, solid_cp) with any overrides.
+
+        The material's ``rho_p`` carries ``rho_p_g_cm3`` when set.
+        """
+        if self.material == CUSTOM:
+            rho_c = None if self.rho_c_g_cm3 is None else self.rho_c_g_cm3 * 1000.0
+            m = custom_material(self.d_mm, self.rho_p_g_cm3 * 1000.0, self.solid_cp,
+                                eps=self.eps, rho_c=rho_c)
+        else:
+            m = get_material(self.material, self.materials_file)
+            if self.rho_p_g_cm3 is not None:
+                m = dataclasses.replace(m, rho_p=self.rho_p_g_cm3 * 1000.0)
         return m, (self.d_mm if self.d_mm is not None else m.d_mm), \
             (self.eps if self.eps is not None else m.eps), \
             (self.solid_cp if self.solid_cp is not None else m.solid_cp)
@@ -89,30 +147,93 @@ class Ambient:
         _check_range("ambient.T1", self.T1, 150.0, 1000.0, unit="K")
 
 
+#: the paper's transducers (mm from the end-wall); only T3 and T4 are the paper's numbers
+PAPER_PROBES = (("G", 160.0), ("T1", 98.0), ("T2", 58.0), ("T3", 18.0), ("T4", 0.0))
+_PROBE_NAME = re.compile(r"^[A-Za-z][A-Za-z0-9]*$")
+
+
 @dataclass(frozen=True)
 class Probes:
-    """Transducer positions in mm from the end-wall.
+    """Transducers: a list of (name, position in mm from the end-wall).
 
-    ASSUMPTION: only T3 (18 mm above T4) is given by the paper; G, T1, T2 are
-    assumed (physics.md section 1).  G must lie above the layer; T1-T3 are
-    side-wall transducers inside the layer and are recorded only at depths
-    that cover them (the dataset lists the ones left out); T4 is on the
-    end-wall.
+    The default is the paper's five.  ASSUMPTION: only T3 (18 mm above T4)
+    is given by the paper; G, T1, T2 are assumed (physics.md section 1).
+    Any number of side-wall probes, above or inside the layer, and the
+    end-wall (0 mm) may be listed; names are letters and digits.  Two names
+    keep their paper roles: ``G`` must lie above the layer, ``T4`` within it;
+    T1-T3 are the paper's in-layer transducers, recorded only at depths that
+    cover them (the dataset lists the ones left out); a probe of any other
+    name is recorded wherever it is.  In a scene dict (and the config) the
+    probes are a mapping ``{NAME_mm: position}``; ``probes.NAME_mm`` in an
+    override moves or adds a probe (``none`` removes it).  The list is kept
+    ordered from the top down (the paper's order for its five).
     """
 
-    G_mm: float = 160.0
-    T1_mm: float = 98.0
-    T2_mm: float = 58.0
-    T3_mm: float = 18.0
-    T4_mm: float = 0.0
+    entries: tuple = PAPER_PROBES
 
     def __post_init__(self):
-        for f in fields(self):
-            _check_range(f"probes.{f.name}", getattr(self, f.name), 0.0, 2000.0, unit="mm")
+        names = [n for n, _ in self.entries]
+        for name, x in self.entries:
+            if not (isinstance(name, str) and _PROBE_NAME.match(name)):
+                raise ValueError(f"probe name {name!r} is not valid: use letters and digits, "
+                                 "starting with a letter (e.g. G, T4, P12)")
+            _check_range(f"probes.{name}_mm", x, 0.0, 1.0e5, unit="mm")
+        if len(set(names)) != len(names):
+            raise ValueError(f"probes: duplicate name(s) {sorted({n for n in names if names.count(n) > 1})}")
+        if not names:
+            raise ValueError("probes: at least one probe is needed")
+        ordered = tuple(sorted(((n, float(x)) for n, x in self.entries),
+                               key=lambda e: (-e[1], e[0])))
+        object.__setattr__(self, "entries", ordered)
+
+    def __getattr__(self, attr):
+        # probes.G_mm etc., as before the list
+        if attr.endswith("_mm"):
+            for name, x in self.__dict__.get("entries", ()):
+                if f"{name}_mm" == attr:
+                    return x
+        raise AttributeError(f"no probe {attr[:-3] if attr.endswith('_mm') else attr!r}")
 
     def positions(self):
-        """All probes as {name: mm}."""
-        return {f.name[:-3]: getattr(self, f.name) for f in fields(self)}
+        """All probes as {name: mm}, from the top down."""
+        return dict(self.entries)
+
+    @property
+    def top_mm(self) -> float:
+        """Position of the highest probe (the incident shock starts above it)."""
+        return max(x for _, x in self.entries)
+
+    def to_dict(self) -> dict:
+        """``{NAME_mm: position}`` (the config's form)."""
+        return {f"{name}_mm": x for name, x in self.entries}
+
+    @classmethod
+    def from_value(cls, value) -> "Probes":
+        """From ``{NAME_mm: mm}`` or a list of ``[name, mm]`` / ``{name:, x_mm:}``; None: defaults."""
+        if value is None:
+            return cls()
+        if isinstance(value, Probes):
+            return value
+        entries = []
+        if isinstance(value, dict):
+            for key, x in value.items():
+                if not (isinstance(key, str) and key.endswith("_mm")):
+                    raise ValueError(f"unknown key {key!r} in 'probes'; probes are NAME_mm: "
+                                     "position (e.g. G_mm: 160)")
+                if x is not None:       # None removes a probe
+                    entries.append((key[:-3], x))
+        elif isinstance(value, (list, tuple)):
+            for item in value:
+                if isinstance(item, dict) and set(item) == {"name", "x_mm"}:
+                    entries.append((item["name"], item["x_mm"]))
+                elif isinstance(item, (list, tuple)) and len(item) == 2:
+                    entries.append((item[0], item[1]))
+                else:
+                    raise ValueError(f"probes: entry {item!r} is not [name, mm] or "
+                                     "{name: ..., x_mm: ...}")
+        else:
+            raise ValueError(f"probes: {value!r} is neither a mapping NAME_mm: mm nor a list")
+        return cls(tuple(entries))
 
 
 EQUATIONS = ("euler", "filtration")
@@ -216,6 +337,60 @@ class Output:
         _check_range("output.field_x_max_mm", self.field_x_max_mm, 1.0, 1.0e5, unit="mm")
 
 
+@dataclass(frozen=True)
+class Gas:
+    """The test gas: a named preset (:data:`shockbed.gas.GAS_PRESETS`), any constant overridable.
+
+    ``preset`` is one of air (the default: the paper's constants), nitrogen,
+    argon, helium, co2.  ``gamma``, ``R`` (J/(kg K)), ``viscosity_law``
+    (``power``: mu_ref (T/T_ref)^mu_exponent; ``sutherland``: mu_ref
+    (T/T_ref)^1.5 (T_ref + S)/(T + S)), ``mu_ref`` (Pa s), ``T_ref`` (K),
+    ``mu_exponent``, ``sutherland_S`` (K) and ``k`` (W/(m K), constant)
+    default (None) to the preset's.  They enter the normal-shock relations, the
+    Euler equations, the Ergun drag (viscosity) and the heat exchange (c_p,
+    k and the Prandtl number c_p mu(T)/k).
+    """
+
+    preset: str = "air"
+    gamma: float | None = None
+    R: float | None = None
+    viscosity_law: str | None = None
+    mu_ref: float | None = None
+    T_ref: float | None = None
+    mu_exponent: float | None = None
+    sutherland_S: float | None = None
+    k: float | None = None
+
+    def __post_init__(self):
+        _check_choice("gas.preset", self.preset, _gas.GAS_PRESETS)
+        if self.gamma is not None:
+            _check_range("gas.gamma", self.gamma, 1.0, 3.0, lo_open=True)
+        if self.R is not None:
+            _check_range("gas.R", self.R, 1.0, 1.0e5, unit="J/(kg K)")
+        if self.viscosity_law is not None:
+            _check_choice("gas.viscosity_law", self.viscosity_law, _gas.VISCOSITY_LAWS)
+        if self.mu_ref is not None:
+            _check_range("gas.mu_ref", self.mu_ref, 0.0, 1.0, lo_open=True, unit="Pa s")
+        if self.T_ref is not None:
+            _check_range("gas.T_ref", self.T_ref, 1.0, 1.0e4, unit="K")
+        if self.mu_exponent is not None:
+            _check_range("gas.mu_exponent", self.mu_exponent, 0.0, 2.0)
+        if self.sutherland_S is not None:
+            _check_range("gas.sutherland_S", self.sutherland_S, 0.0, 1.0e4, unit="K")
+        if self.k is not None:
+            _check_range("gas.k", self.k, 0.0, 100.0, lo_open=True, unit="W/(m K)")
+
+    @property
+    def props(self) -> "_gas.GasProperties":
+        """The resolved gas: the preset with every field set here replacing its value."""
+        base = _gas.GAS_PRESETS[self.preset]
+        changes = {f.name: getattr(self, f.name) for f in fields(self)
+                   if f.name != "preset" and getattr(self, f.name) is not None}
+        if not changes:
+            return base
+        return dataclasses.replace(base, name=f"{base.name} (modified)", **changes)
+
+
 TUBES = ("column", "shock_tube")
 
 
@@ -232,6 +407,8 @@ class Geometry:
     driver of ``driver_mm`` closed at its end; the driver holds the same gas at
     T1 and the pressure ratio ``diaphragm_ratio`` (None: the ideal shock-tube
     relation for ``ms``, :func:`shockbed.gas.diaphragm_pressure_ratio`).
+    ``test_section_mm`` is the length of the test section that holds the
+    layer: the layer depth may not exceed it (the paper's: 140 mm).
     """
 
     column_mm: float = 1200.0
@@ -240,6 +417,7 @@ class Geometry:
     channel_mm: float = 1500.0
     driver_mm: float = 800.0
     diaphragm_ratio: float | None = None
+    test_section_mm: float = MAX_DEPTH_MM
 
     def __post_init__(self):
         _check_range("geometry.column_mm", self.column_mm, 10.0, 1.0e5, unit="mm")
@@ -250,10 +428,11 @@ class Geometry:
         if self.diaphragm_ratio is not None:
             _check_range("geometry.diaphragm_ratio", self.diaphragm_ratio, 1.0, 1.0e4,
                          lo_open=True)
+        _check_range("geometry.test_section_mm", self.test_section_mm, 1.0, 1.0e4, unit="mm")
 
 
 _SECTIONS = {"layer": Layer, "ambient": Ambient, "probes": Probes, "model": Model,
-             "numerics": Numerics, "output": Output, "geometry": Geometry}
+             "numerics": Numerics, "output": Output, "geometry": Geometry, "gas": Gas}
 
 
 @dataclass(frozen=True)
@@ -268,27 +447,44 @@ class Scene:
     numerics: Numerics = field(default_factory=Numerics)
     output: Output = field(default_factory=Output)
     geometry: Geometry = field(default_factory=Geometry)
+    gas: Gas = field(default_factory=Gas)
 
     def __post_init__(self):
         _check_range("ms", self.ms, 1.0, 5.0, lo_open=True)
         depth = self.layer.depth_mm
-        if self.probes.G_mm <= depth:
-            raise ValueError(f"probes.G_mm = {self.probes.G_mm} must lie above the layer "
-                             f"(> layer.depth_mm = {depth}); G is the side-wall probe ahead of the layer")
-        if self.probes.T4_mm > depth:
-            raise ValueError(f"probes.T4_mm = {self.probes.T4_mm} lies deeper than the layer "
-                             f"allows: it must be within [0, {depth}] mm (T4 is the end-wall probe)")
         geo = self.geometry
+        if depth > geo.test_section_mm:
+            raise ValueError(f"layer.depth_mm = {depth} is longer than the test section "
+                             f"(geometry.test_section_mm = {geo.test_section_mm} mm): allowed "
+                             f"(0, {geo.test_section_mm}] mm")
+        pos = self.probes.positions()
+        if "G" in pos and pos["G"] <= depth:
+            raise ValueError(f"probes.G_mm = {pos['G']} must lie above the layer "
+                             f"(> layer.depth_mm = {depth}); G is the side-wall probe ahead of the layer")
+        if "T4" in pos and pos["T4"] > depth:
+            raise ValueError(f"probes.T4_mm = {pos['T4']} lies deeper than the layer "
+                             f"allows: it must be within [0, {depth}] mm (T4 is the end-wall probe)")
+        if self.model.equations == "filtration" and self.gas.props != _gas.AIR:
+            raise ValueError(f"model.equations = 'filtration' is written for air only "
+                             f"(gas.preset = {self.gas.preset!r}): use model.equations = 'euler'")
+        top_probe = self.probes.top_mm
         if geo.tube == "shock_tube":
-            if self.probes.G_mm >= geo.channel_mm - 5.0:
-                raise ValueError(f"probes.G_mm = {self.probes.G_mm} must lie inside the "
-                                 f"channel (geometry.channel_mm = {geo.channel_mm})")
+            if top_probe >= geo.channel_mm - 5.0:
+                name = max(pos, key=pos.get)
+                raise ValueError(f"probes.{name}_mm = {top_probe} must lie inside the "
+                                 f"channel (geometry.channel_mm = {geo.channel_mm}, "
+                                 f"domain [0, {geo.channel_mm - 5.0}] mm for probes)")
             if self.model.equations != "euler":
                 raise ValueError("geometry.tube = 'shock_tube' needs model.equations = 'euler' "
                                  "(the filtration level has no gas column)")
         else:
             top = depth + geo.column_mm
-            start = self.probes.G_mm + geo.shock_offset_mm
+            for name, x in pos.items():
+                if x > top:
+                    raise ValueError(f"probes.{name}_mm = {x} lies outside the domain [0, {top}] "
+                                     f"mm (layer.depth_mm = {depth} + geometry.column_mm = "
+                                     f"{geo.column_mm})")
+            start = max(top_probe, depth) + geo.shock_offset_mm
             if start >= top - 5.0:
                 raise ValueError(f"the incident shock starts at {start} mm, beyond the domain "
                                  f"(0, {top}] mm: raise geometry.column_mm above "
@@ -301,7 +497,9 @@ class Scene:
         data = dict(data or {})
         kwargs = {}
         for key, value in data.items():
-            if key in _SECTIONS:
+            if key == "probes":
+                kwargs[key] = Probes.from_value(value)
+            elif key in _SECTIONS:
                 section = _SECTIONS[key]
                 valid = {f.name for f in fields(section)}
                 unknown = set(value or {}) - valid
@@ -316,7 +514,9 @@ class Scene:
 
     def to_dict(self) -> dict:
         """Nested dict of every field (the inverse of :meth:`from_dict`)."""
-        return dataclasses.asdict(self)
+        out = dataclasses.asdict(self)
+        out["probes"] = self.probes.to_dict()
+        return out
 
     def to_json(self) -> str:
         """The full scene as JSON (stored as provenance in every output file)."""
@@ -337,6 +537,12 @@ class Scene:
                 raise ValueError(f"unknown key {key!r}; use 'ms' or SECTION.FIELD with SECTION in "
                                  f"{sorted(_SECTIONS)}")
             section, name = parts
+            if section == "probes":
+                if not name.endswith("_mm"):
+                    raise ValueError(f"unknown key {key!r}; probes are set as probes.NAME_mm "
+                                     f"(e.g. probes.G_mm); current: {sorted(data['probes'])}")
+                data["probes"][name] = _convert(key, value, "float | None")
+                continue
             types = {f.name: f.type for f in fields(_SECTIONS[section])}
             if name not in types:
                 raise ValueError(f"unknown key {key!r}; valid fields of '{section}': {sorted(types)}")

@@ -53,8 +53,13 @@ def domain(scene: Scene):
         diaphragm = int(round(geo.channel_mm * 1e-3 / dx))
         return dx, diaphragm + int(round(geo.driver_mm * 1e-3 / dx)), n_layer, diaphragm
     n = n_layer + int(round(geo.column_mm * 1e-3 / dx))
-    shock_face = int(round((scene.probes.G_mm + geo.shock_offset_mm) * 1e-3 / dx))
+    shock_face = int(round((_shock_start_mm(scene)) * 1e-3 / dx))
     return dx, n, n_layer, shock_face
+
+
+def _shock_start_mm(scene: Scene) -> float:
+    """Where the incident shock starts: ``shock_offset_mm`` above the highest probe (G)."""
+    return max(scene.probes.top_mm, scene.layer.depth_mm) + scene.geometry.shock_offset_mm
 
 
 def driver_ratio(scene: Scene) -> float:
@@ -62,7 +67,7 @@ def driver_ratio(scene: Scene) -> float:
     geo = scene.geometry
     if geo.diaphragm_ratio is not None:
         return float(geo.diaphragm_ratio)
-    return gas.diaphragm_pressure_ratio(scene.ms, scene.ambient.T1)
+    return gas.diaphragm_pressure_ratio(scene.ms, scene.ambient.T1, gamma=scene.gas.props.gamma)
 
 
 def probe_layout(scene: Scene, dx: float, n_layer: int, n: int):
@@ -92,10 +97,12 @@ def probe_layout(scene: Scene, dx: float, n_layer: int, n: int):
 def first_sample(scene: Scene, dx: float, n_layer: int, sample_dt: float) -> float:
     """Index (float) of the first sample on the grid k * sample_dt (t = 0 at the surface).
 
-    The traces start when the incident shock is ``shock_offset_mm`` above G.
+    The traces start when the incident shock is ``shock_offset_mm`` above the
+    highest probe (G in the paper's layout).
     """
-    wave_speed = scene.ms * float(gas.sound_speed(scene.ambient.T1))
-    start = (scene.probes.G_mm + scene.geometry.shock_offset_mm) * 1e-3 - n_layer * dx
+    g = scene.gas.props
+    wave_speed = scene.ms * float(gas.sound_speed(scene.ambient.T1, g.gamma, g.R))
+    start = _shock_start_mm(scene) * 1e-3 - n_layer * dx
     if scene.geometry.tube == "column":
         _, _, _, shock_face = domain(scene)
         start = shock_face * dx - n_layer * dx
@@ -105,9 +112,9 @@ def first_sample(scene: Scene, dx: float, n_layer: int, sample_dt: float) -> flo
 def base_attrs(scene: Scene) -> dict:
     """Attributes every run file carries, whatever the model level."""
     material, d_mm, eps, _ = scene.layer.props
-    amb = scene.ambient
-    state2 = gas.normal_shock(scene.ms, amb.p1, amb.T1)
-    state5, _, _ = gas.reflected_shock(scene.ms, amb.p1, amb.T1)
+    amb, g = scene.ambient, scene.gas.props
+    state2 = gas.normal_shock(scene.ms, amb.p1, amb.T1, g.gamma, g.R)
+    state5, _, _ = gas.reflected_shock(scene.ms, amb.p1, amb.T1, g.gamma, g.R)
     return {
         "title": f"shockbed: Ms = {scene.ms:g} shock on a {material.id} layer of "
                  f"{scene.layer.depth_mm:g} mm",
@@ -117,6 +124,7 @@ def base_attrs(scene: Scene) -> dict:
         "ms": float(scene.ms), "p1": float(amb.p1), "T1": float(amb.T1),
         "p2": float(state2.p), "p5": float(state5.p),
         "model_equations": scene.model.equations, "tube": scene.geometry.tube,
+        "gas": g.name, "gamma": float(g.gamma), "R_gas": float(g.R),
         "shockbed_version": __version__, "scene": scene.to_json(), "assumptions": ASSUMPTIONS,
     }
 
@@ -144,14 +152,14 @@ def probe_dataset(names, xs, time, samples, attrs, field=None) -> xr.Dataset:
 
 def _initial_state(scene: Scene, dx: float, n: int, n_layer: int, face: int):
     """Initial rho, u, p, the time the ideal shock reaches the surface, right BC, extras."""
-    amb = scene.ambient
-    rho1 = amb.p1 / (gas.R_AIR * amb.T1)
-    wave_speed = scene.ms * float(gas.sound_speed(amb.T1))
+    amb, g = scene.ambient, scene.gas.props
+    rho1 = amb.p1 / (g.R * amb.T1)
+    wave_speed = scene.ms * float(gas.sound_speed(amb.T1, g.gamma, g.R))
     right = np.arange(n) >= face
     if scene.geometry.tube == "shock_tube":
         ratio = driver_ratio(scene)
         p4 = ratio * amb.p1
-        rho = np.where(right, p4 / (gas.R_AIR * amb.T1), rho1)
+        rho = np.where(right, p4 / (g.R * amb.T1), rho1)
         p = np.where(right, p4, amb.p1)
         t_hit = (face - n_layer) * dx / wave_speed
         extra = {"p4": float(p4), "diaphragm_ratio": float(ratio),
@@ -160,7 +168,7 @@ def _initial_state(scene: Scene, dx: float, n: int, n_layer: int, face: int):
                  "channel_mm": float(scene.geometry.channel_mm),
                  "driver_mm": float(scene.geometry.driver_mm)}
         return rho, np.zeros(n), p, t_hit, "wall", extra
-    state2 = gas.normal_shock(scene.ms, amb.p1, amb.T1)
+    state2 = gas.normal_shock(scene.ms, amb.p1, amb.T1, g.gamma, g.R)
     rho = np.where(right, state2.rho, rho1)
     u = np.where(right, -state2.u, 0.0)
     p = np.where(right, state2.p, amb.p1)
@@ -210,7 +218,8 @@ def simulate(scene: Scene, progress=None) -> xr.Dataset:
     result = run(rho, u, p, dx, t_hit + out.t_end_ms * 1e-3, porous=porous, solid_T=amb.T1,
                  model=scene.model, numerics=scene.numerics,
                  bc_left="wall", bc_right=bc_right,
-                 probe_cells=cells, probe_weights=weights,
+                 probe_cells=cells, probe_weights=weights, gamma=scene.gas.props.gamma,
+                 r_gas=scene.gas.props.R, transport=scene.gas.props,
                  sample_t0=t_hit + first * sample_dt, sample_dt=sample_dt, **field_kw)
 
     time = (first + np.arange(result.samples.shape[2])) * sample_dt

@@ -50,7 +50,7 @@ def _rel(path):
 # (their scene reaches them through params); post-processing depends on its own
 # modules and on pipeline.py, which calls them.
 PKG = Path(shockbed.__file__).resolve().parent
-_POST = {"metrics.py", "claims.py", "pipeline.py", "cli.py", "bench.py"}
+_POST = {"metrics.py", "claims.py", "pipeline.py", "cli.py", "bench.py", "experiment.py", "traces.py"}
 SIM_CODE = sorted(_rel(str(p)) for p in PKG.rglob("*.py")
                   if not {"figures", "studies"} & set(p.relative_to(PKG).parts)
                   and p.name not in _POST)
@@ -62,7 +62,8 @@ METRICS_CODE = [_rel(str(PKG / "metrics.py")), _PIPELINE]
 CLAIMS_CODE = [_rel(str(PKG / "claims.py")), _PIPELINE]
 FIGURE_CODE = sorted(_rel(str(p)) for p in (PKG / "figures").glob("*.py")) + METRICS_CODE
 MODEL_FIGURE_CODE = [_rel(str(PKG / "studies" / n)) for n in ("hierarchy.py", "uncertainty.py")]
-TABLE1 = _rel(str(pipeline.table1_path()))
+# the materials file the runs read: Table 1, or the config's scene.layer.materials_file
+TABLE1 = (config["scene"].get("layer") or {}).get("materials_file") or _rel(str(pipeline.table1_path()))
 DIGITISED_DIR = "data/digitised"
 DIGITISED = sorted(str(p) for p in Path(DIGITISED_DIR).glob("*.csv")) + \
     sorted(str(p) for p in Path(DIGITISED_DIR).glob("*.json"))

@@ -39,14 +39,36 @@ $defs:
           p1: {type: number, minimum: 1.0e+3, maximum: 1.0e+7, description: Pa}
           T1: {type: number, minimum: 150, maximum: 1000, description: K}
       probes:
+        description: >
+          NAME_mm: position in mm from the end-wall, one entry per probe (the paper's five:
+          G, T1, T2, T3, T4); the list is exactly the probes given
+        type: object
+        minProperties: 1
+        additionalProperties: false
+        patternProperties:
+          "^[A-Za-z][A-Za-z0-9]*_mm$": {type: number, minimum: 0, maximum: 1.0e+5}
+      layer:
+        description: >
+          only the materials file here (material and depth are set per run): a CSV in
+          Table 1's format whose ids replace Table 1's
         type: object
         additionalProperties: false
         properties:
-          G_mm: {type: number, minimum: 0, maximum: 2000}
-          T1_mm: {type: number, minimum: 0, maximum: 2000}
-          T2_mm: {type: number, minimum: 0, maximum: 2000}
-          T3_mm: {type: number, minimum: 0, maximum: 2000}
-          T4_mm: {type: number, minimum: 0, maximum: 2000}
+          materials_file: {type: [string, "null"]}
+      gas:
+        description: the test gas, a preset of shockbed.gas.GAS_PRESETS with any constant overridden
+        type: object
+        additionalProperties: false
+        properties:
+          preset: {type: string, enum: [air, argon, co2, helium, nitrogen]}
+          gamma: {type: [number, "null"], exclusiveMinimum: 1, maximum: 3}
+          R: {type: [number, "null"], minimum: 1, maximum: 1.0e+5, description: J/(kg K)}
+          viscosity_law: {type: string, enum: [power, sutherland]}
+          mu_ref: {type: [number, "null"], exclusiveMinimum: 0, maximum: 1, description: Pa s}
+          T_ref: {type: [number, "null"], minimum: 1, maximum: 1.0e+4, description: K}
+          mu_exponent: {type: [number, "null"], minimum: 0, maximum: 2}
+          sutherland_S: {type: [number, "null"], minimum: 0, maximum: 1.0e+4, description: K}
+          k: {type: [number, "null"], exclusiveMinimum: 0, maximum: 100, description: W/(m K)}
       model:
         type: object
         additionalProperties: false
@@ -91,6 +113,7 @@ $defs:
           channel_mm: {type: number, minimum: 10, maximum: 1.0e+5}
           driver_mm: {type: number, minimum: 10, maximum: 1.0e+5}
           diaphragm_ratio: {type: [number, "null"], exclusiveMinimum: 1, maximum: 1.0e+4}
+          test_section_mm: {type: number, minimum: 1, maximum: 1.0e+4, description: "mm, bounds the layer depth"}
 
   permeability_sweep:
     description: figure 3 / claim R1, log-spaced Carman-Kozeny f of synthetic layers
@@ -365,6 +388,11 @@ required: [materials, depths_mm, scene, permeability_sweep, field_runs, porosity
 properties:
   materials: {$ref: "#/$defs/materials"}
   depths_mm: {$ref: "#/$defs/depths"}
+  experiment:
+    description: >
+      path of an experiment file (config/experiments/*.yaml) for rule `experiment`;
+      given on the command line: --config experiment=PATH
+    type: string
   scene:
     allOf:
       - {$ref: "#/$defs/scene"}
