@@ -4,6 +4,7 @@ The one entry point. Targets:
   all            every production output under results/ (the default)
   smoke          the same on a coarse grid under results/smoke/ (CI; 1-2 min on 2 cores)
   fig02 .. fig13 one production figure and only what it needs
+  experiment     one's own experiment: --config experiment=config/experiments/NAME.yaml
   any file, e.g. results/runs/N2_L037.nc (one simulation at an integer depth in mm)
 """
 
@@ -24,6 +25,7 @@ include: "workflow/rules/metrics.smk"
 include: "workflow/rules/figures.smk"
 include: "workflow/rules/studies_numerics.smk"
 include: "workflow/rules/studies_model.smk"
+include: "workflow/rules/experiment.smk"
 
 
 rule all:

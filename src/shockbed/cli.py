@@ -21,6 +21,8 @@ def _parse_sets(items):
 def build_scene(args) -> Scene:
     """Scene from the ``run`` options: named flags first, then every ``--set``."""
     overrides = {"layer.material": args.material, "layer.depth_mm": args.depth_mm}
+    if args.materials is not None:
+        overrides["layer.materials_file"] = args.materials
     if args.cells_per_mm is not None:
         overrides["numerics.cells_per_mm"] = args.cells_per_mm
     if args.t_end_ms is not None:
@@ -73,8 +75,14 @@ def main(argv=None):
     sub = parser.add_subparsers(dest="command", required=True)
 
     run = sub.add_parser("run", help="simulate one material and depth, write a netCDF file")
-    run.add_argument("--material", required=True, help="Table 1 code: N1 .. N5")
-    run.add_argument("--depth-mm", required=True, type=float, help="layer depth L in mm (0, 140]")
+    run.add_argument("--material", required=True,
+                     help="Table 1 code N1 .. N5, a code of --materials FILE, or custom "
+                          "(then --set layer.d_mm=, layer.rho_p_g_cm3=, layer.eps= or "
+                          "layer.rho_c_g_cm3=, layer.solid_cp=)")
+    run.add_argument("--materials", metavar="FILE",
+                     help="materials CSV in Table 1's format (data/table1.csv) to take --material from")
+    run.add_argument("--depth-mm", required=True, type=float,
+                     help="layer depth L in mm, up to geometry.test_section_mm (default 140)")
     run.add_argument("--out", required=True, help="output netCDF path")
     run.add_argument("--cells-per-mm", type=float, help="grid resolution (default 4)")
     run.add_argument("--t-end-ms", type=float, help="end time after the shock reaches the layer")

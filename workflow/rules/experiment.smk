@@ -1,0 +1,77 @@
+# One's own experiment (issue 12): `snakemake -j2 --config experiment=PATH experiment`.
+# The experiment file and every trace file it names are checked here, at parse time, so a
+# bad file fails with one line before any job runs (shockbed.experiment.load).
+from shockbed import experiment as exp_mod
+
+EXPERIMENT = None
+if config.get("experiment"):
+    try:
+        EXPERIMENT = exp_mod.load(config["experiment"])
+    except ValueError as err:
+        raise WorkflowError(str(err))
+
+EXPERIMENT_CODE = [_rel(str(PKG / n)) for n in ("experiment.py", "traces.py", "metrics.py")] + \
+    [_rel(str(PKG / "figures" / "experiment.py"))]
+
+
+def _experiment():
+    if EXPERIMENT is None:
+        raise WorkflowError("rule experiment needs an experiment file: "
+                            "snakemake -j2 --config experiment=PATH experiment "
+                            "(e.g. config/experiments/glass_nitrogen.yaml)")
+    return EXPERIMENT
+
+
+def experiment_outputs(wildcards=None):
+    """The report files of the configured experiment."""
+    out = _experiment().outputs()
+    return [out["scores"], out["metrics"], *out["figures"]]
+
+
+if EXPERIMENT is not None:
+
+    rule experiment_run:
+        """One shot of the experiment: its scene in params (JSON), a run file."""
+        input:
+            code=SIM_CODE,
+            experiment=config["experiment"],
+            table1=TABLE1,
+        output:
+            f"{EXPERIMENT.output_dir}/runs/{{shot}}.nc",
+        log:
+            f"{EXPERIMENT.output_dir}/logs/{{shot}}.log",
+        params:
+            scene=lambda wildcards: EXPERIMENT.scene_json(wildcards.shot),
+        threads: 1
+        resources:
+            runtime=30,
+            mem_mb=1000,
+        conda:
+            "../envs/shockbed.yaml"
+        script:
+            "../scripts/simulate.py"
+
+    rule experiment_report:
+        """Measured over computed per probe, metrics of both, the score table."""
+        input:
+            runs=[EXPERIMENT.run_path(s.id) for s in EXPERIMENT.shots],
+            traces=EXPERIMENT.trace_files(),
+            experiment=config["experiment"],
+            code=EXPERIMENT_CODE,
+        output:
+            scores=EXPERIMENT.outputs()["scores"],
+            metrics=EXPERIMENT.outputs()["metrics"],
+            figures=EXPERIMENT.outputs()["figures"],
+        log:
+            f"{EXPERIMENT.output_dir}/logs/report.log",
+        conda:
+            "../envs/shockbed.yaml"
+        script:
+            "../scripts/experiment.py"
+
+
+rule experiment:
+    """The experiment of --config experiment=PATH: its runs, figures, metrics and scores."""
+    input:
+        experiment_outputs,
+    localrule: True
