@@ -1,7 +1,7 @@
 # Example experiment: a 250 mm bed of 2 mm glass beads in nitrogen, hit by an Ms = 1.5 shock.
 # NOT an experiment of the paper, and there is NO measured data: the shot lists no trace
 # files (none may be invented). Add your own recorded traces (format: shockbed.traces) under
-# `traces:` of a shot. Run: snakemake -j2 --config experiment=config/experiments/glass_nitrogen.yaml experiment
+# `traces:` of a shot. Run: snakemake -j2 experiment --config experiment=config/experiments/glass_nitrogen.yaml
 name: glass_nitrogen
 description: >
   2 mm soda-lime glass beads, 250 mm bed in a 300 mm test section, nitrogen at 1 bar and

@@ -210,3 +210,33 @@ def level_sweep_json(wildcards):
     base = pipeline.sweep_scene(cfg(wildcards), int(wildcards.index))
     over = study_hier.all_levels(cfg(wildcards))[wildcards.level]
     return pipeline.scene_json(SceneClass.from_dict(base).with_overrides(over).to_dict())
+
+
+# ---- one's own experiment (issue 12, rules in experiment.smk): the file of
+# --config experiment=PATH and every trace file it names are checked here, at parse time,
+# so a bad file fails with one line before any job runs (shockbed.experiment.load).
+from shockbed import experiment as exp_mod
+
+EXPERIMENT = None
+if config.get("experiment"):
+    try:
+        EXPERIMENT = exp_mod.load(config["experiment"])
+    except ValueError as err:
+        raise WorkflowError(str(err))
+
+EXPERIMENT_CODE = [_rel(str(PKG / n)) for n in ("experiment.py", "traces.py", "metrics.py")] + \
+    [_rel(str(PKG / "figures" / "experiment.py"))]
+
+
+def _experiment():
+    if EXPERIMENT is None:
+        raise WorkflowError("target experiment needs an experiment file: "
+                            "snakemake -j2 experiment --config experiment=PATH "
+                            "(e.g. config/experiments/glass_nitrogen.yaml)")
+    return EXPERIMENT
+
+
+def experiment_outputs(wildcards=None):
+    """The report files of the configured experiment."""
+    out = _experiment().outputs()
+    return [out["scores"], out["metrics"], *out["figures"]]

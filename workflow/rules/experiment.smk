@@ -1,33 +1,6 @@
-# One's own experiment (issue 12): `snakemake -j2 --config experiment=PATH experiment`.
-# The experiment file and every trace file it names are checked here, at parse time, so a
+# One's own experiment (issue 12): `snakemake -j2 experiment --config experiment=PATH`.
+# The experiment file is loaded and checked in common.smk (EXPERIMENT), at parse time, so a
 # bad file fails with one line before any job runs (shockbed.experiment.load).
-from shockbed import experiment as exp_mod
-
-EXPERIMENT = None
-if config.get("experiment"):
-    try:
-        EXPERIMENT = exp_mod.load(config["experiment"])
-    except ValueError as err:
-        raise WorkflowError(str(err))
-
-EXPERIMENT_CODE = [_rel(str(PKG / n)) for n in ("experiment.py", "traces.py", "metrics.py")] + \
-    [_rel(str(PKG / "figures" / "experiment.py"))]
-
-
-def _experiment():
-    if EXPERIMENT is None:
-        raise WorkflowError("rule experiment needs an experiment file: "
-                            "snakemake -j2 --config experiment=PATH experiment "
-                            "(e.g. config/experiments/glass_nitrogen.yaml)")
-    return EXPERIMENT
-
-
-def experiment_outputs(wildcards=None):
-    """The report files of the configured experiment."""
-    out = _experiment().outputs()
-    return [out["scores"], out["metrics"], *out["figures"]]
-
-
 if EXPERIMENT is not None:
 
     rule experiment_run:
