@@ -1,8 +1,8 @@
 """Run the compiled kernel on any 1D problem: arrays in, arrays out.
 
 This is the layer between the numerical kernels (plain arrays, integer codes)
-and the scenes of the paper.  Verification tests use it directly for Sod,
-closed tubes, rest states and the Darcy limit.
+and the scenes of the paper (:mod:`shockbed.models.euler`).  Verification
+tests use it directly for Sod, closed tubes, rest states and the Darcy limit.
 """
 
 from __future__ import annotations
@@ -13,21 +13,18 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import gas
-from .numerics import stepper
-from .numerics.fluxes import FLUX_CODES
-from .numerics.porosity_jump import INTERFACE_CODES
-from .numerics.reconstruction import LIMITER_CODES
-from .numerics.sources import DRAG_CODES, ENERGY_CODES, HEAT_CODES, NUSSELT_CODES, SOURCE_CODES
-from .numerics.stepper import TIME_CODES
-from .scene import Model, Numerics
+from ... import gas
+from ...numerics import stepper
+from ...numerics.fluxes import FLUX_CODES
+from ...numerics.porosity_jump import INTERFACE_CODES
+from ...numerics.reconstruction import LIMITER_CODES
+from ...numerics.sources import DRAG_CODES, ENERGY_CODES, HEAT_CODES, NUSSELT_CODES, SOURCE_CODES
+from ...numerics.stepper import TIME_CODES
+from ...scene import Model, Numerics
+from ..common import SimulationError
 
 BCS = {"wall": stepper.BC_WALL, "transmissive": stepper.BC_TRANSMISSIVE,
        "reservoir": stepper.BC_RESERVOIR}
-
-
-class SimulationError(RuntimeError):
-    """The run stopped on a state the model cannot continue from."""
 
 
 @dataclass(frozen=True)
@@ -78,22 +75,6 @@ class RunResult:
         return self.rho.size * self.steps / max(self.wall_time_s, 1e-12)
 
 
-def probe_stencil(x, dx, lo, hi):
-    """Left cell and weight interpolating linearly between cell centres at ``x``.
-
-    The pair is kept inside cells ``lo .. hi`` (one region of constant
-    porosity); outside the centres of that range the nearest centre is used.
-    """
-    s = x / dx - 0.5
-    cell = int(np.floor(s))
-    weight = s - cell
-    if cell < lo:
-        return lo, 0.0
-    if cell >= hi:
-        return hi, 0.0
-    return cell, float(weight)
-
-
 # position of t_stop in the arguments of stepper.advance (read from its signature)
 _T_STOP = list(inspect.signature(stepper.advance.py_func).parameters).index("t_stop")
 
@@ -139,7 +120,7 @@ def run(rho, u, p, dx, t_end, *, porous: Porous | None = None, solid_T=None,
         Boundary conditions ("reservoir" only on the right: fixed density and
         pressure given by ``reservoir``).
     probe_cells, probe_weights : sequence
-        Probe stencils from :func:`probe_stencil`.
+        Probe stencils from :func:`shockbed.models.common.probe_stencil`.
     sample_t0, sample_dt : float
         Sample grid of the probes (``sample_dt`` None: no probes sampled).
     field_stride, field_t0, field_dt, field_cells :
