@@ -28,10 +28,11 @@ LAYERS = (
     ("scene", ("shockbed.scene", "shockbed.exact")),
     ("models", ("shockbed.models.*",)),
     ("runs and files", ("shockbed.simulate", "shockbed.metrics", "shockbed.io",
-                        "shockbed.runs", "shockbed.bench", "shockbed.compare")),
+                        "shockbed.runs", "shockbed.bench", "shockbed.compare",
+                        "shockbed.traces")),
     ("claims and figures", ("shockbed.claims", "shockbed.figures.*")),
     ("studies", ("shockbed.studies.*",)),
-    ("pipeline", ("shockbed.pipeline", "shockbed.cli")),
+    ("pipeline", ("shockbed.pipeline", "shockbed.experiment", "shockbed.cli")),
     ("workflow", ("workflow.scripts.*",)),
 )
 

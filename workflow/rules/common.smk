@@ -50,7 +50,8 @@ def _rel(path):
 # (their scene reaches them through params); post-processing depends on its own
 # modules and on pipeline.py, which calls them, and runs.py (run-file paths).
 PKG = Path(shockbed.__file__).resolve().parent
-_POST = {"metrics.py", "claims.py", "pipeline.py", "runs.py", "cli.py", "bench.py"}
+_POST = {"metrics.py", "claims.py", "pipeline.py", "runs.py", "cli.py", "bench.py", "experiment.py",
+         "traces.py", "compare.py"}
 SIM_CODE = sorted(_rel(str(p)) for p in PKG.rglob("*.py")
                   if not {"figures", "studies"} & set(p.relative_to(PKG).parts)
                   and p.name not in _POST)
@@ -62,7 +63,8 @@ METRICS_CODE = [_rel(str(PKG / "metrics.py")), *_PIPELINE]
 CLAIMS_CODE = [_rel(str(PKG / "claims.py")), *_PIPELINE]
 FIGURE_CODE = sorted(_rel(str(p)) for p in (PKG / "figures").glob("*.py")) + METRICS_CODE
 MODEL_FIGURE_CODE = [_rel(str(PKG / "studies" / n)) for n in ("hierarchy.py", "uncertainty.py")]
-TABLE1 = _rel(str(runs.table1_path()))
+# the materials file the runs read: Table 1, or the config's scene.layer.materials_file
+TABLE1 = (config["scene"].get("layer") or {}).get("materials_file") or _rel(str(runs.table1_path()))
 DIGITISED_DIR = "data/digitised"
 DIGITISED = sorted(str(p) for p in Path(DIGITISED_DIR).glob("*.csv")) + \
     sorted(str(p) for p in Path(DIGITISED_DIR).glob("*.json"))
@@ -209,3 +211,33 @@ def level_sweep_json(wildcards):
     base = runs.sweep_scene(cfg(wildcards), int(wildcards.index))
     over = study_hier.all_levels(cfg(wildcards))[wildcards.level]
     return runs.scene_json(SceneClass.from_dict(base).with_overrides(over).to_dict())
+
+
+# ---- one's own experiment (issue 12, rules in experiment.smk): the file of
+# --config experiment=PATH and every trace file it names are checked here, at parse time,
+# so a bad file fails with one line before any job runs (shockbed.experiment.load).
+from shockbed import experiment as exp_mod
+
+EXPERIMENT = None
+if config.get("experiment"):
+    try:
+        EXPERIMENT = exp_mod.load(config["experiment"])
+    except ValueError as err:
+        raise WorkflowError(str(err))
+
+EXPERIMENT_CODE = [_rel(str(PKG / n)) for n in ("experiment.py", "traces.py", "metrics.py")] + \
+    [_rel(str(PKG / "figures" / "experiment.py"))]
+
+
+def _experiment():
+    if EXPERIMENT is None:
+        raise WorkflowError("target experiment needs an experiment file: "
+                            "snakemake -j2 experiment --config experiment=PATH "
+                            "(e.g. config/experiments/glass_nitrogen.yaml)")
+    return EXPERIMENT
+
+
+def experiment_outputs(wildcards=None):
+    """The report files of the configured experiment."""
+    out = _experiment().outputs()
+    return [out["scores"], out["metrics"], *out["figures"]]

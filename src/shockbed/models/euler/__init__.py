@@ -72,7 +72,7 @@ def driver_ratio(scene: Scene) -> float:
     geo = scene.geometry
     if geo.diaphragm_ratio is not None:
         return float(geo.diaphragm_ratio)
-    return gas.diaphragm_pressure_ratio(scene.ms, scene.ambient.T1)
+    return gas.diaphragm_pressure_ratio(scene.ms, scene.ambient.T1, gamma=scene.gas.props.gamma)
 
 
 def probe_layout(scene: Scene, dx: float, n_layer: int, n: int):
@@ -96,14 +96,14 @@ def probe_layout(scene: Scene, dx: float, n_layer: int, n: int):
 
 def _initial_state(scene: Scene, dx: float, n: int, n_layer: int, face: int):
     """Initial rho, u, p, the time the ideal shock reaches the surface, right BC, extras."""
-    amb = scene.ambient
-    rho1 = amb.p1 / (gas.R_AIR * amb.T1)
-    wave_speed = scene.ms * float(gas.sound_speed(amb.T1))
+    amb, g = scene.ambient, scene.gas.props
+    rho1 = amb.p1 / (g.R * amb.T1)
+    wave_speed = scene.ms * float(gas.sound_speed(amb.T1, g.gamma, g.R))
     right = np.arange(n) >= face
     if scene.geometry.tube == "shock_tube":
         ratio = driver_ratio(scene)
         p4 = ratio * amb.p1
-        rho = np.where(right, p4 / (gas.R_AIR * amb.T1), rho1)
+        rho = np.where(right, p4 / (g.R * amb.T1), rho1)
         p = np.where(right, p4, amb.p1)
         t_hit = (face - n_layer) * dx / wave_speed
         extra = {"p4": float(p4), "diaphragm_ratio": float(ratio),
@@ -112,7 +112,7 @@ def _initial_state(scene: Scene, dx: float, n: int, n_layer: int, face: int):
                  "channel_mm": float(scene.geometry.channel_mm),
                  "driver_mm": float(scene.geometry.driver_mm)}
         return rho, np.zeros(n), p, t_hit, "wall", extra
-    state2 = gas.normal_shock(scene.ms, amb.p1, amb.T1)
+    state2 = gas.normal_shock(scene.ms, amb.p1, amb.T1, g.gamma, g.R)
     rho = np.where(right, state2.rho, rho1)
     u = np.where(right, -state2.u, 0.0)
     p = np.where(right, state2.p, amb.p1)
@@ -176,7 +176,8 @@ def solve(setup: Setup, progress=None) -> ProbeRun:
     result = run(*setup.state, dx, t_hit + out.t_end_ms * 1e-3, porous=setup.porous,
                  solid_T=scene.ambient.T1, model=scene.model, numerics=scene.numerics,
                  bc_left="wall", bc_right=setup.bc_right,
-                 probe_cells=cells, probe_weights=weights,
+                 probe_cells=cells, probe_weights=weights, gamma=scene.gas.props.gamma,
+                 r_gas=scene.gas.props.R, transport=scene.gas.props,
                  sample_t0=t_hit + setup.first * sample_dt, sample_dt=sample_dt, **setup.field_kw)
     field = None
     if out.field:
