@@ -85,11 +85,12 @@ def test_wave_speed_message_states_the_range():
 @pytest.mark.parametrize("key,value", [
     ("model.equations", "filtration"), ("model.energy_source", "paper"),
     ("numerics.sources", "explicit"), ("numerics.time_integration", "ssprk2"),
-    ("numerics.interface", "naive")])
+    ("numerics.interface", "naive"), ("layer.eps", 0.3)])
 def test_options_the_deformable_skeleton_does_not_implement_are_refused(key, value):
     overrides = {key: value, "numerics.cfl": 0.5}
     Scene().with_overrides(overrides)                     # valid for the rigid layer
-    with pytest.raises(ValueError, match=rf"{key.replace('.', '[.]')} = '{value}'.*"
+    shown = f"'{value}'" if isinstance(value, str) else f"{value:g}"
+    with pytest.raises(ValueError, match=rf"{key.replace('.', '[.]')} = {shown}.*"
                                          r"model\.skeleton = 'deformable'"):
         Scene().with_overrides({**overrides, "model.skeleton": "deformable"})
 

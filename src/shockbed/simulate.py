@@ -31,9 +31,9 @@ ASSUMPTIONS = (
 def base_attrs(scene: Scene) -> dict:
     """Attributes every run file carries, whatever the model level."""
     material, d_mm, eps, _ = scene.layer.props
-    amb = scene.ambient
-    state2 = gas.normal_shock(scene.ms, amb.p1, amb.T1)
-    state5, _, _ = gas.reflected_shock(scene.ms, amb.p1, amb.T1)
+    amb, g = scene.ambient, scene.gas.props
+    state2 = gas.normal_shock(scene.ms, amb.p1, amb.T1, g.gamma, g.R)
+    state5, _, _ = gas.reflected_shock(scene.ms, amb.p1, amb.T1, g.gamma, g.R)
     return {
         "title": f"shockbed: Ms = {scene.ms:g} shock on a {material.id} layer of "
                  f"{scene.layer.depth_mm:g} mm",
@@ -43,6 +43,7 @@ def base_attrs(scene: Scene) -> dict:
         "ms": float(scene.ms), "p1": float(amb.p1), "T1": float(amb.T1),
         "p2": float(state2.p), "p5": float(state5.p),
         "model_equations": scene.model.equations, "tube": scene.geometry.tube,
+        "gas": g.name, "gamma": float(g.gamma), "R_gas": float(g.R),
         "shockbed_version": __version__, "scene": scene.to_json(), "assumptions": ASSUMPTIONS,
     }
 

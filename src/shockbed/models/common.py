@@ -68,9 +68,15 @@ def layer_grid(scene: Scene) -> tuple[float, int]:
     return scene.layer.depth_mm * 1e-3 / n_layer, n_layer
 
 
+def shock_start_mm(scene: Scene) -> float:
+    """Where the incident shock starts: ``shock_offset_mm`` above the highest probe (G in
+    the paper's layout) or the layer surface, whichever is higher."""
+    return max(scene.probes.top_mm, scene.layer.depth_mm) + scene.geometry.shock_offset_mm
+
+
 def shock_face(scene: Scene, dx: float) -> int:
-    """Face where the incident shock of a column scene starts (``shock_offset_mm`` above G)."""
-    return int(round((scene.probes.G_mm + scene.geometry.shock_offset_mm) * 1e-3 / dx))
+    """Face where the incident shock of a column scene starts (:func:`shock_start_mm`)."""
+    return int(round(shock_start_mm(scene) * 1e-3 / dx))
 
 
 def covered_probes(scene: Scene, depth: float):
@@ -111,11 +117,12 @@ def probe_stencil(x, dx, lo, hi):
 def first_sample(scene: Scene, dx: float, n_layer: int, sample_dt: float) -> float:
     """Index (float) of the first sample on the grid k * sample_dt (t = 0 at the surface).
 
-    The traces start when the incident shock is ``shock_offset_mm`` above G
+    The traces start when the incident shock is at :func:`shock_start_mm`
     (in a column scene: at the face it starts from).
     """
-    wave_speed = scene.ms * float(gas.sound_speed(scene.ambient.T1))
-    start = (scene.probes.G_mm + scene.geometry.shock_offset_mm) * 1e-3 - n_layer * dx
+    g = scene.gas.props
+    wave_speed = scene.ms * float(gas.sound_speed(scene.ambient.T1, g.gamma, g.R))
+    start = shock_start_mm(scene) * 1e-3 - n_layer * dx
     if scene.geometry.tube == "column":
         start = shock_face(scene, dx) * dx - n_layer * dx
     return float(np.ceil(-start / wave_speed / sample_dt - 1e-9))

@@ -31,7 +31,8 @@ from ..numerics.fluxes import FLUX_CODES
 from ..numerics.reconstruction import LIMITER_CODES
 from ..numerics.sources import DRAG_CODES, HEAT_CODES, NUSSELT_CODES
 from ..numerics.stepper import BC_TRANSMISSIVE, BC_WALL
-from ..scene import DEFAULT_SKELETON_WAVE_SPEED, Model, Numerics, Scene, check_deformable
+from ..scene import (DEFAULT_SKELETON_WAVE_SPEED, SKELETON_PHI_MAX, Model, Numerics, Scene,
+                     check_deformable)
 from . import euler
 from .common import ProbeRun, SimulationError, compile_loop
 
@@ -39,10 +40,8 @@ from .common import ProbeRun, SimulationError, compile_loop
 __all__ = ["LEVEL", "READS", "Setup", "build", "solve", "PHI_MAX", "Skeleton",
            "DeformableResult", "initial_conserved", "run"]
 
-PHI_MAX = 0.64
-"""Limit packing of the stress law: random close packing of equal spheres
-(Scott & Kilgour 1969, J. Phys. D 2; Torquato, Truskett & Debenedetti 2000,
-PRL 84: 0.64).  The stress diverges there."""
+#: limit packing of the stress law (random close packing, cited in :mod:`shockbed.scene`)
+PHI_MAX = SKELETON_PHI_MAX
 
 #: grain sub-cycles per gas step allowed in a scene run (a stiffer skeleton shortens the gas step)
 SCENE_MAX_SUB = 64
@@ -163,7 +162,7 @@ def run(rho, u, p, dx, t_end, *, skeleton: Skeleton, solid_v=None, solid_T=None,
         model: Model = Model(), numerics: Numerics = Numerics(), bc_right="transmissive",
         probe_cells=(), probe_weights=(), sample_t0=0.0, sample_dt=None,
         field_stride=0, field_t0=0.0, field_dt=None, field_cells=None, max_steps=10_000_000,
-        max_sub=64, gamma=gas.GAMMA, r_gas=gas.R_AIR, skip_uniform=True):
+        max_sub=64, gamma=gas.GAMMA, r_gas=gas.R_AIR, skip_uniform=True, transport=gas.AIR):
     """Advance gas and grains to ``t_end`` with the compiled loop.
 
     Parameters
@@ -189,6 +188,9 @@ def run(rho, u, p, dx, t_end, *, skeleton: Skeleton, solid_v=None, solid_T=None,
         Safety limits: steps, grain sub-cycles per gas step.
     skip_uniform : bool
         Leave the undisturbed far gas out of the update (exact).
+    transport : shockbed.gas.GasProperties
+        The gas's viscosity law and conductivity (default air); ``gamma`` and
+        ``r_gas`` are passed on their own.
 
     Returns
     -------
@@ -238,7 +240,8 @@ def run(rho, u, p, dx, t_end, *, skeleton: Skeleton, solid_v=None, solid_T=None,
     impulse = np.zeros(4)
 
     args = [q0, q1, q2, s0, s1, s2, ns, float(dx), float(t_end), float(numerics.cfl),
-            gamma, r_gas, gas.K_AIR, FLUX_CODES[numerics.flux], int(numerics.order),
+            gamma, r_gas, float(transport.k), transport.kernel_viscosity(),
+            FLUX_CODES[numerics.flux], int(numerics.order),
             LIMITER_CODES[numerics.limiter], float(skeleton.d), float(skeleton.rho_p),
             float(skeleton.solid_cp), ref, float(skeleton.phi_max), float(skeleton.wave_speed),
             DRAG_CODES[model.drag], HEAT_CODES[model.heat_exchange], float(model.ergun_A),
@@ -354,7 +357,8 @@ def solve(setup: Setup, progress=None) -> ProbeRun:
               solid_T=scene.ambient.T1, model=scene.model, numerics=scene.numerics,
               bc_right=tube.bc_right, probe_cells=cells, probe_weights=weights,
               sample_t0=t_hit + tube.first * sample_dt, sample_dt=sample_dt,
-              max_sub=SCENE_MAX_SUB, **tube.field_kw)
+              max_sub=SCENE_MAX_SUB, gamma=scene.gas.props.gamma, r_gas=scene.gas.props.R,
+              transport=scene.gas.props, **tube.field_kw)
     field, fields = None, {}
     if out.field:
         field = (res.field_times - t_hit, res.field_x, res.field)

@@ -67,7 +67,7 @@ from .porosity_jump import well_balanced_fluxes
 from .reconstruction import limited_slope
 from .sources import (DRAG_NONE, HEAT_ISOTHERMAL, HEAT_NONE, SOURCES_EXACT, drag_factors,
                       drag_rates, drag_step, equilibrium_temperature, exchange_temperatures,
-                      heat_conductance, log_viscosity)
+                      heat_conductance, log_viscosity_law)
 from .stepper import (BC_TRANSMISSIVE, BC_WALL, NG, STATUS_JUMP_UNSUPPORTED, STATUS_MAX_STEPS,
                       STATUS_NONPHYSICAL, STATUS_OK, _disturbed_extent, _face_states, _fill_ghosts,
                       _fluxes, _primitives, _probe_values)
@@ -381,7 +381,7 @@ def _grain_substep(q2, s0, s1, s2, ph, vs, sg, tps, dph, dvs, dpg, pf, pc, n_sol
 
 @kernel
 def _apply_sources(q0, q1, q2, s0, s1, s2, n_solid, h, d, rho_p, solid_cp, phi0, phi_max,
-                   modulus, drag, heat, ergun_a, ergun_b, gamma, r_gas, k_gas, nusselt):
+                   modulus, drag, heat, ergun_a, ergun_b, gamma, r_gas, k_gas, nusselt, visc):
     """Drag(h/2) heat(h) drag(h/2) in every grain-carrying cell, on w = u - v.
 
     Drag: the gas velocity relaxes towards the grains' (frozen over the
@@ -408,7 +408,7 @@ def _apply_sources(q0, q1, q2, s0, s1, s2, n_solid, h, d, rho_p, solid_cp, phi0,
         u = q1[i] / m_g
         v = s1[i] / m_s
         temp = (q2[i] - 0.5 * s1[i] * v - el - 0.5 * q1[i] * u) / (m_g * cv)
-        log_mu = log_viscosity(temp)
+        log_mu = log_viscosity_law(temp, visc[0], visc[1], visc[2], visc[3], visc[4])
         decay, reach, beta = 1.0, 0.0, 0.0
         if drag != DRAG_NONE:
             alpha, beta = drag_rates(rho, math.exp(log_mu), eps, d, drag, ergun_a, ergun_b)
@@ -452,7 +452,7 @@ def _wall_values(out, p, sg, ph):
 # -- the loop ---------------------------------------------------------------------------------
 
 @kernel
-def advance(q0, q1, q2, s0, s1, s2, n_solid, dx, t_stop, cfl, gamma, r_gas, k_gas,
+def advance(q0, q1, q2, s0, s1, s2, n_solid, dx, t_stop, cfl, gamma, r_gas, k_gas, visc,
             flux, order, limiter, d, rho_p, solid_cp, phi0, phi_max, c_s,
             drag, heat, ergun_a, ergun_b, nusselt, bc_right, max_sub,
             probe_cell, probe_weight, sample_t0, sample_dt, samples, wall_samples,
@@ -475,6 +475,9 @@ def advance(q0, q1, q2, s0, s1, s2, n_solid, dx, t_stop, cfl, gamma, r_gas, k_ga
         Cell size, end time, Courant number of the gas (and of the grains).
     gamma, r_gas, k_gas : float
         Gas properties.
+    visc : tuple
+        Viscosity law (law code, ln mu_ref, T_ref, exponent, Sutherland S), as
+        :meth:`shockbed.gas.GasProperties.kernel_viscosity` gives it.
     flux, order, limiter : int
         Gas flux code (``fluxes``), order 1 or 2, limiter code.
     d, rho_p, solid_cp : float
@@ -641,7 +644,7 @@ def advance(q0, q1, q2, s0, s1, s2, n_solid, dx, t_stop, cfl, gamma, r_gas, k_ga
         if has_sources:
             _apply_sources(q0, q1, q2, s0, s1, s2, n_solid, 0.5 * dt, d, rho_p, solid_cp, phi0,
                            phi_max, modulus, drag, heat, ergun_a, ergun_b, gamma, r_gas, k_gas,
-                           nusselt)
+                           nusselt, visc)
             status, bad, _, _ = _layer_primitives(
                 q0, q1, q2, s0, s1, s2, r, u, p, ph, vs, sg, tps, n_solid, gamma, rho_p,
                 solid_cp, phi0, phi_max, modulus, c_s)
@@ -751,7 +754,7 @@ def advance(q0, q1, q2, s0, s1, s2, n_solid, dx, t_stop, cfl, gamma, r_gas, k_ga
         if has_sources:
             _apply_sources(q0, q1, q2, s0, s1, s2, n_solid, 0.5 * dt, d, rho_p, solid_cp, phi0,
                            phi_max, modulus, drag, heat, ergun_a, ergun_b, gamma, r_gas, k_gas,
-                           nusselt)
+                           nusselt, visc)
         if skipping:
             extent = max(_disturbed_extent(q0, q1, q2, m, far0, far1, far2), n_solid)
         t = t_stop if last else t + dt
