@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from shockbed import gas
-from shockbed.models import SimulationError, deformable
+from shockbed.models import SimulationError, deformable, euler
 from shockbed.models.deformable import PHI_MAX, Skeleton, initial_conserved, run
 from shockbed.numerics import skeleton as sk
 from shockbed.scene import Model, Numerics, Scene
@@ -278,13 +278,9 @@ def _deformable_scene(scene, c_s):
     setup = deformable.build(scene.with_overrides({"model.skeleton": "deformable",
                                                    "model.skeleton_wave_speed": c_s}))
     tube = setup.tube
-    names, cells, weights, _, _ = tube.probes
-    sdt = scene.output.sample_us * 1e-6
     res = run(*tube.state, tube.dx, tube.t_hit + scene.output.t_end_ms * 1e-3,
-              skeleton=setup.skeleton, solid_T=scene.ambient.T1, model=scene.model,
-              numerics=scene.numerics, bc_right=tube.bc_right, probe_cells=cells,
-              probe_weights=weights, sample_t0=tube.t_hit + tube.first * sdt, sample_dt=sdt,
-              max_sub=1000)
+              skeleton=setup.skeleton, max_sub=1000, **euler.run_arguments(tube))
+    names = tube.probes[0]
     return names, res
 
 

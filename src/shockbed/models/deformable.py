@@ -119,6 +119,11 @@ class DeformableResult:
     compile_s: float = 0.0
     extra: dict = field(default_factory=dict)
 
+    @property
+    def cell_updates_per_s(self) -> float:
+        """Throughput of the compiled loop (gas cells per gas step)."""
+        return self.rho.size * self.steps / max(self.wall_time_s, 1e-12)
+
 
 def initial_conserved(rho, u, p, skeleton: Skeleton, solid_v=None, solid_T=None,
                       gamma=gas.GAMMA, r_gas=gas.R_AIR):
@@ -348,27 +353,19 @@ def solve(setup: Setup, progress=None) -> ProbeRun:
     scene, dx, t_hit = tube.scene, tube.dx, tube.t_hit
     out = scene.output
     sample_dt = out.sample_us * 1e-6
-    names, cells, weights, xs, left_out = tube.probes
+    names, _, _, xs, _ = tube.probes
     if progress:
         progress(f"{scene.layer.props[0].id} L={scene.layer.depth_mm:g} mm ({scene.geometry.tube}, "
                  f"deformable skeleton c_s = {skel.wave_speed:g} m/s): {tube.n} cells, "
                  f"dx={dx * 1e3:.4g} mm, to t={out.t_end_ms:g} ms")
     res = run(*tube.state, dx, t_hit + out.t_end_ms * 1e-3, skeleton=skel,
-              solid_T=scene.ambient.T1, model=scene.model, numerics=scene.numerics,
-              bc_right=tube.bc_right, probe_cells=cells, probe_weights=weights,
-              sample_t0=t_hit + tube.first * sample_dt, sample_dt=sample_dt,
-              max_sub=SCENE_MAX_SUB, gamma=scene.gas.props.gamma, r_gas=scene.gas.props.R,
-              transport=scene.gas.props, **tube.field_kw)
+              max_sub=SCENE_MAX_SUB, **euler.run_arguments(tube))
     field, fields = None, {}
     if out.field:
         field = (res.field_times - t_hit, res.field_x, res.field)
         fields = {"porosity_field": res.field_eps}
     attrs = {
-        "cells": int(tube.n), "cells_layer": int(tube.n_layer), "dx": float(dx),
-        "steps": int(res.steps), "wall_time_s": float(res.wall_time_s),
-        "cell_updates_per_s": float(tube.n * res.steps / max(res.wall_time_s, 1e-12)),
-        "jump_choked_steps": int(res.chokes), "compile_s": float(res.compile_s),
-        "probes_not_covered": " ".join(left_out), **tube.extra,
+        **euler.run_attrs(tube, res),
         "model_level": "deformable skeleton, beyond the paper (its section 3.1 model without "
                        "assumptions 9-10)",
         "skeleton": "deformable",

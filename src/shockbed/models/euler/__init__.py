@@ -38,7 +38,7 @@ from ..common import (ProbeRun, covered_probes, first_sample, layer_grid, probe_
 from .solver import Porous, RunResult, run
 
 #: the level's entry points, and the solver of any 1D problem below them
-__all__ = ["LEVEL", "READS", "Setup", "build", "solve", "domain", "Porous", "RunResult", "run"]
+__all__ = ["LEVEL", "READS", "Setup", "build", "solve", "run_arguments", "run_attrs", "domain", "Porous", "RunResult", "run"]
 
 
 # ------------------------------------------------------------------ the level
@@ -168,26 +168,43 @@ def solve(setup: Setup, progress=None) -> ProbeRun:
     scene, dx, t_hit = setup.scene, setup.dx, setup.t_hit
     out = scene.output
     sample_dt = out.sample_us * 1e-6
-    names, cells, weights, xs, left_out = setup.probes
+    names, _, _, xs, _ = setup.probes
     if progress:
         progress(f"{scene.layer.props[0].id} L={scene.layer.depth_mm:g} mm "
                  f"({scene.geometry.tube}): {setup.n} cells, dx={dx * 1e3:.4g} mm, "
                  f"to t={out.t_end_ms:g} ms")
     result = run(*setup.state, dx, t_hit + out.t_end_ms * 1e-3, porous=setup.porous,
-                 solid_T=scene.ambient.T1, model=scene.model, numerics=scene.numerics,
-                 bc_left="wall", bc_right=setup.bc_right,
-                 probe_cells=cells, probe_weights=weights, gamma=scene.gas.props.gamma,
-                 r_gas=scene.gas.props.R, transport=scene.gas.props,
-                 sample_t0=t_hit + setup.first * sample_dt, sample_dt=sample_dt, **setup.field_kw)
+                 bc_left="wall", **run_arguments(setup))
     field = None
     if out.field:
         field = (result.field_times - t_hit, result.field_x, result.field)
-    attrs = {
-        "cells": int(setup.n), "cells_layer": int(setup.n_layer), "dx": float(dx),
+    times = (setup.first + np.arange(result.samples.shape[2])) * sample_dt
+    return ProbeRun(names, xs, times, result.samples, run_attrs(setup, result), field)
+
+
+def run_arguments(setup: Setup) -> dict:
+    """Keyword arguments of a tube's run (gas, options, far boundary, probes, samples, field).
+
+    The same for :func:`~shockbed.models.euler.solver.run` and the deformable
+    level's :func:`~shockbed.models.deformable.run`.
+    """
+    scene = setup.scene
+    sample_dt = scene.output.sample_us * 1e-6
+    _, cells, weights, _, _ = setup.probes
+    g = scene.gas.props
+    return dict(solid_T=scene.ambient.T1, model=scene.model, numerics=scene.numerics,
+                bc_right=setup.bc_right, probe_cells=cells, probe_weights=weights,
+                gamma=g.gamma, r_gas=g.R, transport=g,
+                sample_t0=setup.t_hit + setup.first * sample_dt, sample_dt=sample_dt,
+                **setup.field_kw)
+
+
+def run_attrs(setup: Setup, result) -> dict:
+    """The run file's attributes of a tube's grid, cost and probes (also the deformable level's)."""
+    return {
+        "cells": int(setup.n), "cells_layer": int(setup.n_layer), "dx": float(setup.dx),
         "steps": int(result.steps), "wall_time_s": float(result.wall_time_s),
         "cell_updates_per_s": float(result.cell_updates_per_s),
         "jump_choked_steps": int(result.chokes), "compile_s": float(result.compile_s),
-        "probes_not_covered": " ".join(left_out), **setup.extra,
+        "probes_not_covered": " ".join(setup.probes[4]), **setup.extra,
     }
-    times = (setup.first + np.arange(result.samples.shape[2])) * sample_dt
-    return ProbeRun(names, xs, times, result.samples, attrs, field)
