@@ -102,3 +102,17 @@ def test_compare_reports_each_file_and_ignores_only_the_cost(tmp_path, capsys):
     assert stop.value.code == 1
     assert out[:2] == ["DIFFERENT         metrics/t.csv: columns C_R",
                        "DIFFERENT         runs/a.nc: pressure"]
+
+
+def test_compare_counts_a_stress_column_as_data_not_timing(tmp_path, capsys):
+    """Only named timing columns are ignored: ``wall_stress`` (T5) is a measurement."""
+    from shockbed import cli
+
+    for name, value in (("old", "1.0"), ("new", "2.0")):
+        (tmp_path / name).mkdir()
+        (tmp_path / name / "t.csv").write_text(f"wall_stress_max_Pa,wall_s\n{value},0.1\n")
+    with pytest.raises(SystemExit) as stop:
+        cli.main(["compare", str(tmp_path / "old"), str(tmp_path / "new")])
+    assert stop.value.code == 1
+    assert capsys.readouterr().out.splitlines()[0] == \
+        "DIFFERENT         t.csv: columns wall_stress_max_Pa"

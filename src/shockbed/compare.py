@@ -30,11 +30,12 @@ from .io import DatasetReadError, read_dataset
 
 #: CSV columns and run-file attributes that measure time (or rank by it): they differ
 #: between any two runs
-TIMING_COLUMNS = re.compile(r"^(wall|compile|cost|speedup|repeats|pareto|total_s$"
-                            r"|cell_updates_per_s$)")
+TIMING_COLUMNS = re.compile(r"^(wall_(s|time_s|short_s|tube_s)$|compile|cost|speedup|repeats"
+                            r"|pareto|total_s$|cell_updates_per_s$)")
 
 #: :data:`TIMING_COLUMNS` in words, for the report
-TIMING_TEXT = "wall*, compile*, cost*, speedup*, repeats*, pareto*, total_s, cell_updates_per_s"
+TIMING_TEXT = ("wall_s, wall_time_s, wall_short_s, wall_tube_s, compile*, cost*, speedup*, repeats*, "
+               "pareto*, total_s, cell_updates_per_s")
 
 
 def ignored_attribute(name: str) -> bool:
