@@ -237,11 +237,12 @@ def test_noisy_synthetic_trace(tmp_path, computed):
     m = out["metrics"].set_index(["probe", "side"])
     assert abs(m.loc[("P", "measured"), "C_R"] - m.loc[("P", "computed"), "C_R"]) < 0.02
     assert abs(m.loc[("P", "measured"), "C_E"] - m.loc[("P", "computed"), "C_E"]) < 0.003
-    # the linear section is found on the noisy trace and overlaps the computed one; its
-    # slope is noise-sensitive on this short, curved trace (measured: 17-35 % at 0.5 %
-    # noise, 1-7 % at 0.1 %, five seeds; see the notes), so no bound on it is claimed here
+    # the linear section is found on the noisy trace and overlaps the computed one; the
+    # filtration tangent's slope moves 1.6-2.4 % at this noise (five seeds; the former
+    # longest-line window moved 17-35 %, docs/experiments.md)
     me, co = m.loc[("E", "measured")], m.loc[("E", "computed")]
     assert me["linear_found"] and me["slope_Pa_s"] > 0
+    assert abs(me["slope_Pa_s"] / co["slope_Pa_s"] - 1) < 0.05
     assert me["origin_s"] < co["origin_s"] + co["duration_s"]
     assert me["origin_s"] + me["duration_s"] > co["origin_s"]
 
