@@ -354,10 +354,7 @@ def solve(setup: Setup, progress=None) -> ProbeRun:
     out = scene.output
     sample_dt = out.sample_us * 1e-6
     names, _, _, xs, _ = tube.probes
-    if progress:
-        progress(f"{scene.layer.props[0].id} L={scene.layer.depth_mm:g} mm ({scene.geometry.tube}, "
-                 f"deformable skeleton c_s = {skel.wave_speed:g} m/s): {tube.n} cells, "
-                 f"dx={dx * 1e3:.4g} mm, to t={out.t_end_ms:g} ms")
+    euler.announce(tube, progress, f", deformable skeleton c_s = {skel.wave_speed:g} m/s")
     res = run(*tube.state, dx, t_hit + out.t_end_ms * 1e-3, skeleton=skel,
               max_sub=SCENE_MAX_SUB, **euler.run_arguments(tube))
     field, fields = None, {}

@@ -38,7 +38,7 @@ from ..common import (ProbeRun, covered_probes, first_sample, layer_grid, probe_
 from .solver import Porous, RunResult, run
 
 #: the level's entry points, and the solver of any 1D problem below them
-__all__ = ["LEVEL", "READS", "Setup", "build", "solve", "run_arguments", "run_attrs", "domain", "Porous", "RunResult", "run"]
+__all__ = ["LEVEL", "READS", "Setup", "build", "solve", "announce", "run_arguments", "run_attrs", "domain", "Porous", "RunResult", "run"]
 
 
 # ------------------------------------------------------------------ the level
@@ -169,10 +169,7 @@ def solve(setup: Setup, progress=None) -> ProbeRun:
     out = scene.output
     sample_dt = out.sample_us * 1e-6
     names, _, _, xs, _ = setup.probes
-    if progress:
-        progress(f"{scene.layer.props[0].id} L={scene.layer.depth_mm:g} mm "
-                 f"({scene.geometry.tube}): {setup.n} cells, dx={dx * 1e3:.4g} mm, "
-                 f"to t={out.t_end_ms:g} ms")
+    announce(setup, progress)
     result = run(*setup.state, dx, t_hit + out.t_end_ms * 1e-3, porous=setup.porous,
                  bc_left="wall", **run_arguments(setup))
     field = None
@@ -180,6 +177,15 @@ def solve(setup: Setup, progress=None) -> ProbeRun:
         field = (result.field_times - t_hit, result.field_x, result.field)
     times = (setup.first + np.arange(result.samples.shape[2])) * sample_dt
     return ProbeRun(names, xs, times, result.samples, run_attrs(setup, result), field)
+
+
+def announce(setup: Setup, progress, detail: str = "") -> None:
+    """Tell ``progress`` (if any) what is about to run; ``detail`` joins the tube's name."""
+    if progress:
+        scene = setup.scene
+        progress(f"{scene.layer.props[0].id} L={scene.layer.depth_mm:g} mm "
+                 f"({scene.geometry.tube}{detail}): {setup.n} cells, "
+                 f"dx={setup.dx * 1e3:.4g} mm, to t={scene.output.t_end_ms:g} ms")
 
 
 def run_arguments(setup: Setup) -> dict:
