@@ -14,6 +14,9 @@ algorithm that needs no experimental curve:
 - :func:`min_rise_time` -- the sharpness of the side-wall traces T1-T3 (claim S1).
 - :func:`max_overpressure` and :func:`overpressure_ratio` -- levels reached inside the
   layer during the test time (claims S2 and X1).
+- :func:`skeleton_metrics` -- the deformable level's end-wall stress T5: its maximum and
+  when, the compaction front's arrival at the end-wall against the transmitted wave's,
+  and the late levels of T5 and T4 (claims C1-C4, figures 6 and 9-13 (a)).
 - :func:`run_metrics` / :func:`metrics_table` -- one flat row per run (runs.csv).
 
 Conventions follow ``spec/INTERFACES.md``: absolute pressures in Pa, times in s, t = 0
@@ -37,6 +40,7 @@ __all__ = [
     "min_rise_time",
     "max_overpressure",
     "overpressure_ratio",
+    "skeleton_metrics",
     "run_metrics",
     "metrics_table",
 ]
@@ -46,6 +50,10 @@ QUASI_STEADY_WINDOW = 1e-4
 #: the paper's shock-tube test time (s)
 TEST_TIME = 3e-3
 _MEDIAN_SAMPLES = 5
+#: a wave "arrives" at the end-wall when its rise reaches this fraction of p5 - p1
+ARRIVAL_FRACTION = 0.05
+#: window of the late (settled) end-wall levels of claim C4 (s)
+LATE_WINDOW = (5e-3, 6e-3)
 
 
 # --------------------------------------------------------------------------- helpers
@@ -958,6 +966,63 @@ def overpressure_ratio(
     return float(np.max((pn[keep] - p1) / (pd_[keep] - p1)))
 
 
+def skeleton_metrics(ds: xr.Dataset, test_time: float = TEST_TIME,
+                     arrival_fraction: float = ARRIVAL_FRACTION,
+                     late_window: tuple[float, float] = LATE_WINDOW) -> dict:
+    """End-wall stress metrics of a deformable-skeleton run (empty for a rigid one).
+
+    T5 is ``wall_stress`` (gas pressure plus intergranular stress on the end-wall), T4
+    the gas pressure there, and their difference the intergranular stress at the wall.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A run in the shockbed schema; only runs with a ``wall_stress`` variable count.
+    test_time : float
+        The T5 maximum is taken over 0 <= t <= test_time (s).
+    arrival_fraction : float
+        A wave arrives when its rise first reaches this fraction of p5 - p1: the
+        transmitted wave in T4 - p1, the compaction front in the intergranular stress
+        T5 - T4 (the same scale for both, so the delay compares like with like).
+    late_window : (float, float)
+        Interval (s) of the settled levels; NaN when the record ends before its end.
+
+    Returns
+    -------
+    dict
+        ``T5_max_Pa``, ``T5_max_time_s``, ``T4_arrival_s``, ``compaction_arrival_s``,
+        ``compaction_delay_s`` (compaction minus transmitted arrival; claim C1),
+        ``T5_late_mean_Pa``, ``T4_late_mean_Pa`` (claim C4) and
+        ``skeleton_wave_speed_m_s``; ``{}`` without ``wall_stress``.
+    """
+    if "wall_stress" not in ds.variables or not _has_probe(ds, "T4"):
+        return {}
+    t_all = np.asarray(ds["time"].values, dtype=float)
+    t5_all = np.asarray(ds["wall_stress"].values, dtype=float)
+    p4_all = np.asarray(ds["pressure"].sel(probe="T4").values, dtype=float)
+    keep = np.isfinite(t_all) & np.isfinite(t5_all) & np.isfinite(p4_all)
+    t, t5 = _uniform(t_all[keep], t5_all[keep])
+    _, p4 = _uniform(t_all[keep], p4_all[keep])
+    p1 = _attr(ds, "p1", float(p4[0]))
+    scale = arrival_fraction * (_attr(ds, "p5") - p1)
+    test = (t >= 0.0) & (t <= test_time)
+    k = int(np.argmax(np.where(test, t5, -np.inf))) if test.any() else -1
+    t4_arrival = _first_crossing(t, p4 - p1, scale)
+    front = _first_crossing(t, t5 - p4, scale)
+    late = (t >= late_window[0]) & (t <= late_window[1])
+    complete = late.any() and t[-1] >= late_window[1] - 0.5 * float(t[1] - t[0])
+    return {
+        "T5_max_Pa": float(t5[k]) if k >= 0 else math.nan,
+        "T5_max_time_s": float(t[k]) if k >= 0 else math.nan,
+        "T4_arrival_s": t4_arrival,
+        "compaction_arrival_s": front,
+        "compaction_delay_s": front - t4_arrival,
+        "T5_late_mean_Pa": float(t5[late].mean()) if complete else math.nan,
+        "T4_late_mean_Pa": float(p4[late].mean()) if complete else math.nan,
+        "skeleton_wave_speed_m_s": _attr(ds, "skeleton_wave_speed_m_s"),
+    }
+
+
 # ------------------------------------------------------------------- table rows
 def _numerics(ds: xr.Dataset) -> dict:
     try:
@@ -985,7 +1050,8 @@ def run_metrics(ds: xr.Dataset, test_time: float = TEST_TIME) -> dict:
         limiter) followed by: ms, p1, p5, t_R, reflection_found, test_time_complete,
         rise_time_s, max_rate_after_R_Pa_s, max_drop_frac (G trace); linear_end_s,
         linear_truncated (T4); min_rise_time_T123_s (S1); dp_T3_max_Pa, dp_T4_max_Pa
-        (S2, 0 <= t <= test_time); T4_T3_ratio_max (X1).
+        (S2, 0 <= t <= test_time); T4_T3_ratio_max (X1); and, for a deformable run
+        only, the columns of :func:`skeleton_metrics` (a rigid run's row is unchanged).
     """
     a = ds.attrs
     num = _numerics(ds)
@@ -1032,6 +1098,7 @@ def run_metrics(ds: xr.Dataset, test_time: float = TEST_TIME) -> dict:
         "dp_T3_max_Pa": max_overpressure(ds, "T3", test_time),
         "dp_T4_max_Pa": max_overpressure(ds, "T4", test_time),
         "T4_T3_ratio_max": overpressure_ratio(ds, "T4", "T3", test_time),
+        **skeleton_metrics(ds, test_time),
     }
 
 
