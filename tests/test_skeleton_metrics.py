@@ -1,0 +1,105 @@
+"""metrics.skeleton_metrics on synthetic end-wall records whose answers are known."""
+import math
+
+import numpy as np
+import pytest
+import xarray as xr
+
+from shockbed import metrics
+
+P1, P5 = 1.0e5, 3.1e5
+
+
+def _record(t, t4, t5):
+    ds = xr.Dataset(
+        {"pressure": (("probe", "time"), np.vstack([t4, t4])),
+         "wall_stress": (("time",), t5)},
+        coords={"time": t, "probe": ["T3", "T4"]},
+        attrs={"p1": P1, "p5": P5, "skeleton_wave_speed_m_s": 200.0})
+    return ds
+
+
+def _plateau(t, start, level, wobble):
+    """T5: a step onto a plateau that wobbles by ``wobble`` (its largest sample late)."""
+    t5 = np.full_like(t, P1)
+    on = t >= start
+    t5[on] = P1 + level * (1.0 + wobble * np.sin(2 * np.pi * (t[on] - start) / 1.2e-3 - 1.0))
+    return t5
+
+
+T = np.arange(0.0, 6.0e-3 + 1e-9, 2e-6)
+
+
+def test_arrivals_and_delay():
+    t4 = P1 + (P5 - P1) * np.clip((T - 0.5e-3) / 1e-3, 0.0, 1.0)
+    t5 = t4 + 2e5 * np.clip((T - 0.8e-3) / 1e-4, 0.0, 1.0)
+    m = metrics.skeleton_metrics(_record(T, t4, t5))
+    # 5 % of p5 - p1 on a ramp of 1 ms from 0.5 ms: 0.55 ms; the stress: 0.8 ms + 5.25 us
+    assert m["T4_arrival_s"] == pytest.approx(0.55e-3, abs=1e-9)
+    assert m["compaction_arrival_s"] == pytest.approx(0.8e-3 + 1e-4 * 0.05 * (P5 - P1) / 2e5,
+                                                     abs=1e-9)
+    assert m["compaction_delay_s"] == pytest.approx(m["compaction_arrival_s"] - m["T4_arrival_s"])
+    assert m["T5_late_mean_Pa"] == pytest.approx(P5 + 2e5)
+    assert m["T4_late_mean_Pa"] == pytest.approx(P5)
+
+
+def test_time_of_the_maximum_is_the_onset_of_a_plateau():
+    """A plateau flat to 1 %: its largest sample moves with the wobble, the onset does not."""
+    t4 = np.full_like(T, P1)
+    onsets, argmaxes = [], []
+    for phase in (0.0, 0.4e-3, 0.8e-3):
+        t5 = _plateau(T, 0.7e-3, 3e5, 0.01)
+        t5[T >= 0.7e-3] += 3e3 * np.cos(2 * np.pi * (T[T >= 0.7e-3] - phase) / 1.6e-3)
+        m = metrics.skeleton_metrics(_record(T, t4, t5))
+        onsets.append(m["T5_max_time_s"])
+        argmaxes.append(m["T5_global_max_time_s"])
+    assert np.ptp(onsets) < 4e-6            # within two samples of the step
+    assert min(onsets) >= 0.7e-3 - 2e-6     # interpolated into the sample before the step
+    assert np.ptp(argmaxes) > 2e-4          # the largest sample wanders over the plateau
+
+
+def test_rigid_run_has_no_skeleton_metrics():
+    ds = _record(T, np.full_like(T, P1), np.full_like(T, P1)).drop_vars("wall_stress")
+    assert metrics.skeleton_metrics(ds) == {}
+    assert not any(k.startswith("T5_") for k in metrics.run_metrics(ds))
+
+
+def test_late_levels_need_the_whole_window():
+    short = T[T <= 5.5e-3]
+    m = metrics.skeleton_metrics(_record(short, np.full_like(short, P5), np.full_like(short, P5)))
+    assert math.isnan(m["T5_late_mean_Pa"]) and math.isnan(m["T4_late_mean_Pa"])
+
+
+def test_first_maximum_ignores_a_later_higher_one():
+    """Plateau, unloading, then a higher peak: the first maximum is the plateau's."""
+    t5 = np.full_like(T, P1)
+    t5[(T >= 0.5e-3) & (T < 1.5e-3)] = P1 + 3e5
+    t5[(T >= 2.0e-3) & (T < 2.2e-3)] = P1 + 4e5
+    m = metrics.skeleton_metrics(_record(T, np.full_like(T, P1), t5))
+    assert m["T5_max_Pa"] == pytest.approx(P1 + 3e5)
+    assert 0.498e-3 <= m["T5_max_time_s"] <= 0.5e-3
+    assert m["T5_global_max_Pa"] == pytest.approx(P1 + 4e5)
+    assert m["T5_global_max_time_s"] == pytest.approx(2.0e-3)
+
+
+@pytest.mark.parametrize("material", ["N2", "N4"])
+def test_first_maximum_is_stable_in_depth_on_real_runs(material):
+    """Deformable runs at every production depth (1 cell/mm, ~10 s): the time of the first
+    T5 maximum rises strictly with L and never precedes the compaction front's arrival."""
+    from pathlib import Path
+
+    import yaml
+
+    from shockbed import runs
+    from shockbed.scene import Scene
+    from shockbed.simulate import simulate
+
+    config = yaml.safe_load((Path(__file__).resolve().parents[1] / "config" / "config.yaml")
+                            .read_text())
+    cfg = runs.variant_config(config)
+    rows = [metrics.skeleton_metrics(simulate(Scene.from_dict(runs.scene_for(
+        cfg, material, d, {"model.skeleton": "deformable", "numerics.cells_per_mm": 1.0}))))
+        for d in cfg["depths_mm"]]
+    times = np.array([r["T5_max_time_s"] for r in rows])
+    assert np.all(np.diff(times) > 0), times
+    assert all(r["T5_max_time_s"] >= r["compaction_arrival_s"] for r in rows)
