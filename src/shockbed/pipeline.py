@@ -218,7 +218,10 @@ def make_figure(number: int, inputs: dict, out_png, note: str = "", digitised_di
         7-13 plot are computed from them (:func:`shockbed.metrics.metrics_table`).
         Optionally ``bands`` (the uncertainty-bands CSV) and ``trace_bands``
         (figure 5), drawn by :func:`shockbed.figures.model_studies.add_bands`;
-        other keys (``choice``) are ignored.
+        ``deformable`` (figures 5, 7-13: deformable-skeleton runs of the same cases,
+        drawn beside the paper's rigid model; figures 9-13 take their metrics) and
+        ``field_deformable`` (figure 6: deformable field runs). Without them the
+        figure shows the paper's model alone. Other keys (``choice``) are ignored.
     out_png : path-like
         Target PNG; the PDF is written next to it.
     note : str
@@ -245,16 +248,22 @@ def make_figure(number: int, inputs: dict, out_png, note: str = "", digitised_di
 
     func = FIGURES[number]
     table = metrics_table(runs) if number in (3, 7, 8, 9, 10, 11, 12, 13) else None
-    if number in (2, 4, 5):
+    dfm = load("deformable")
+    dfm_ds = {(ds.attrs["material"], float(ds.attrs["depth_mm"])): ds for ds in dfm} or None
+    if number in (2, 4):
         fig = func(runs_ds, **kw)
+    elif number == 5:
+        fig = func(runs_ds, deformable=dfm_ds, **kw)
     elif number == 3:
         fig = func(table, metrics_table(load("sweep")), **kw)
     elif number == 6:
-        fig = func({ds.attrs["material"]: ds for ds in load("field")}, **kw)
+        fig = func({ds.attrs["material"]: ds for ds in load("field")},
+                   field_deformable={ds.attrs["material"]: ds
+                                     for ds in load("field_deformable")} or None, **kw)
     elif number in (7, 8):
-        fig = func(runs_ds, table, **kw)
+        fig = func(runs_ds, table, deformable=dfm_ds, **kw)
     else:
-        fig = func(table, **kw)
+        fig = func(table, deformable=metrics_table(dfm) if dfm else None, **kw)
     if inputs.get("bands"):
         import pandas as pd
         import xarray as xr

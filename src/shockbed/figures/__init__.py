@@ -16,7 +16,7 @@ Modules: :mod:`.style` (style, palette, :func:`save_figure`), :mod:`.ahead` (fig
 from .ahead import fig02, fig03
 from .endwall import (fig07, fig08, fig09, fig10, fig11, fig12, fig13,
                       linear_section_vs_depth, t4_vs_depth)
-from .inside import fig04, fig05, fig06, first_arrival
+from .inside import compaction_front, fig04, fig05, fig06, first_arrival
 from .style import (DOUBLE_COLUMN_IN, MATERIAL_COLORS, SINGLE_COLUMN_IN, material_color,
                     save_figure)
 
@@ -25,5 +25,5 @@ FIGURES = {2: fig02, 3: fig03, 4: fig04, 5: fig05, 6: fig06, 7: fig07, 8: fig08,
 
 __all__ = ["fig02", "fig03", "fig04", "fig05", "fig06", "fig07", "fig08", "fig09",
            "fig10", "fig11", "fig12", "fig13", "linear_section_vs_depth", "t4_vs_depth",
-           "first_arrival", "save_figure", "material_color", "MATERIAL_COLORS",
+           "first_arrival", "compaction_front", "save_figure", "material_color", "MATERIAL_COLORS",
            "SINGLE_COLUMN_IN", "DOUBLE_COLUMN_IN", "FIGURES"]

@@ -12,7 +12,7 @@ import warnings
 import numpy as np
 from matplotlib.lines import Line2D
 
-from .style import MEASURED_LABEL, MEASURED_STYLE
+from .style import BEYOND_PAPER, MEASURED_LABEL, MEASURED_STYLE, PAPER_MODEL
 
 MATERIAL_IDS = ("N1", "N2", "N3", "N4", "N5")
 DEPTH_TOL_MM = 0.5  # layer depths are quoted to +-1 mm; 0.5 keeps neighbours apart
@@ -42,6 +42,40 @@ def get_run(runs_ds: dict, material: str, depth_mm: float, tol_mm: float = DEPTH
         avail = ", ".join(f"{m}/{_fmt(float(d))} mm" for m, d in sorted(runs_ds, key=str))
         raise KeyError(f"no run for {material} at L = {depth_mm} mm; available: {avail or 'none'}")
     return best
+
+
+def find_run(runs_ds, material: str, depth_mm: float, tol_mm: float = DEPTH_TOL_MM):
+    """Like :func:`get_run`, but None when ``runs_ds`` is None or holds no such run."""
+    try:
+        return get_run(runs_ds, material, depth_mm, tol_mm) if runs_ds else None
+    except KeyError:
+        return None
+
+
+def skeleton_speed(source) -> float:
+    """The assumed dry-skeleton wave speed (m/s) of a deformable run or metrics row.
+
+    Read from the run file's attribute (a Dataset) or the metrics column (a row) named
+    ``skeleton_wave_speed_m_s``, never assumed: a deformable curve's label names the
+    stiffness its run was made with.
+    """
+    meta = source.attrs if hasattr(source, "data_vars") else source
+    value = meta.get("skeleton_wave_speed_m_s")
+    if value is None or not np.isfinite(float(value)):
+        raise ValueError(f"deformable run {meta.get('material')}/{meta.get('depth_mm')} mm "
+                         "lacks skeleton_wave_speed_m_s: not a run of "
+                         "model.skeleton=deformable")
+    return float(value)
+
+
+def deformable_label(what: str, speed_m_s: float, sep: str = " ") -> str:
+    """Label of a deformable-skeleton curve: beyond the paper, with its assumed stiffness."""
+    return f"{BEYOND_PAPER}: deformable {what},{sep}c_s = {speed_m_s:g} m/s (assumed)"
+
+
+def rigid_label(what: str, beside_deformable: bool) -> str:
+    """Label of the rigid model's curve; it names the paper's model beside a deformable one."""
+    return f"computed, {PAPER_MODEL}: {what}" if beside_deformable else f"computed: {what}"
 
 
 def depths_of(runs_ds: dict, material: str) -> list[float]:

@@ -5,10 +5,12 @@ from __future__ import annotations
 import numpy as np
 from matplotlib.lines import Line2D
 
-from ._common import (PA_PER_BAR, DigitisedOverlay, depths_of, get_run, gid, linear_found,
-                      overpressure_bar, runs_row, tangent_line, text_fact)
-from .style import (DOUBLE_COLUMN_IN, NOTE_COLOR, OVERPRESSURE_LABEL, SINGLE_COLUMN_IN,
-                    TIME_LABEL, add_note, material_color, new_figure, shades, styled)
+from ._common import (PA_PER_BAR, DigitisedOverlay, deformable_label, depths_of, find_run,
+                      get_run, gid, has_probe, linear_found, overpressure_bar, rigid_label,
+                      runs_row, skeleton_speed, tangent_line, text_fact)
+from .style import (DEFORMABLE_STYLE, DOUBLE_COLUMN_IN, NOTE_COLOR, OVERPRESSURE_LABEL,
+                    PAPER_MODEL, SINGLE_COLUMN_IN, TIME_LABEL, add_note, material_color, new_figure, shades,
+                    styled)
 
 NEEDS_DIGITISED = "measured: needs digitised data"
 RATE_LABEL = "rate dp/dt (bar/ms)"
@@ -17,7 +19,8 @@ DEPTH_LABEL = "layer depth L (mm)"
 
 
 def t4_vs_depth(runs_ds: dict, runs, materials, *, depths=None, probe: str = "T4",
-                figure: int = 7, note: str = "", digitised=None, t_lim_ms=None):
+                figure: int = 7, deformable: dict | None = None, note: str = "",
+                digitised=None, t_lim_ms=None):
     """End-wall traces at several depths, one panel per material, with the tangents.
 
     Parameters
@@ -37,6 +40,10 @@ def t4_vs_depth(runs_ds: dict, runs, materials, *, depths=None, probe: str = "T4
         Trace (default end-wall ``"T4"``).
     figure : int
         Paper figure number (for matching digitised frames).
+    deformable : dict, optional
+        ``(material, depth_mm) -> Dataset`` of deformable-skeleton runs (beyond the
+        paper): each drawn dash-dot in the colour of the rigid trace of its depth, one
+        legend entry per stiffness (``skeleton_wave_speed_m_s`` of the run files).
     note : str
         Small grey text under the axes.
     digitised : list of pandas.DataFrame, optional
@@ -61,11 +68,20 @@ def t4_vs_depth(runs_ds: dict, runs, materials, *, depths=None, probe: str = "T4
         # pile up where the shallow traces rise together)
         inline = len(ls) > 5
         colors = shades(material_color(mat), len(ls))
+        speeds = []  # stiffnesses of the deformable traces drawn, in order
         for depth, c in zip(ls, colors):
             ds = get_run(runs_ds, mat, depth)
             t, dp = overpressure_bar(ds, probe)
             ax.plot(t, dp, color=c, label=f"computed: L = {depth:g} mm",
                     gid=gid("computed", mat, depth, probe))
+            dfm = find_run(deformable, mat, depth)
+            if dfm is not None and has_probe(dfm, probe):
+                c_s = skeleton_speed(dfm)
+                td, dpd = overpressure_bar(dfm, probe)
+                ax.plot(td, dpd, color=c, **DEFORMABLE_STYLE,
+                        label=deformable_label(f"{probe}, L = {depth:g} mm", c_s),
+                        gid=gid("deformable", mat, depth, probe))
+                speeds += [c_s] if c_s not in speeds else []
             row = runs_row(runs, mat, depth)
             if linear_found(row):
                 tx, ty = tangent_line(row, t, dp)
@@ -76,11 +92,17 @@ def t4_vs_depth(runs_ds: dict, runs, materials, *, depths=None, probe: str = "T4
             ov.draw(ax, dict(material=mat, depth_mm=depth, probe=probe), units=("ms", "bar"))
         # one tangent entry, after the traces
         handles = [h for h in ax.get_legend_handles_labels()[0]
-                   if not str(h.get_gid()).startswith("tangent")]
+                   if not str(h.get_gid()).startswith(("tangent", "deformable"))]
         if inline:
             handles = [Line2D([], [], color=material_color(mat),
-                              label=f"computed: {probe}\n(shade: L)")]
+                              label=rigid_label(f"{probe}\n(shade: L)", bool(speeds)))]
             depth_colorbar(fig, ax, ls, colors, mat)
+        elif speeds:  # the rigid traces keep one entry per depth; the model is named once
+            handles.insert(0, text_fact(f"solid: {PAPER_MODEL}"))
+        # the deformable traces: one line-style entry per stiffness, in the material colour
+        handles += [Line2D([], [], color=material_color(mat), **DEFORMABLE_STYLE,
+                           label=deformable_label(probe, c_s, sep="\n"))
+                    for c_s in speeds]
         if tangent is not None:
             handles.append(tangent)
         if j == 0:
@@ -114,23 +136,26 @@ def depth_colorbar(fig, ax, depths, colors, name: str = ""):
 
 
 @styled
-def fig07(runs_ds: dict, runs, materials=("N1", "N2", "N3"), depths=None, *, note: str = "",
-          digitised=None, t_lim_ms=None):
+def fig07(runs_ds: dict, runs, materials=("N1", "N2", "N3"), depths=None, *,
+          deformable: dict | None = None, note: str = "", digitised=None, t_lim_ms=None):
     """Figure 7: end-wall T4 for N1-N3 at several depths (see :func:`t4_vs_depth`)."""
-    return t4_vs_depth(runs_ds, runs, materials, depths=depths, figure=7, note=note,
-                       digitised=digitised, t_lim_ms=t_lim_ms)
+    return t4_vs_depth(runs_ds, runs, materials, depths=depths, figure=7,
+                       deformable=deformable, note=note, digitised=digitised,
+                       t_lim_ms=t_lim_ms)
 
 
 @styled
-def fig08(runs_ds: dict, runs, materials=("N4", "N5"), depths=None, *, note: str = "",
-          digitised=None, t_lim_ms=None):
+def fig08(runs_ds: dict, runs, materials=("N4", "N5"), depths=None, *,
+          deformable: dict | None = None, note: str = "", digitised=None, t_lim_ms=None):
     """Figure 8: end-wall T4 for N4 and N5 at several depths (see :func:`t4_vs_depth`)."""
-    return t4_vs_depth(runs_ds, runs, materials, depths=depths, figure=8, note=note,
-                       digitised=digitised, t_lim_ms=t_lim_ms)
+    return t4_vs_depth(runs_ds, runs, materials, depths=depths, figure=8,
+                       deformable=deformable, note=note, digitised=digitised,
+                       t_lim_ms=t_lim_ms)
 
 
 @styled
 def linear_section_vs_depth(runs, material: str, *, figure: int | None = None,
+                            deformable=None, deformable_origin: bool = False,
                             note: str = "", digitised=None):
     """Figures 9-13: the linear part of T4 against the layer depth, for one material.
 
@@ -142,6 +167,15 @@ def linear_section_vs_depth(runs, material: str, *, figure: int | None = None,
         Material id N1..N5.
     figure : int, optional
         Paper figure number for matching digitised frames (default 9 + index of N1..N5).
+    deformable : pandas.DataFrame, optional
+        Metrics rows of deformable-skeleton runs (beyond the paper; the columns of
+        :func:`shockbed.metrics.skeleton_metrics`, ``T5_max_time_s`` and
+        ``skeleton_wave_speed_m_s``): panel (a) gains the time of the T5 maximum
+        against L, one line per stiffness, as in the paper's caption.
+    deformable_origin : bool
+        Also draw the origin of the linear part of the deformable T4 (small crosses,
+        labelled as such). Off by default: those origins jump with L (N2: 0.28 ms at
+        84 mm, 1.85 ms at 100 mm), under investigation.
     note : str
         Small grey text under the axes.
     digitised : list of pandas.DataFrame, optional
@@ -152,7 +186,8 @@ def linear_section_vs_depth(runs, material: str, *, figure: int | None = None,
     -------
     matplotlib.figure.Figure
         Two axes: (a) computed origin time of the linear part, (b) computed rate, as
-        open points. The paper's T5 (stress) maxima in (a) cannot be computed here.
+        open points (the paper's rigid model); with ``deformable``, (a) also holds the
+        time of the T5 (stress) maximum of the deformable level.
     """
     if figure is None:
         figure = {"N1": 9, "N2": 10, "N3": 11, "N4": 12, "N5": 13}.get(str(material), 0)
@@ -168,13 +203,17 @@ def linear_section_vs_depth(runs, material: str, *, figure: int | None = None,
     ov = DigitisedOverlay(digitised, figure=figure)
     c = material_color(material)
     point = dict(color=c, marker="o", mfc="white", mec=c, mew=1.0, lw=0.6)
-    ax_a.plot(L, origin_ms, label="computed: origin of the linear part of T4",
+    dfm = _material_rows(deformable, material)
+    beside = dfm is not None
+    ax_a.plot(L, origin_ms, label=rigid_label("origin of the linear part of T4", beside),
               gid=gid("computed", material, "origin"), **point)
-    ax_b.plot(L, rate, label="computed: rate of the linear part of T4",
+    ax_b.plot(L, rate, label=rigid_label("rate of the linear part of T4", beside),
               gid=gid("computed", material, "rate"), **point)
+    if beside:
+        _deformable_series(ax_a, dfm, material, deformable_origin)
     extra = {
-        ax_a: text_fact("paper (text): origin after the T5 stress maximum;\n"
-                        "T5 not computed (rigid skeleton)"),
+        ax_a: text_fact("paper (text): origin after the T5 stress maximum"
+                        + ("" if beside else ";\nT5 not computed (rigid skeleton)")),
         ax_b: text_fact("paper (text): computed ≈ measured for L > L*"),
     }
     for ax, panel, units in ((ax_a, "a", ("mm", "ms")), (ax_b, "b", ("mm", "bar/ms"))):
@@ -190,7 +229,8 @@ def linear_section_vs_depth(runs, material: str, *, figure: int | None = None,
         ax_b.text(0.02, 0.04, "no linear part found\nat L = "
                   + ", ".join(f"{d:g}" for d in missing) + " mm", transform=ax_b.transAxes,
                   fontsize=6, color=NOTE_COLOR, va="bottom", gid="no_linear")
-    ax_a.set_title(f"(a) {material}: origin of the linear part of T4")
+    ax_a.set_title(f"(a) {material}: origin of the linear part of T4"
+                   + (", T5 maximum" if beside else ""))
     ax_b.set_title(f"(b) {material}: end-wall pressure-rise rate")
     ax_a.set_ylabel(ORIGIN_LABEL)
     ax_b.set_ylabel(RATE_LABEL)
@@ -202,29 +242,63 @@ def linear_section_vs_depth(runs, material: str, *, figure: int | None = None,
     return fig
 
 
-def fig09(runs, *, note: str = "", digitised=None):
+def _material_rows(table, material):
+    """The rows of ``material`` in a metrics table sorted by depth, or None (no table/rows)."""
+    if table is None or len(table) == 0:
+        return None
+    rows = table[table["material"].astype(str) == str(material)].sort_values("depth_mm")
+    return rows if len(rows) else None
+
+
+def _deformable_series(ax, rows, material, with_origin: bool) -> None:
+    """Panel (a) of figures 9-13: the deformable level's T5-maximum times (a line and
+    filled points per stiffness, as the paper's solid lines), optionally its origins."""
+    c = material_color(material)
+    speeds = [skeleton_speed(r) for _, r in rows.iterrows()]
+    for c_s in dict.fromkeys(speeds):
+        sel = rows[[v == c_s for v in speeds]]
+        ax.plot(sel["depth_mm"].to_numpy(float), sel["T5_max_time_s"].to_numpy(float) * 1e3,
+                color=c, marker="s", ms=3, **DEFORMABLE_STYLE,
+                label=deformable_label("skeleton: time of the\nT5 maximum", c_s, sep="\n"),
+                gid=gid("deformable", material, "T5_max", c_s))
+        if with_origin:
+            ok = np.array([linear_found(r) for _, r in sel.iterrows()], dtype=bool)
+            ax.plot(sel["depth_mm"].to_numpy(float)[ok],
+                    sel["origin_s"].to_numpy(float)[ok] * 1e3, color=c, marker="x", ms=3.5,
+                    ls="none",
+                    label=deformable_label("skeleton: origin of the\nlinear part of T4",
+                                           c_s, sep="\n"),
+                    gid=gid("deformable", material, "origin", c_s))
+
+
+def fig09(runs, *, deformable=None, note: str = "", digitised=None):
     """Figure 9: linear part of T4 against L for N1 (:func:`linear_section_vs_depth`)."""
-    return linear_section_vs_depth(runs, "N1", figure=9, note=note, digitised=digitised)
+    return linear_section_vs_depth(runs, "N1", figure=9, deformable=deformable, note=note,
+                                   digitised=digitised)
 
 
-def fig10(runs, *, note: str = "", digitised=None):
+def fig10(runs, *, deformable=None, note: str = "", digitised=None):
     """Figure 10: linear part of T4 against L for N2 (:func:`linear_section_vs_depth`)."""
-    return linear_section_vs_depth(runs, "N2", figure=10, note=note, digitised=digitised)
+    return linear_section_vs_depth(runs, "N2", figure=10, deformable=deformable, note=note,
+                                   digitised=digitised)
 
 
-def fig11(runs, *, note: str = "", digitised=None):
+def fig11(runs, *, deformable=None, note: str = "", digitised=None):
     """Figure 11: linear part of T4 against L for N3 (:func:`linear_section_vs_depth`)."""
-    return linear_section_vs_depth(runs, "N3", figure=11, note=note, digitised=digitised)
+    return linear_section_vs_depth(runs, "N3", figure=11, deformable=deformable, note=note,
+                                   digitised=digitised)
 
 
-def fig12(runs, *, note: str = "", digitised=None):
+def fig12(runs, *, deformable=None, note: str = "", digitised=None):
     """Figure 12: linear part of T4 against L for N4 (:func:`linear_section_vs_depth`)."""
-    return linear_section_vs_depth(runs, "N4", figure=12, note=note, digitised=digitised)
+    return linear_section_vs_depth(runs, "N4", figure=12, deformable=deformable, note=note,
+                                   digitised=digitised)
 
 
-def fig13(runs, *, note: str = "", digitised=None):
+def fig13(runs, *, deformable=None, note: str = "", digitised=None):
     """Figure 13: linear part of T4 against L for N5 (:func:`linear_section_vs_depth`)."""
-    return linear_section_vs_depth(runs, "N5", figure=13, note=note, digitised=digitised)
+    return linear_section_vs_depth(runs, "N5", figure=13, deformable=deformable, note=note,
+                                   digitised=digitised)
 
 
 __all__ = ["t4_vs_depth", "depth_colorbar", "fig07", "fig08", "linear_section_vs_depth",

@@ -46,6 +46,14 @@ NOTE_COLOR = "0.45"
 NOTE_FONTSIZE = 6.0
 FIELD_CMAP = "viridis"  # perceptually uniform and colour-blind safe
 
+# The deformable skeleton (beyond the paper) beside the paper's rigid model: the same
+# colour as the rigid curve of its case, dash-dot (T3 and the tangents are dashed), and
+# the end-wall stress T5 dotted; every label says "beyond the paper" and the stiffness.
+PAPER_MODEL = "the paper's model"
+BEYOND_PAPER = "beyond the paper"
+DEFORMABLE_STYLE = dict(ls="-.", lw=0.9)
+T5_STYLE = dict(ls=":", lw=1.1)
+
 # Digitised measurements are the only "data points" a figure may show (never invented).
 MEASURED_LABEL = "measured (digitised)"
 MEASURED_STYLE = dict(color="black", marker="o", markersize=2.5, linestyle="none")
