@@ -70,7 +70,7 @@ def skeleton_speed(source) -> float:
 
 def deformable_label(what: str, speed_m_s: float, sep: str = " ") -> str:
     """Label of a deformable-skeleton curve: beyond the paper, with its assumed stiffness."""
-    return f"{BEYOND_PAPER}: deformable {what},{sep}c_s = {speed_m_s:g} m/s (assumed)"
+    return f"{BEYOND_PAPER}: deformable {what},{sep}$c_s$ = {speed_m_s:g} m/s (assumed)"
 
 
 def rigid_label(what: str, beside_deformable: bool) -> str:

@@ -9,8 +9,8 @@ from ._common import (PA_PER_BAR, DigitisedOverlay, deformable_label, depths_of,
                       get_run, gid, has_probe, linear_found, overpressure_bar, rigid_label,
                       runs_row, skeleton_speed, tangent_line, text_fact)
 from .style import (DEFORMABLE_STYLE, DOUBLE_COLUMN_IN, NOTE_COLOR, OVERPRESSURE_LABEL,
-                    PAPER_MODEL, SINGLE_COLUMN_IN, TIME_LABEL, add_note, material_color, new_figure, shades,
-                    styled)
+                    PAPER_MODEL, SINGLE_COLUMN_IN, TIME_LABEL, add_note, legend_below,
+                    material_color, new_figure, shades, styled)
 
 NEEDS_DIGITISED = "measured: needs digitised data"
 RATE_LABEL = "rate dp/dt (bar/ms)"
@@ -56,7 +56,9 @@ def t4_vs_depth(runs_ds: dict, runs, materials, *, depths=None, probe: str = "T4
         One axes per material, sharing the overpressure axis.
     """
     materials = list(materials)
-    fig, axes = new_figure(DOUBLE_COLUMN_IN, 2.6, 1, len(materials), sharey=True)
+    beside = bool(deformable)  # legends go under the axes (more entries)
+    fig, axes = new_figure(DOUBLE_COLUMN_IN, 3.5 if beside else 2.6, 1, len(materials),
+                           sharey=True)
     ov = DigitisedOverlay(digitised, figure=figure)
     for j, (ax, mat) in enumerate(zip(axes[0], materials)):
         if isinstance(depths, dict):
@@ -101,14 +103,17 @@ def t4_vs_depth(runs_ds: dict, runs, materials, *, depths=None, probe: str = "T4
             handles.insert(0, text_fact(f"solid: {PAPER_MODEL}"))
         # the deformable traces: one line-style entry per stiffness, in the material colour
         handles += [Line2D([], [], color=material_color(mat), **DEFORMABLE_STYLE,
-                           label=deformable_label(probe, c_s, sep="\n"))
+                           label=deformable_label(f"skeleton, {probe}", c_s, sep="\n"))
                     for c_s in speeds]
         if tangent is not None:
             handles.append(tangent)
         if j == 0:
             handles.append(text_fact("paper (text): the linear part\nlengthens with L"))
-        ax.legend(handles=handles, loc="lower right" if inline else "best",
-                  fontsize=5 if inline else 6)
+        if beside:
+            legend_below(ax, handles, fontsize=5.5)
+        else:
+            ax.legend(handles=handles, loc="lower right" if inline else "best",
+                      fontsize=5 if inline else 6)
         ax.set_title(f"{mat}: {probe} at the end-wall")
         ax.set_xlabel(TIME_LABEL)
         if j == 0:
@@ -232,11 +237,14 @@ def linear_section_vs_depth(runs, material: str, *, figure: int | None = None,
     ax_a.set_title(f"(a) {material}: origin of the linear part of T4"
                    + (", T5 maximum" if beside else ""))
     ax_b.set_title(f"(b) {material}: end-wall pressure-rise rate")
-    ax_a.set_ylabel(ORIGIN_LABEL)
+    ax_a.set_ylabel(ORIGIN_LABEL if not beside else "time (ms)")
     ax_b.set_ylabel(RATE_LABEL)
     ax_b.set_xlabel(DEPTH_LABEL)
     for ax in (ax_a, ax_b):
         ax.margins(x=0.08, y=0.25)
+    if beside:  # the legend has five more lines: room above the points for it
+        lo, hi = ax_a.get_ylim()
+        ax_a.set_ylim(lo, lo + 1.8 * (hi - lo))
     ov.warn_unused()
     add_note(fig, note)
     return fig
@@ -259,15 +267,15 @@ def _deformable_series(ax, rows, material, with_origin: bool) -> None:
         sel = rows[[v == c_s for v in speeds]]
         ax.plot(sel["depth_mm"].to_numpy(float), sel["T5_max_time_s"].to_numpy(float) * 1e3,
                 color=c, marker="s", ms=3, **DEFORMABLE_STYLE,
-                label=deformable_label("skeleton: time of the\nT5 maximum", c_s, sep="\n"),
+                label=deformable_label("skeleton,\ntime of the T5 maximum", c_s),
                 gid=gid("deformable", material, "T5_max", c_s))
         if with_origin:
             ok = np.array([linear_found(r) for _, r in sel.iterrows()], dtype=bool)
             ax.plot(sel["depth_mm"].to_numpy(float)[ok],
                     sel["origin_s"].to_numpy(float)[ok] * 1e3, color=c, marker="x", ms=3.5,
                     ls="none",
-                    label=deformable_label("skeleton: origin of the\nlinear part of T4",
-                                           c_s, sep="\n"),
+                    label=deformable_label("skeleton,\norigin of the linear part of T4",
+                                           c_s),
                     gid=gid("deformable", material, "origin", c_s))
 
 

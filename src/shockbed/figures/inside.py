@@ -8,9 +8,9 @@ from matplotlib import patheffects
 from ._common import (MATERIAL_IDS, PA_PER_BAR, DigitisedOverlay, deformable_label, find_run,
                       get_run, gid, has_probe, overpressure_bar, probe_x_mm, rigid_label,
                       skeleton_speed, text_fact)
-from .style import (DEFORMABLE_STYLE, DOUBLE_COLUMN_IN, FIELD_CMAP, OVERPRESSURE_LABEL,
-                    PAPER_MODEL, T5_STYLE, TEXT_FACT_COLOR, TIME_LABEL, add_note,
-                    material_color, new_figure, styled)
+from .style import (BEYOND_PAPER, DEFORMABLE_STYLE, DOUBLE_COLUMN_IN, FIELD_CMAP,
+                    OVERPRESSURE_LABEL, PAPER_MODEL, T5_STYLE, TEXT_FACT_COLOR, TIME_LABEL, add_note,
+                    legend_below, material_color, new_figure, styled)
 
 # Section 4.2: "P_e ~ 2.3 bar" inside N2, "only half of this value" inside long N4
 # (read as overpressures, see notes/physics.md section 1).
@@ -116,7 +116,9 @@ def fig05(runs_ds: dict, depth: float = 138, *, materials=("N2", "N4"), probes=(
     matplotlib.figure.Figure
         One axes per material, sharing the overpressure axis.
     """
-    fig, axes = new_figure(DOUBLE_COLUMN_IN, 2.6, 1, len(materials), sharey=True)
+    beside = bool(deformable)  # legends go under the axes: more entries, rising traces
+    fig, axes = new_figure(DOUBLE_COLUMN_IN, 3.7 if beside else 2.6, 1, len(materials),
+                           sharey=True)
     ov = DigitisedOverlay(digitised, figure=5)
     styles = {"T4": "-", "T3": "--"}
     for j, (ax, mat) in enumerate(zip(axes[0], materials)):
@@ -143,8 +145,11 @@ def fig05(runs_ds: dict, depth: float = 138, *, materials=("N2", "N4"), probes=(
                            label=label, gid=gid("text", mat, reading, level))
         spike = ("paper (text): measured T4 spike > 2× T3\n(compaction wave)"
                  + ("" if dfm is not None else " — not in this model"))
-        ax.legend(handles=[*ax.get_legend_handles_labels()[0], text_fact(spike)],
-                  loc="best", fontsize=6)
+        handles = [*ax.get_legend_handles_labels()[0], text_fact(spike)]
+        if beside:
+            legend_below(ax, handles)
+        else:
+            ax.legend(handles=handles, loc="best", fontsize=6)
         ax.set_title(f"{mat}, L = {depth:g} mm")
         ax.set_xlabel(TIME_LABEL)
         if j == 0:
@@ -318,8 +323,8 @@ def fig06(field_ds: dict, *, materials=("N2", "N4"), threshold: float = 0.05,
         bottom.plot(tt, dp, color=material_color(mat), **DEFORMABLE_STYLE,
                     label=deformable_label("skeleton, T4", c_s, sep="\n"),
                     gid=gid("deformable", mat, depth, "T4"))
-        bottom.legend(loc="lower right", fontsize=6)
-        bottom.set_ylabel(OVERPRESSURE_LABEL)
+        bottom.legend(loc="upper left", fontsize=6)
+        bottom.set_ylabel("T4: p − p₁ (bar)")  # short: the rows below are low
         t5 = t5_axes[j]
         t5.plot(np.asarray(d["time"].values, dtype=float) * 1e3,
                 (np.asarray(d["wall_stress"].values, dtype=float) - float(d.attrs["p1"]))
@@ -329,10 +334,14 @@ def fig06(field_ds: dict, *, materials=("N2", "N4"), threshold: float = 0.05,
                 gid=gid("deformable", mat, depth, "T5"))
         t5.legend(handles=[*t5.get_legend_handles_labels()[0],
                            text_fact("paper (text): T5 peaks, then falls until\n"
-                                     "T4 and T5 read the same P_e ≈ P5")],
-                  loc="lower right", fontsize=6)
-        t5.set_ylabel("T5 stress − p₁ (bar)")
+                                     "T4 and T5 read the same $P_e$ ≈ $P_5$")],
+                  loc="upper right", fontsize=6, frameon=True, framealpha=0.85,
+                  edgecolor="none")
+        t5.set_ylabel("T5: stress − p₁ (bar)")
         _time_axis(t5, ds)
+    if t5_axes is not None:  # head room for the legends above the stress traces
+        lo, hi = t5_axes[0].get_ylim()
+        t5_axes[0].set_ylim(lo, lo + 1.7 * (hi - lo))
     cb = fig.colorbar(mesh, ax=list(diagrams[0]), location="top", shrink=0.5, aspect=40,
                       pad=0.02)
     cb.set_label(OVERPRESSURE_LABEL)
@@ -374,7 +383,8 @@ def _wave_diagram(ax, ds, dp, mat, threshold, vmin, vmax, *, deformable: bool, b
     ax.set_ylim(x.min(), x.max())
     where = f", L = {float(depth):g} mm" if depth is not None else ""
     if deformable:
-        ax.set_title(deformable_label(f"skeleton: {mat}{where}", skeleton_speed(ds)))
+        ax.set_title(f"{mat}{where}: deformable skeleton\n({BEYOND_PAPER}, "
+                     f"$c_s$ = {skeleton_speed(ds):g} m/s assumed)")
     else:
         ax.set_title(f"{mat}{where}" + (f": {PAPER_MODEL} (rigid skeleton)" if beside else ""))
     ax.set_ylabel("distance from end-wall x (mm)")

@@ -47,11 +47,12 @@ NOTE_FONTSIZE = 6.0
 FIELD_CMAP = "viridis"  # perceptually uniform and colour-blind safe
 
 # The deformable skeleton (beyond the paper) beside the paper's rigid model: the same
-# colour as the rigid curve of its case, dash-dot (T3 and the tangents are dashed), and
-# the end-wall stress T5 dotted; every label says "beyond the paper" and the stiffness.
+# colour as the rigid curve of its case, dash-dot-dot (T3 and the tangents are dashed,
+# the text's absolute reading dash-dot), the end-wall stress T5 dotted; every label says
+# "beyond the paper" and the stiffness.
 PAPER_MODEL = "the paper's model"
 BEYOND_PAPER = "beyond the paper"
-DEFORMABLE_STYLE = dict(ls="-.", lw=0.9)
+DEFORMABLE_STYLE = dict(ls=(0, (4.0, 1.2, 1.0, 1.2, 1.0, 1.2)), lw=0.9)
 T5_STYLE = dict(ls=":", lw=1.1)
 
 # Digitised measurements are the only "data points" a figure may show (never invented).
@@ -134,6 +135,14 @@ def new_figure(width_in: float, height_in: float, nrows: int = 1, ncols: int = 1
     FigureCanvasAgg(fig)
     axes = fig.subplots(nrows, ncols, squeeze=False, **subplots_kw)
     return fig, axes
+
+
+def legend_below(ax, handles, fontsize: float = 6.0, ncol: int = 1):
+    """A legend under ``ax`` (below its x label), clear of the data: for panels whose
+    curves leave no empty corner large enough (the deformable level beside the rigid one).
+    The constrained layout makes room for it."""
+    return ax.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.2),
+                     fontsize=fontsize, ncol=ncol, borderaxespad=0.0)
 
 
 def add_note(fig: Figure, note: str) -> None:
