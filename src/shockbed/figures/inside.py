@@ -369,7 +369,7 @@ def _wave_diagram(ax, ds, dp, mat, threshold, vmin, vmax, *, deformable: bool, b
     xs, ts = first_arrival(ds, threshold)
     ax.plot(ts, xs, color="white", ls=":", lw=1.4, path_effects=stroke,
             label=f"transmitted wave: first p − p₁ > {threshold:.0%} of p₂ − p₁",
-            gid=gid("path" if not deformable else "deformable_path", mat))
+            gid=gid("path" if not deformable else "path_deformable", mat))
     depth = ds.attrs.get("depth_mm")
     if deformable:
         xc, tc = compaction_front(ds, threshold)
@@ -379,7 +379,7 @@ def _wave_diagram(ax, ds, dp, mat, threshold, vmin, vmax, *, deformable: bool, b
                 gid=gid("compaction", mat))
     if depth is not None:
         ax.axhline(float(depth), color="white", lw=0.7, ls="--", label="layer surface x = L",
-                   gid=gid("surface" if not deformable else "deformable_surface", mat))
+                   gid=gid("surface" if not deformable else "surface_deformable", mat))
     ax.set_ylim(x.min(), x.max())
     where = f", L = {float(depth):g} mm" if depth is not None else ""
     if deformable:
