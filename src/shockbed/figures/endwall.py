@@ -5,9 +5,9 @@ from __future__ import annotations
 import numpy as np
 from matplotlib.lines import Line2D
 
-from ._common import (PA_PER_BAR, DigitisedOverlay, deformable_label, depths_of, find_run,
-                      get_run, gid, has_probe, linear_found, overpressure_bar, rigid_label,
-                      runs_row, skeleton_speed, tangent_line, text_fact)
+from ._common import (MATERIAL_IDS, PA_PER_BAR, DigitisedOverlay, deformable_label, depths_of,
+                      find_run, get_run, gid, has_probe, linear_found, overpressure_bar,
+                      rigid_label, runs_row, skeleton_speed, tangent_line, text_fact)
 from .style import (DEFORMABLE_STYLE, DOUBLE_COLUMN_IN, NOTE_COLOR, OVERPRESSURE_LABEL,
                     PAPER_MODEL, SINGLE_COLUMN_IN, TIME_LABEL, add_note, legend_below,
                     material_color, new_figure, shades, styled)
@@ -279,34 +279,20 @@ def _deformable_series(ax, rows, material, with_origin: bool) -> None:
                     gid=gid("deformable", material, "origin", c_s))
 
 
-def fig09(runs, *, deformable=None, note: str = "", digitised=None):
-    """Figure 9: linear part of T4 against L for N1 (:func:`linear_section_vs_depth`)."""
-    return linear_section_vs_depth(runs, "N1", figure=9, deformable=deformable, note=note,
-                                   digitised=digitised)
+def _material_figure(number: int, material: str):
+    """Paper figure ``number`` (9-13): :func:`linear_section_vs_depth` for ``material``."""
+    def figure(runs, *, deformable=None, note: str = "", digitised=None):
+        return linear_section_vs_depth(runs, material, figure=number, deformable=deformable,
+                                       note=note, digitised=digitised)
+
+    figure.__name__ = figure.__qualname__ = f"fig{number:02d}"
+    figure.__doc__ = (f"Figure {number}: linear part of T4 against L for {material} "
+                      "(:func:`linear_section_vs_depth`).")
+    return figure
 
 
-def fig10(runs, *, deformable=None, note: str = "", digitised=None):
-    """Figure 10: linear part of T4 against L for N2 (:func:`linear_section_vs_depth`)."""
-    return linear_section_vs_depth(runs, "N2", figure=10, deformable=deformable, note=note,
-                                   digitised=digitised)
-
-
-def fig11(runs, *, deformable=None, note: str = "", digitised=None):
-    """Figure 11: linear part of T4 against L for N3 (:func:`linear_section_vs_depth`)."""
-    return linear_section_vs_depth(runs, "N3", figure=11, deformable=deformable, note=note,
-                                   digitised=digitised)
-
-
-def fig12(runs, *, deformable=None, note: str = "", digitised=None):
-    """Figure 12: linear part of T4 against L for N4 (:func:`linear_section_vs_depth`)."""
-    return linear_section_vs_depth(runs, "N4", figure=12, deformable=deformable, note=note,
-                                   digitised=digitised)
-
-
-def fig13(runs, *, deformable=None, note: str = "", digitised=None):
-    """Figure 13: linear part of T4 against L for N5 (:func:`linear_section_vs_depth`)."""
-    return linear_section_vs_depth(runs, "N5", figure=13, deformable=deformable, note=note,
-                                   digitised=digitised)
+fig09, fig10, fig11, fig12, fig13 = (_material_figure(9 + k, m)
+                                     for k, m in enumerate(MATERIAL_IDS))
 
 
 __all__ = ["t4_vs_depth", "depth_colorbar", "fig07", "fig08", "linear_section_vs_depth",

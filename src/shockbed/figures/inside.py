@@ -9,8 +9,8 @@ from ._common import (MATERIAL_IDS, PA_PER_BAR, DigitisedOverlay, deformable_lab
                       get_run, gid, has_probe, overpressure_bar, probe_x_mm, rigid_label,
                       skeleton_speed, text_fact)
 from .style import (BEYOND_PAPER, DEFORMABLE_STYLE, DOUBLE_COLUMN_IN, FIELD_CMAP,
-                    OVERPRESSURE_LABEL, PAPER_MODEL, T5_STYLE, TEXT_FACT_COLOR, TIME_LABEL, add_note,
-                    legend_below, material_color, new_figure, styled)
+                    OVERPRESSURE_LABEL, PAPER_MODEL, T5_STYLE, TEXT_FACT_COLOR, TIME_LABEL,
+                    add_note, legend_below, material_color, new_figure, styled)
 
 # Section 4.2: "P_e ~ 2.3 bar" inside N2, "only half of this value" inside long N4
 # (read as overpressures, see notes/physics.md section 1).
@@ -183,9 +183,15 @@ def first_arrival(ds, frac: float = 0.05) -> tuple[np.ndarray, np.ndarray]:
     x = np.asarray(ds["x"].values, dtype=float) * 1e3
     above = (np.asarray(pf.values, dtype=float) - float(ds.attrs["p1"])) > (
         frac * (float(ds.attrs["p2"]) - float(ds.attrs["p1"])))
+    return x, _first_time(above, t)
+
+
+def _first_time(above: np.ndarray, t: np.ndarray, where=True) -> np.ndarray:
+    """Per column of ``above`` (time, x), the first time it holds; NaN where it never
+    does, already does at the first stored time, or ``where`` is False."""
     idx = above.argmax(axis=0)
-    ok = above.any(axis=0) & (idx > 0)
-    return x, np.where(ok, t[idx], np.nan)
+    ok = above.any(axis=0) & (idx > 0) & where
+    return np.where(ok, t[idx], np.nan)
 
 
 def compaction_front(ds, frac: float = 0.05) -> tuple[np.ndarray, np.ndarray]:
@@ -222,10 +228,7 @@ def compaction_front(ds, frac: float = 0.05) -> tuple[np.ndarray, np.ndarray]:
     change = np.abs(ef - ef[0])
     layer = ef[0] < 1.0
     scale = float(np.median(change[:, layer].max(axis=0))) if layer.any() else 0.0
-    above = change > frac * scale
-    idx = above.argmax(axis=0)
-    ok = layer & (scale > 0) & above.any(axis=0) & (idx > 0)
-    return x, np.where(ok, t[idx], np.nan)
+    return x, _first_time(change > frac * scale, t, where=layer & (scale > 0))
 
 
 @styled
