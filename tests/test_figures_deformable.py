@@ -302,3 +302,20 @@ def test_make_figure_passes_the_deformable_inputs(tmp_path, monkeypatch):
     assert len(deformable_lines(drawn["fig08"])) == 2
     pipeline.make_figure(12, {"runs": files["rigid"]}, tmp_path / "fig12b.png")
     assert not deformable_lines(drawn["fig12b"])
+
+
+def test_band_entry_keeps_figure_5_legend_under_the_axes(runs_ds, dfm_ds):
+    fig = F.fig05(runs_ds, deformable=dfm_ds)
+    for ax in fig.axes:
+        t = next(ln for ln in ax.get_lines() if ln.get_gid() and ln.get_gid().endswith("|T4")
+                 and ln.get_gid().startswith("computed"))
+        ax.fill_between(t.get_xdata(), t.get_ydata() - 0.1, t.get_ydata() + 0.1,
+                        color=t.get_color(), alpha=0.25, lw=0, gid="band|x|T4")
+    model_studies._legend_entry(fig, "input uncertainty")
+    fig.canvas.draw()
+    renderer = fig.canvas.get_renderer()
+    for ax in fig.axes:
+        leg = ax.get_legend()
+        assert "input uncertainty" in [t.get_text() for t in leg.get_texts()]
+        assert leg.get_window_extent(renderer).y1 < ax.get_window_extent(renderer).y0
+    assert _overlapping_texts(fig) == []

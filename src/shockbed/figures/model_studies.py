@@ -279,5 +279,10 @@ def _legend_entry(fig, label):
         labels = [t.get_text() for t in old.get_texts()]
         handles.append(handle)
         labels.append(label)
-        ax.legend(handles, labels, loc=old._loc, fontsize=old.get_texts()[0].get_fontsize()
-                  if labels[:-1] else 6)
+        # the same place: its corner and its anchor, in axes fractions (a legend under the
+        # axes stays there; the anchor's own box would not follow the layout)
+        anchor = old.get_bbox_to_anchor().transformed(ax.transAxes.inverted()).bounds
+        ax.legend(handles, labels, loc=old._loc, bbox_to_anchor=anchor,
+                  fontsize=old.get_texts()[0].get_fontsize() if labels[:-1] else 6,
+                  ncols=old._ncols, borderaxespad=old.borderaxespad,
+                  frameon=old.get_frame_on())  # drawn outside the style's rc context
