@@ -8,6 +8,12 @@ legend notes labelled "paper (text)", and measured data appear only when digitis
 frames are passed in (black markers, "measured (digitised)"): nothing is invented.
 Each function takes ``note``, small grey text drawn under the axes (assumptions).
 
+Figures 5-13 optionally draw the deformable-skeleton level (beyond the paper) beside the
+rigid model, which stays "the paper's model": keyword ``deformable`` (figures 5, 7-13)
+or ``field_deformable`` (figure 6). Every deformable curve is labelled "beyond the paper"
+with the assumed stiffness its run file records (``skeleton_wave_speed_m_s``); without
+those inputs a figure draws the paper's model alone.
+
 Modules: :mod:`.style` (style, palette, :func:`save_figure`), :mod:`.ahead` (figures
 2-3, gas ahead of the layer), :mod:`.inside` (figures 4-6, gas inside the layer),
 :mod:`.endwall` (figures 7-13, end-wall pressure).
