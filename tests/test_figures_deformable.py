@@ -177,8 +177,10 @@ def test_fig09_to_13_t5_maximum_is_skeleton_metrics(number, material, runs, dfm_
     expect = [skeleton_metrics(dfm_ds[(material, d)])["T5_max_time_s"] * 1e3 for d in DEPTHS]
     np.testing.assert_allclose(t5.get_xdata(), DEPTHS)
     np.testing.assert_allclose(t5.get_ydata(), expect)
-    # the synthetic peak sits at 0.2 ms + 15 us/mm: the function found it
-    np.testing.assert_allclose(expect, [0.2 + 0.015 * d for d in DEPTHS], atol=0.03)
+    # the synthetic peak sits at 0.2 ms + 15 us/mm; the metric times its onset (95 % of
+    # the first maximum), on the rising side of the peak and less than 0.1 ms before it
+    peaks = np.array([0.2 + 0.015 * d for d in DEPTHS])
+    assert np.all((np.array(expect) <= peaks + 0.005) & (np.array(expect) >= peaks - 0.1))
     assert t5.axes is fig.axes[0]  # panel (a), beside the rigid origin
     rows = runs[runs.material == material].sort_values("depth_mm")
     np.testing.assert_allclose(line(fig, f"computed|{material}|origin").get_ydata(),
