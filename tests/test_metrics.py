@@ -350,3 +350,25 @@ def test_metrics_table_sorted():
     assert list(df["depth_mm"]) == [22.0, 22.0, 84.0]
     assert set(SPEC_KEYS) <= set(df.columns)
     assert M.metrics_table([]).empty
+
+
+def test_rate_on_reference_section():
+    """The rate of one trace over another's linear section: ringing averages out, a
+    steeper trace shows, a reference without a section gives NaN."""
+    ref = make_dataset(T_4, {"T4": s_trace(T_4)})
+    sec = M.linear_section(ref)
+    same = M.rate_on_reference_section(ref, ref)
+    assert same["slope_on_reference_Pa_s"] == same["reference_rate_Pa_s"]
+    assert (same["reference_origin_s"], same["reference_end_s"]) == (sec["origin_s"], sec["end_s"])
+    # a 10 % steeper rise over the same interval, and a fast ringing on top of the reference
+    inside = (T_4 >= sec["origin_s"]) & (T_4 <= sec["end_s"])
+    steeper = s_trace(T_4) + 0.1 * same["reference_rate_Pa_s"] * np.clip(T_4 - sec["origin_s"], 0, None)
+    r = M.rate_on_reference_section(make_dataset(T_4, {"T4": steeper}), ref)
+    assert r["slope_on_reference_Pa_s"] / r["reference_rate_Pa_s"] == pytest.approx(1.1, rel=1e-6)
+    period = (sec["end_s"] - sec["origin_s"]) / 6
+    ring = s_trace(T_4) + 3e3 * np.sin(2 * np.pi * (T_4 - sec["origin_s"]) / period)
+    r = M.rate_on_reference_section(make_dataset(T_4, {"T4": ring}), ref)
+    assert abs(r["slope_on_reference_Pa_s"] / r["reference_rate_Pa_s"] - 1) < 0.05
+    assert np.count_nonzero(inside) > 10
+    flat = make_dataset(T_4, {"T4": np.full_like(T_4, P1)})
+    assert math.isnan(M.rate_on_reference_section(ref, flat)["slope_on_reference_Pa_s"])

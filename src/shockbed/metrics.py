@@ -17,6 +17,8 @@ algorithm that needs no experimental curve:
 - :func:`skeleton_metrics` -- the deformable level's end-wall stress T5: its maximum and
   when, the compaction front's arrival at the end-wall against the transmitted wave's,
   and the late levels of T5 and T4 (claims C1-C4, figures 6 and 9-13 (a)).
+- :func:`rate_on_reference_section` -- the rate of one run's T4 over another run's linear
+  section (the deformable T4 over the rigid model's filtration section: claim C3).
 - :func:`run_metrics` / :func:`metrics_table` -- one flat row per run (runs.csv).
 
 Conventions follow ``spec/INTERFACES.md``: absolute pressures in Pa, times in s, t = 0
@@ -41,6 +43,7 @@ __all__ = [
     "max_overpressure",
     "overpressure_ratio",
     "skeleton_metrics",
+    "rate_on_reference_section",
     "run_metrics",
     "metrics_table",
 ]
@@ -1053,6 +1056,47 @@ def skeleton_metrics(ds: xr.Dataset, test_time: float = TEST_TIME,
         "T4_late_mean_Pa": float(p4[late].mean()) if complete else math.nan,
         "skeleton_wave_speed_m_s": _attr(ds, "skeleton_wave_speed_m_s"),
     }
+
+
+def rate_on_reference_section(ds: xr.Dataset, reference: xr.Dataset, probe: str = "T4") -> dict:
+    """The rate of ``ds``'s trace over the linear section of ``reference``'s.
+
+    Claim C3 asks whether the deformable level's end-wall pressure rate differs from
+    the filtration model's. On a deformable T4 the steepest-tangent section of
+    :func:`linear_section` locks onto short rate bursts of the skeleton's ringing (N2,
+    138 mm: 1.06e8 against the rigid 5.6e7 Pa/s, over 0.3 ms of a 2.2 ms section), so the
+    two sections would measure different things. The least-squares rate of ``ds`` over
+    the reference's own section compares like with like: the same interval, the same
+    fit, any ringing averaged over the section's length.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        The run whose rate is measured (the deformable level).
+    reference : xarray.Dataset
+        The run whose linear section sets the interval (the rigid model, same case).
+    probe : str
+        Probe name.
+
+    Returns
+    -------
+    dict
+        ``slope_on_reference_Pa_s`` and ``reference_rate_Pa_s``: the least-squares rates
+        of ``ds`` and of ``reference`` over the reference's section (the same estimator
+        on both; NaN when the reference has no section or ``ds`` lacks the probe), and
+        ``reference_origin_s``, ``reference_end_s``: the section.
+    """
+    sec = linear_section(reference, probe)
+    out = {"slope_on_reference_Pa_s": math.nan, "reference_rate_Pa_s": math.nan,
+           "reference_origin_s": sec["origin_s"], "reference_end_s": sec["end_s"]}
+    if not (sec["found"] and _has_probe(ds, probe)):
+        return out
+    for key, run in (("slope_on_reference_Pa_s", ds), ("reference_rate_Pa_s", reference)):
+        t, p = _trace(run, probe)
+        inside = (t >= sec["origin_s"]) & (t <= sec["end_s"])
+        if np.count_nonzero(inside) >= 3:
+            out[key] = _line(t[inside], p[inside])[0]
+    return out
 
 
 # ------------------------------------------------------------------- table rows
