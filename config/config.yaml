@@ -154,6 +154,13 @@ model_studies:
     nusselt_2: {model.nusselt_floor: "2"}
     nusselt_wakao: {model.nusselt_floor: wakao}
   alternative_depths_mm: [37, 138]   # the alternatives' depths (on report_materials)
+  # Models more complete than the paper's: studied on every study material and depth, compared
+  # with `full`, reported (which figures need a moving skeleton: model_choice.csv,
+  # skeleton_needed), never chosen. The deformable level's production runs (every material
+  # and depth, results/runs_deformable/) are drawn beside the rigid model in figures 5-13, at
+  # the scene's ASSUMED skeleton wave speed (model.skeleton_wave_speed, default 200 m/s).
+  beyond:
+    deformable: {model.skeleton: deformable}
   # Levels studied on every material (the candidates of the choice). The Euler levels save
   # 8-20 % of a run (measured, results/studies/model_hierarchy_summary.csv): less than their
   # own validation would cost, so they and the alternatives are reported on report_materials.

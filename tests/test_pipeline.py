@@ -172,8 +172,9 @@ def test_figures_request_only_what_they_show(config):
     assert {Path(p).name[:2] for p in fig07} == {"N1", "N2", "N3"}
     assert len(fig07) == 3 * len(cfg["depths_mm"])
     fig10 = runs.figure_inputs(cfg, "results", 10)
-    assert set(fig10) == {"runs"} and all("/N2_L" in p for p in fig10["runs"])
-    assert set(runs.figure_inputs(cfg, "results", 6)) == {"field"}
+    # figures 5-13 also read the deformable runs of their cases (issue 11)
+    assert set(fig10) == {"runs", "deformable"} and all("/N2_L" in p for p in fig10["runs"])
+    assert set(runs.figure_inputs(cfg, "results", 6)) == {"field", "field_deformable"}
     assert "sweep" in runs.figure_inputs(cfg, "results", 3)
     with pytest.raises(ValueError):
         runs.figure_inputs(cfg, "results", 14)

@@ -24,7 +24,7 @@ import traceback
 from pathlib import Path
 
 from .io import DatasetReadError, write_csv
-from .runs import level_of_path
+from .runs import DEFORMABLE, DEFORMABLE_FIGURES, level_of_path
 
 
 # ------------------------------------------------------------------ work
@@ -92,13 +92,14 @@ def metrics_csv(nc_paths, out_csv, study: str = "production", valid: dict | None
     out_csv : path-like
         Target CSV (written atomically).
     study : str
-        Value of the added ``study`` column (``production``, ``f_sweep`` or
-        ``porosity``; :func:`shockbed.claims.production_runs` reads it).
+        Value of the added ``study`` column (``production``, ``f_sweep``,
+        ``porosity`` or ``deformable``; :func:`shockbed.claims.production_runs` reads it).
     valid : dict, optional
         ``level -> observables`` the model-hierarchy study validated that level for;
         the columns of other observables are blanked in rows of that level
         (:func:`shockbed.studies.hierarchy.blank_unvalidated`). The ``level`` column
-        comes from the run file's folder.
+        comes from the run file's folder. The ``deformable`` table is never blanked:
+        that level is more complete than the full model, not an approximation of it.
 
     Returns
     -------
@@ -114,6 +115,8 @@ def metrics_csv(nc_paths, out_csv, study: str = "production", valid: dict | None
     df = pd.DataFrame(rows)
     if not df.empty:
         df = df.sort_values(["material", "depth_mm"], kind="stable").reset_index(drop=True)
+    if study == DEFORMABLE:
+        valid = {}
     if valid is None and not df.empty and (df["level"] != "full").any():
         # rows at another model level: blank what the hierarchy study did not validate
         # (the choice file is an input of the rule that builds this table)
@@ -293,7 +296,29 @@ def _solid_cp() -> str:
     return ", ".join(f"{m.id} {m.name} {m.solid_cp:g}" for m in MATERIALS.values())
 
 
-def figure_note(cfg: dict, variant: str = "production") -> str:
+def skeleton_wave_speed(cfg: dict) -> float:
+    """The ASSUMED skeleton wave speed (m/s) of the deformable runs of a variant config.
+
+    The scene of the deformable level (``model_studies.beyond.deformable`` over the
+    scene defaults): ``model.skeleton_wave_speed`` as the runs use it.
+    """
+    from .runs import deformable_overrides
+    from .scene import Scene
+
+    scene = Scene.from_dict(cfg["scene"]).with_overrides(deformable_overrides(cfg))
+    return float(scene.model.skeleton_wave_speed)
+
+
+def _deformable_sentence(cfg: dict, number) -> str:
+    """The one sentence of a figure that draws deformable curves (figures 5-13)."""
+    if number is None or int(number) not in DEFORMABLE_FIGURES:
+        return ""
+    return (f"Beyond the paper: deformable skeleton, ASSUMED skeleton wave speed c_s = "
+            f"{skeleton_wave_speed(cfg):g} m/s (model.skeleton_wave_speed; sources in "
+            "docs/deformable.md).")
+
+
+def figure_note(cfg: dict, variant: str = "production", number: int | None = None) -> str:
     """Short grey text drawn under every figure: what rests on assumptions.
 
     Parameters
@@ -302,23 +327,37 @@ def figure_note(cfg: dict, variant: str = "production") -> str:
         A variant config.
     variant : str
         ``smoke`` adds a warning that the grid is too coarse to interpret.
+    number : int, optional
+        Paper figure number: figures that draw deformable curves (5-13) add the
+        assumed skeleton stiffness.
     """
     a = _assumed(cfg)
     text = (f"Computed (shockbed, rigid layer, no fitted parameters), {a['ms']}, {a['grid']}. "
             f"Assumed: probes {a['probes']}; {a['ambient']}; solid heat capacities.")
+    extra = _deformable_sentence(cfg, number)
+    if extra:
+        text += " " + extra
     if variant == "smoke":
         text = "SMOKE TEST (coarse grid, not for interpretation). " + text
     return text
 
 
-def caption_assumptions(cfg: dict, variant: str = "production") -> str:
-    """reStructuredText paragraph of the assumptions, appended to each report caption."""
+def caption_assumptions(cfg: dict, variant: str = "production", number: int | None = None) -> str:
+    """reStructuredText paragraph of the assumptions, appended to each report caption.
+
+    ``number`` (paper figure): figures that draw deformable curves (5-13) add the
+    assumed skeleton stiffness.
+    """
     a = _assumed(cfg)
+    extra = _deformable_sentence(cfg, number)
+    rigid = "the paper's model treats the layer as rigid" if extra else "the layer is rigid"
     text = (f"**Assumptions** (not in the paper): probe positions {a['probes']} above the "
             f"end-wall (only T3 = 18 mm above T4 is stated); ambient state {a['ambient']}; "
-            f"solid heat capacities ({_solid_cp()} J/(kg K)); the layer is rigid (no "
+            f"solid heat capacities ({_solid_cp()} J/(kg K)); {rigid} (no "
             "compaction wave, no T5 stress). "
             f"Grid: {a['grid']}; incident shock {a['ms']}.")
+    if extra:
+        text += " " + extra.replace("ASSUMED", "**assumed**", 1)
     if variant == "smoke":
         text += " **Smoke run**: coarse grid and fewer depths, a test of the pipeline only."
     return text

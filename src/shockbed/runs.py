@@ -22,6 +22,10 @@ all_targets
 at_level, level_of_path
     Run files of a model level (``{root}/runs_<level>/``; the levels and the per-figure
     choice: :mod:`shockbed.studies.hierarchy`).
+deformable_overrides, deformable_targets, field_deformable_targets
+    The deformable skeleton (beyond the paper): the production runs of every material and
+    depth at ``{root}/runs_deformable/``, the field runs at ``{root}/field_deformable/``,
+    drawn beside the rigid model in figures 5-13 (:data:`DEFORMABLE_FIGURES`).
 """
 
 from __future__ import annotations
@@ -45,8 +49,17 @@ FIG07_MATERIALS = ("N1", "N2", "N3")
 FIG08_MATERIALS = ("N4", "N5")
 FIG05_MATERIALS = ("N2", "N4")
 
-#: metrics tables: file stem -> value of the ``study`` column (read by shockbed.claims)
-STUDIES = {"runs": "production", "sweep": "f_sweep", "porosity": "porosity"}
+#: the deformable skeleton's model level (``model_studies.beyond`` of the config): more
+#: complete than the paper's model, drawn beside it, never chosen for a figure
+DEFORMABLE = "deformable"
+#: figures that draw the deformable level beside the rigid one (figure 6 from its field runs)
+DEFORMABLE_FIGURES = (5, 6, 7, 8, 9, 10, 11, 12, 13)
+
+#: metrics tables: file stem -> value of the ``study`` column (read by shockbed.claims);
+#: the deformable table holds every deformable production run, never blanked (the level
+#: is not an approximation of the full model)
+STUDIES = {"runs": "production", "sweep": "f_sweep", "porosity": "porosity",
+           DEFORMABLE: DEFORMABLE}
 
 
 # ------------------------------------------------------------------ config
@@ -115,7 +128,27 @@ def check_config(cfg: dict) -> None:
     sweep_scenes(cfg)
     for m in cfg["field_runs"]["materials"]:
         field_scene(cfg, m)
+        field_scene(cfg, m, overrides=deformable_overrides(cfg))
+    for m in cfg["materials"]:
+        for d in cfg["depths_mm"]:
+            scene_for(cfg, m, d, deformable_overrides(cfg))
     porosity_scenes(cfg)
+
+
+def deformable_overrides(cfg: dict) -> dict:
+    """Scene overrides of the deformable level: ``model_studies.beyond.deformable``.
+
+    Raises
+    ------
+    ValueError
+        When the config lacks it or it does not set ``model.skeleton: deformable``
+        (figures 5-13 and the compaction claims draw that level).
+    """
+    over = ((cfg.get("model_studies") or {}).get("beyond") or {}).get(DEFORMABLE)
+    if over is None or over.get("model.skeleton") != DEFORMABLE:
+        raise ValueError(f"model_studies.beyond.{DEFORMABLE} must set model.skeleton: "
+                         f"{DEFORMABLE} (figures 5-13 draw that level; got {over!r})")
+    return dict(over)
 
 
 def table1_path() -> Path:
@@ -193,16 +226,22 @@ def sweep_scene(cfg: dict, index: int) -> dict:
     return scenes[int(index)]
 
 
-def field_scene(cfg: dict, material: str, depth_mm: float | None = None) -> dict:
+def field_scene(cfg: dict, material: str, depth_mm: float | None = None,
+                overrides: dict | None = None) -> dict:
     """Scene dict of a run that also records the pressure field (figure 6).
 
-    ``depth_mm`` defaults to ``field_runs.depth_mm``.
+    ``depth_mm`` defaults to ``field_runs.depth_mm``; ``overrides`` (dotted scene
+    fields) set a model level, e.g. :func:`deformable_overrides`, on top of the field
+    output settings.
     """
+    from .scene import Scene
+
     fr = cfg["field_runs"]
     depth = float(fr["depth_mm"] if depth_mm is None else depth_mm)
-    return _validated(merge(cfg["scene"], {
+    scene = Scene.from_dict(merge(cfg["scene"], {
         "layer": {"material": str(material), "depth_mm": depth},
         "output": {**fr.get("output", {}), "field": True}}))
+    return scene.with_overrides(overrides or {}).to_dict()
 
 
 def porosity_tag(change: float) -> str:
@@ -278,18 +317,30 @@ def porosity_targets(cfg: dict, root: str) -> list[str]:
 
 
 def at_level(path: str, level: str) -> str:
-    """The run file of ``path`` (``{root}/runs/...`` or ``{root}/sweep/...``) at a model level.
+    """The run file of ``path`` (``{root}/runs/...``, ``{root}/sweep/...`` or
+    ``{root}/field/...``) at a model level.
 
     The full model keeps the paths as they are; another level ``X`` lives under
-    ``{root}/runs_X/`` and ``{root}/sweep_X/`` (the field runs are always full).
+    ``{root}/runs_X/``, ``{root}/sweep_X/`` and ``{root}/field_X/`` (the hierarchy's
+    choice never moves a field run: only the deformable level has field runs).
     """
     if level == "full":
         return path
     head, _, name = path.rpartition("/")
     base, _, kind = head.rpartition("/")
-    if kind not in ("runs", "sweep"):
-        raise ValueError(f"{path}: only runs and sweep files exist at model levels")
+    if kind not in ("runs", "sweep", "field"):
+        raise ValueError(f"{path}: only runs, sweep and field files exist at model levels")
     return f"{base}/{kind}_{level}/{name}"
+
+
+def deformable_targets(cfg: dict, root: str) -> list[str]:
+    """``{root}/runs_deformable/{material}_L{depth:03d}.nc``: every material and depth."""
+    return [at_level(p, DEFORMABLE) for p in run_targets(cfg, root)]
+
+
+def field_deformable_targets(cfg: dict, root: str) -> list[str]:
+    """``{root}/field_deformable/{material}_L{depth:03d}.nc`` of the field runs."""
+    return [at_level(p, DEFORMABLE) for p in field_targets(cfg, root)]
 
 
 def level_of_path(path: str) -> str:
@@ -315,15 +366,22 @@ def figure_inputs(cfg: dict, root: str, number: int, level: str = "full") -> dic
         Paper figure number.
     level : str
         Model level of the figure's runs (:mod:`shockbed.studies.hierarchy`); the
-        field runs of figure 6 are always full.
+        field runs of figure 6 and the deformable runs keep their level.
 
     Returns
     -------
     dict
         ``runs`` (run files) and, for figure 3, ``sweep`` (sweep runs); for
-        figure 6, ``field`` (field runs). Each a list of paths.
+        figure 6, ``field`` (field runs) and ``field_deformable`` (the same scenes
+        with the deformable skeleton); for figures 5 and 7-13, ``deformable`` (the
+        deformable runs of the cases of ``runs``, drawn beside them). Each a list of
+        paths.
     """
     out = _figure_inputs(cfg, root, number)
+    if number == 6:
+        out["field_deformable"] = field_deformable_targets(cfg, root)
+    elif number in DEFORMABLE_FIGURES:
+        out[DEFORMABLE] = [at_level(p, DEFORMABLE) for p in out["runs"]]
     if level != "full":
         out = {k: ([at_level(p, level) for p in v] if k in ("runs", "sweep") else v)
                for k, v in out.items()}

@@ -132,9 +132,13 @@ def run_sets(wildcards):
 
 def metrics_inputs(wildcards):
     """Inputs of the metrics rule (the run files of one study, the metrics code and, for
-    the runs and the sweep, the model choice that picked their levels)."""
+    the runs and the sweep, the model choice that picked their levels). The deformable
+    table holds every deformable production run, whatever the choice."""
     if wildcards.study == "porosity":
         return {"runs": runs.porosity_targets(cfg(wildcards), wildcards.root),
+                "code": METRICS_CODE}
+    if wildcards.study == runs.DEFORMABLE:
+        return {"runs": runs.deformable_targets(cfg(wildcards), wildcards.root),
                 "code": METRICS_CODE}
     sets, path = run_sets(wildcards)
     return {"runs": sets[wildcards.study], "choice": path,
@@ -170,8 +174,13 @@ def figure_model_text(wildcards, number):
 
 def figure_note_text(wildcards, number):
     """params.note of plot_figNN: the assumptions and the figure's model level."""
-    return " ".join((pipeline.figure_note(cfg(wildcards), variant(wildcards)),
+    return " ".join((pipeline.figure_note(cfg(wildcards), variant(wildcards), number),
                      figure_model_text(wildcards, number)))
+
+
+def figure_assumptions(wildcards, number):
+    """params.assumptions of plot_figNN: the assumptions paragraph of its report caption."""
+    return pipeline.caption_assumptions(cfg(wildcards), variant(wildcards), number)
 
 
 # ---- params of the model-study rules (studies_model.smk)
@@ -204,6 +213,13 @@ def level_scene_json(wildcards):
     """params.scene of rule simulate_level."""
     return runs.scene_json(study_hier.level_scene(
         cfg(wildcards), wildcards.material, int(wildcards.depth), wildcards.level))
+
+
+def level_field_json(wildcards):
+    """params.scene of rule simulate_field_level (the field scene at a model level)."""
+    return runs.scene_json(runs.field_scene(
+        cfg(wildcards), wildcards.material, int(wildcards.depth),
+        study_hier.all_levels(cfg(wildcards))[wildcards.level]))
 
 
 def level_sweep_json(wildcards):

@@ -24,8 +24,7 @@ for _n in runs.FIGURE_NUMBERS:
             number=_n,
             note=partial(figure_note_text, number=_n),
             model=partial(figure_model_text, number=_n),
-            assumptions=lambda wildcards: pipeline.caption_assumptions(
-                cfg(wildcards), variant(wildcards)),
+            assumptions=partial(figure_assumptions, number=_n),
             digitised_dir=DIGITISED_DIR,
         threads: 1
         localrule: True

@@ -76,7 +76,8 @@ checkpoint model_choice:
 
 
 rule simulate_level:
-    """A production run at a model level other than the full model (figures that chose it)."""
+    """A production run at a model level other than the full model: a level a figure chose,
+    or the deformable skeleton (every material and depth: figures 5, 7-13, the claims)."""
     input:
         code=SIM_CODE,
         table1=TABLE1,
@@ -90,6 +91,27 @@ rule simulate_level:
     resources:
         runtime=20,
         mem_mb=1000,
+    conda:
+        "../envs/shockbed.yaml"
+    script:
+        "../scripts/simulate.py"
+
+
+rule simulate_field_level:
+    """A field run (figure 6) at a model level: the deformable skeleton's field runs."""
+    input:
+        code=SIM_CODE,
+        table1=TABLE1,
+    output:
+        "{root}/field_{level}/{material}_L{depth}.nc",
+    log:
+        "{root}/logs/field_{level}/{material}_L{depth}.log",
+    params:
+        scene=level_field_json,
+    threads: 1
+    resources:
+        runtime=30,
+        mem_mb=2000,
     conda:
         "../envs/shockbed.yaml"
     script:

@@ -320,6 +320,13 @@ $defs:
         type: object
         propertyNames: {pattern: "^[a-z][a-zA-Z0-9_]*$"}
         additionalProperties: {$ref: "#/$defs/overrides"}
+      beyond:
+        description: >
+          models more complete than the paper's (the deformable skeleton): studied on every
+          study material and depth, compared with the full model, reported, never chosen
+        type: object
+        propertyNames: {pattern: "^[a-z][a-z0-9]*$"}
+        additionalProperties: {$ref: "#/$defs/overrides"}
       alternative_depths_mm: {$ref: "#/$defs/depths"}
       full_coverage: {type: array, items: {type: string}, uniqueItems: true}
       report_materials: {$ref: "#/$defs/materials"}
@@ -426,7 +433,7 @@ properties:
   model_studies:
     allOf:
       - {$ref: "#/$defs/model_studies"}
-      - required: [cells_per_mm, materials, depths_mm, levels, alternatives,
+      - required: [cells_per_mm, materials, depths_mm, levels, alternatives, beyond,
                    alternative_depths_mm, full_coverage, report_materials, tolerances]
       - properties:
           tolerances: {required: [trace, C_R, C_E, slope, origin_s]}

@@ -56,8 +56,7 @@ def hierarchy_figure(study, summary, choice, cfg, observables, *, note: str = ""
         shown = np.where(np.isnan(ratios), np.nan,
                          np.where(np.isfinite(ratios), np.clip(ratios, 1e-3, CAP), CAP))
         ax.bar(x + (k - (len(levels) - 1) / 2) * width, shown, width, color=colors[k],
-               label=f"{row['level']} ({row['kind']}, {row['n_cases']} cases)",
-               hatch="////" if row["kind"] == "alternative" else None, edgecolor="white",
+               label=_level_label(row), hatch=HATCH.get(row["kind"]), edgecolor="white",
                lw=0.2, gid=f"ratio|{row['level']}")
     ax.axhline(1.0, color="black", lw=0.8, ls="--")
     ax.text(len(observables) - 0.5, 1.1, "tolerance", ha="right", va="bottom", fontsize=6)
@@ -76,15 +75,52 @@ def hierarchy_figure(study, summary, choice, cfg, observables, *, note: str = ""
         ax_c.text(v, k, f" {v:.3g}x", va="center", fontsize=6)
     ax_c.set_yticks(np.arange(len(levels)), levels)
     ax_c.set_xscale("log")
-    ax_c.set_xlim(0.5, max(10.0, 5 * np.nanmax(speed)) if len(speed) else 10.0)
+    low = min(0.5, 0.5 * np.nanmin(speed)) if np.isfinite(speed).any() else 0.5
+    ax_c.set_xlim(low, max(10.0, 5 * np.nanmax(speed)) if np.isfinite(speed).any() else 10.0)
     ax_c.axvline(1.0, color="black", lw=0.8)
     ax_c.set_xlabel("speed-up over the full model")
     ax_c.set_title("Cost (study grid)", fontsize=7)
     chosen = ", ".join(f"fig {int(r['figure'])}: {r['level']}" for _, r in choice.iterrows())
-    add_note(fig, f"Model used per figure: {chosen}. Bars at {CAP:g}: the observable exists in "
-             "one model only (e.g. no linear part of T4) or exceeds the axis. Hatched: "
-             "alternatives (other models, never chosen). " + note)
+    add_note(fig, f"Model used per figure: {chosen}. {_skeleton_text(choice)}Bars at {CAP:g}: "
+             "the observable exists in one model only (e.g. no linear part of T4) or exceeds "
+             "the axis. Hatched: alternatives (other models, never chosen); cross-hatched: "
+             "beyond the paper (more complete models, reported, never chosen). " + note)
     return fig
+
+
+HATCH = {"alternative": "////", "beyond": "xxxx"}
+
+
+def _level_label(row) -> str:
+    """Legend entry of one model of the hierarchy figure (a beyond level names its
+    assumed stiffness)."""
+    if row["kind"] == "beyond":
+        speed = row.get("skeleton_wave_speed_m_s", math.nan)
+        stiff = f", ASSUMED c_s = {speed:g} m/s" if math.isfinite(speed) else ""
+        return f"{row['level']} (beyond the paper{stiff}, {row['n_cases']} cases)"
+    return f"{row['level']} ({row['kind']}, {row['n_cases']} cases)"
+
+
+def _skeleton_text(choice) -> str:
+    """Which figures' scenes need a moving skeleton (the choice's skeleton_needed)."""
+    if "skeleton_needed" not in choice:
+        return ""
+    parts = []
+    for value, text in ((True, "needed"), (False, "not needed")):
+        figs = [str(int(r["figure"])) for _, r in choice.iterrows()
+                if _truth(r["skeleton_needed"]) is value]
+        if figs:
+            parts.append(f"{text} for figs {', '.join(figs)}")
+    return ("Moving skeleton (rigid model against deformable, same tolerances): "
+            + "; ".join(parts) + ". ") if parts else ""
+
+
+def _truth(value):
+    """True/False of a skeleton_needed cell (bool, or its CSV text), None when empty."""
+    if isinstance(value, (bool, np.bool_)):
+        return bool(value)
+    text = str(value).strip().lower()
+    return {"true": True, "false": False}.get(text)
 
 
 @styled

@@ -7,6 +7,13 @@ equilibrium with the solid), ``darcy`` (no Forchheimer term) and
 ``filtration`` (:mod:`shockbed.models.filtration`).  The modelling alternatives of
 physics.md (printed energy source, B = 4.0, Nusselt floors) are studied the
 same way but are never chosen: they are other models, not cheaper ones.
+The models *beyond* the paper's (``model_studies.beyond``: the deformable
+skeleton, which drops the paper's rigid-layer assumptions 9 and 10) are
+studied on every study material and depth and reported the same way, and never
+chosen either: they are more complete than the full model, not approximations of
+it. Their column of the choice table says how far the rigid full model is from
+them on each figure's observables; for the deformable level,
+``skeleton_needed`` says whether the figure's scenes need a moving skeleton.
 
 For every case (material, depth) a level is run on the study grid and its
 observables are compared with the full model on the same grid:
@@ -39,7 +46,8 @@ import time
 import numpy as np
 import pandas as pd
 
-from ..runs import FIGURE_NUMBERS, at_level, figure_inputs, run_targets, scene_for, sweep_targets
+from ..runs import (DEFORMABLE, FIGURE_NUMBERS, at_level, figure_inputs, run_targets, scene_for,
+                    sweep_targets)
 
 REFERENCE = "full"
 PROBES = ("G", "T1", "T2", "T3", "T4")
@@ -66,7 +74,7 @@ TOLERANCE_KEY = {**{p: "trace" for p in PROBES}, "C_R": "C_R", "C_E": "C_E",
 def study_config(cfg: dict) -> dict:
     """The ``model_studies`` section of a variant config (KeyError names what is missing)."""
     ms = cfg["model_studies"]
-    for key in ("cells_per_mm", "depths_mm", "materials", "levels", "alternatives",
+    for key in ("cells_per_mm", "depths_mm", "materials", "levels", "alternatives", "beyond",
                 "alternative_depths_mm", "full_coverage", "report_materials", "tolerances"):
         if key not in ms:
             raise KeyError(f"model_studies.{key} is missing")
@@ -74,9 +82,10 @@ def study_config(cfg: dict) -> dict:
 
 
 def all_levels(cfg: dict) -> dict:
-    """Every studied model: the levels, then the alternatives (name -> scene overrides)."""
+    """Every studied model: the levels, the alternatives, then the models beyond the
+    paper's (name -> scene overrides)."""
     ms = study_config(cfg)
-    return {**ms["levels"], **ms["alternatives"]}
+    return {**ms["levels"], **ms["alternatives"], **ms["beyond"]}
 
 
 def check(cfg: dict) -> None:
@@ -90,9 +99,12 @@ def check(cfg: dict) -> None:
     ms = study_config(cfg)
     if REFERENCE not in ms["levels"] or ms["levels"][REFERENCE]:
         raise ValueError(f"model_studies.levels must hold '{REFERENCE}' with no overrides")
-    clash = set(ms["levels"]) & set(ms["alternatives"])
-    if clash:
-        raise ValueError(f"model_studies: {sorted(clash)} both a level and an alternative")
+    kinds = ("levels", "alternatives", "beyond")
+    for i, a in enumerate(kinds):
+        for b in kinds[i + 1:]:
+            clash = set(ms[a]) & set(ms[b])
+            if clash:
+                raise ValueError(f"model_studies: {sorted(clash)} in both {a} and {b}")
     unknown = set(ms["full_coverage"]) - set(ms["levels"])
     if unknown:
         raise ValueError(f"model_studies.full_coverage names unknown levels {sorted(unknown)}")
@@ -103,7 +115,7 @@ def check(cfg: dict) -> None:
         for level in levels_for(cfg, material):
             for depth in depths_for(cfg, level):
                 study_scene(cfg, material, depth, level)
-    for level in ms["levels"]:           # the production runs a figure may switch to
+    for level in [*ms["levels"], *ms["beyond"]]:   # the production runs at model levels
         level_scene(cfg, ms["materials"][0], ms["depths_mm"][0], level)
     extra = set(ms["alternative_depths_mm"]) - set(ms["depths_mm"])
     if extra:
@@ -112,16 +124,16 @@ def check(cfg: dict) -> None:
 
 def levels_for(cfg: dict, material: str) -> list[str]:
     """Models studied on one material: all of them on the report materials, else the
-    reference and the ``full_coverage`` levels."""
+    reference, the ``full_coverage`` levels and the models beyond the paper's."""
     ms = study_config(cfg)
     if material in ms["report_materials"]:
         return list(all_levels(cfg))
-    return [REFERENCE] + [lv for lv in ms["full_coverage"] if lv != REFERENCE]
+    return [REFERENCE] + [lv for lv in ms["full_coverage"] if lv != REFERENCE] + list(ms["beyond"])
 
 
 def depths_for(cfg: dict, level: str) -> list[int]:
-    """Study depths of a model: all of them for the levels, ``alternative_depths_mm`` for
-    the alternatives (they are reported, never chosen)."""
+    """Study depths of a model: all of them for the levels and the models beyond the
+    paper's, ``alternative_depths_mm`` for the alternatives (reported, never chosen)."""
     ms = study_config(cfg)
     key = "alternative_depths_mm" if level in ms["alternatives"] else "depths_mm"
     return [int(d) for d in ms[key]]
@@ -137,7 +149,8 @@ def study_scene(cfg: dict, material: str, depth_mm: float, level: str) -> dict:
 
 
 def level_scene(cfg: dict, material: str, depth_mm: float, level: str) -> dict:
-    """Scene dict of a production run at ``level`` (the production grid)."""
+    """Scene dict of a production run at ``level`` (the production grid); for the
+    deformable level, the scenes of ``{root}/runs_deformable/`` that figures 5-13 draw."""
     return scene_for(cfg, material, depth_mm, all_levels(cfg)[level])
 
 
@@ -232,6 +245,9 @@ def run_material(spec: dict, progress=print) -> pd.DataFrame:
             row = {"level": level, "material": spec["material"], "depth_mm": float(depth),
                    "wall_s": float(ds.attrs["wall_time_s"]), "total_s": float(total),
                    "steps": int(ds.attrs["steps"]), "cells": int(ds.attrs["cells"]),
+                   # the assumed stiffness of a deformable skeleton (NaN when rigid)
+                   "skeleton_wave_speed_m_s": float(ds.attrs.get("skeleton_wave_speed_m_s",
+                                                                 math.nan)),
                    **scalars, **compare(ref, ds, ref_scalars, scalars)}
             rows.append(row)
             if progress:
@@ -304,16 +320,20 @@ def choose(study: pd.DataFrame, cfg: dict) -> pd.DataFrame:
     Returns
     -------
     pandas.DataFrame
-        One row per figure: ``figure, level, reason, observables, n_cases`` and, per
-        studied level, ``worst_<level>`` (largest difference/tolerance over the
-        figure's study cases and observables, the observable in ``worst_obs_<level>``)
-        and ``cost_<level>`` (summed wall time over those cases relative to the full
-        model). A level qualifies when it covers every case, worst <= 1 and cost < 1.
+        One row per figure: ``figure, level, reason, skeleton_needed, skeleton_reason,
+        observables, n_cases`` and, per studied model, ``worst_<level>`` (largest
+        difference/tolerance over the figure's study cases and observables, the
+        observable in ``worst_obs_<level>``) and ``cost_<level>`` (summed wall time
+        over those cases relative to the full model). A level qualifies when it covers
+        every case, worst <= 1 and cost < 1; alternatives and the models beyond the
+        paper's never qualify. ``skeleton_needed``: the rigid full model differs from
+        the deformable level beyond a tolerance on the figure's observables (empty
+        when the study does not cover the figure's cases).
     """
     ms = study_config(cfg)
     tol = ms["tolerances"]
     levels = list(ms["levels"])
-    alternatives = list(ms["alternatives"])
+    alternatives = list(ms["alternatives"]) + list(ms["beyond"])    # reported, never chosen
     study_cases = {(m, float(d)) for m in ms["materials"] for d in ms["depths_mm"]}
     rows = []
     for number in FIGURE_NUMBERS:
@@ -362,10 +382,30 @@ def choose(study: pd.DataFrame, cfg: dict) -> pd.DataFrame:
                              f"{near[0]} at {near[1]:.2g} x the tolerance on {near[2]}")
             if number in EULER_ONLY:
                 row["reason"] += f" (and the figure {EULER_ONLY[number]})"
+        if DEFORMABLE in ms["beyond"]:
+            row["skeleton_needed"], row["skeleton_reason"] = _skeleton_needed(row, DEFORMABLE)
         rows.append(row)
-    cols = ["figure", "level", "reason", "observables", "n_cases"]
+    cols = ["figure", "level", "reason", "skeleton_needed", "skeleton_reason", "observables",
+            "n_cases"]
     out = pd.DataFrame(rows)
+    cols = [c for c in cols if c in out.columns]
     return out[cols + [c for c in out.columns if c not in cols]]
+
+
+def _skeleton_needed(row: dict, level: str) -> tuple:
+    """(needed, one-line reason) from a choice row's ``worst_<level>`` of the deformable
+    level: needed when the rigid full model misses a tolerance of the figure's
+    observables against it; None when the study does not cover the figure."""
+    worst, which = row[f"worst_{level}"], row[f"worst_obs_{level}"]
+    if not worst == worst:                              # NaN: not covered
+        return None, (f"not known: the {level} level is not studied on all the figure's "
+                      "cases (all its materials, at the study depths)")
+    if worst > 1.0:
+        size = ("the observable exists in one model only" if math.isinf(worst)
+                else f"{worst:.2g} x the tolerance")
+        return True, f"the rigid model differs from the {level} one on {which} ({size})"
+    return False, (f"the rigid model is within the tolerances of the {level} one (worst "
+                   f"{worst:.2g} x the tolerance, {which})")
 
 
 def violations(study: pd.DataFrame, choice: pd.DataFrame, cfg: dict) -> list[str]:
@@ -381,6 +421,10 @@ def violations(study: pd.DataFrame, choice: pd.DataFrame, cfg: dict) -> list[str
     for _, row in choice.iterrows():
         number, level = int(row["figure"]), str(row["level"])
         if level == REFERENCE:
+            continue
+        if level in ms["beyond"]:
+            bad.append(f"figure {number}: {level} is beyond the paper's model (reported, "
+                       "never chosen)")
             continue
         if level not in ms["levels"]:
             bad.append(f"figure {number}: {level} is not a level of the hierarchy")
@@ -437,8 +481,12 @@ def summary(study: pd.DataFrame, cfg: dict) -> pd.DataFrame:
     for level, sub in study.groupby("level", sort=False):
         if level == REFERENCE:
             continue
-        row = {"level": level, "kind": "level" if level in ms["levels"] else "alternative",
-               "n_cases": len(sub)}
+        kind = ("level" if level in ms["levels"] else
+                "beyond" if level in ms["beyond"] else "alternative")
+        speeds = sub.get("skeleton_wave_speed_m_s", pd.Series(dtype=float)).dropna().unique()
+        row = {"level": level, "kind": kind, "n_cases": len(sub),
+               # the assumed stiffness a beyond level ran at (the figure's label says it)
+               "skeleton_wave_speed_m_s": float(speeds[0]) if len(speeds) == 1 else math.nan}
         for name in OBSERVABLES:
             vals = sub[f"d_{name}"].to_numpy(float)
             vals = vals[~np.isnan(vals)]
