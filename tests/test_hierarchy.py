@@ -242,3 +242,93 @@ def test_unvalidated_metrics_are_blanked():
     assert out.loc[0].notna().all()
     assert np.isnan(out.loc[1, "C_R"]) and pd.isna(out.loc[1, "reflection_found"])
     assert out.loc[1, "slope_Pa_s"] == 1.01e8 and bool(out.loc[1, "linear_found"])
+
+
+# ------------------------------------------------------------------ beyond the paper
+def _with_deformable(study, d_deformable=None, cost=0.01, where=None):
+    """The synthetic study plus the deformable level on every case: differences
+    ``d_deformable`` (observable -> value) on the cases ``where`` (all when None), zero
+    elsewhere; ``cost`` its wall time against 1.0 for the full model."""
+    rows = study[study["level"] == "full"].copy().assign(level="deformable", wall_s=cost)
+    for name, value in (d_deformable or {}).items():
+        hit = [where is None or (m, d) in where for m, d in zip(rows["material"], rows["depth_mm"])]
+        rows.loc[hit, f"d_{name}"] = value
+    return pd.concat([study, rows], ignore_index=True)
+
+
+def test_the_deformable_level_is_studied_everywhere_and_builds_the_production_runs(cfg):
+    ms = cfg["model_studies"]
+    assert "deformable" in ms["beyond"] and "deformable" in h.all_levels(cfg)
+    assert all("deformable" in h.levels_for(cfg, m) for m in ms["materials"])
+    assert h.depths_for(cfg, "deformable") == [int(d) for d in ms["depths_mm"]]
+    study = h.study_scene(cfg, "N4", 138, "deformable")
+    prod = h.level_scene(cfg, "N4", 138, "deformable")
+    assert study["model"]["skeleton"] == prod["model"]["skeleton"] == "deformable"
+    assert study["numerics"]["cells_per_mm"] == ms["cells_per_mm"]
+    assert prod["numerics"]["cells_per_mm"] == cfg["scene"]["numerics"]["cells_per_mm"]
+    # the rule simulate_level builds {root}/runs_deformable/ from level_scene
+    path = runs.at_level(runs.run_path("results", "N4", 138), "deformable")
+    assert path == "results/runs_deformable/N4_L138.nc"
+    assert runs.level_of_path(path) == "deformable"
+    assert prod == runs.scene_for(cfg, "N4", 138, runs.deformable_overrides(cfg))
+
+
+def test_a_cheap_deformable_level_within_the_tolerances_is_never_chosen(cfg):
+    tol = cfg["model_studies"]["tolerances"]
+    # filtration misses the slope tolerance: without the deformable level every figure
+    # would be full; the deformable level is 100x cheaper and exactly the full model
+    study = _synthetic(cfg, {"slope": 2 * tol["slope"], "C_R": 2 * tol["C_R"],
+                             "T3": 2 * tol["trace"], "G": 2 * tol["trace"]})
+    study = _with_deformable(study[study["level"] != "isothermal"], cost=0.01)
+    choice = h.choose(study, cfg)
+    assert set(choice["level"]) == {"full"}
+    assert not choice["reason"].str.contains("deformable").any()     # never the nearest
+    assert (choice["worst_deformable"] == 0.0).all()
+    assert np.allclose(choice["cost_deformable"], 0.01)
+    assert h.violations(study, choice, cfg) == []
+    forced = choice.copy()
+    forced.loc[forced["figure"] == 12, "level"] = "deformable"
+    bad = h.violations(study, forced, cfg)
+    assert len(bad) == 1 and "figure 12" in bad[0] and "beyond" in bad[0]
+    summ = h.summary(study, cfg).set_index("level")
+    assert summ.loc["deformable", "kind"] == "beyond"
+
+
+def test_skeleton_needed_follows_the_numbers(cfg):
+    tol = cfg["model_studies"]["tolerances"]
+    base = _synthetic(cfg, {})
+    # N4 at 84 mm only: the T4 origin just outside its tolerance, T3 just inside
+    study = _with_deformable(base, {"origin": 1.01 * tol["origin_s"], "T3": 0.99 * tol["trace"]},
+                             where={("N4", 84.0)})
+    choice = h.choose(study, cfg).set_index("figure")
+    needed = {n for n in choice.index if choice.loc[n, "skeleton_needed"]}
+    # figures drawing the origin on N4 at 84 mm: 8 (N4, N5) and 12 (N4); figure 5 (T3, T4
+    # at 138 mm) and figure 2 (G, C_R, C_E) do not see the difference
+    assert needed == {8, 12}
+    assert "origin" in choice.loc[12, "skeleton_reason"]
+    assert "within" in choice.loc[5, "skeleton_reason"]
+    # the same numbers on the other side of the tolerance
+    study = _with_deformable(base, {"origin": 0.99 * tol["origin_s"], "T3": 1.01 * tol["trace"]},
+                             where={("N4", 138.0)})
+    choice = h.choose(study, cfg).set_index("figure")
+    assert {n for n in choice.index if choice.loc[n, "skeleton_needed"]} == {4, 5, 6}
+    # a case the study leaves out: not known rather than a guess
+    study = _with_deformable(base)
+    study = study[~((study["level"] == "deformable") & (study["material"] == "N5")
+                    & (study["depth_mm"] == 10.0))]
+    choice = h.choose(study, cfg).set_index("figure")
+    assert choice.loc[13, "skeleton_needed"] is None
+    assert choice.loc[12, "skeleton_needed"] is False
+
+
+def test_the_hierarchy_figure_labels_the_deformable_level_beyond_the_paper(cfg):
+    from shockbed.figures.model_studies import hierarchy_figure
+
+    study = _with_deformable(_synthetic(cfg, {}), {"T4": 0.5}, cost=1.7)
+    study["skeleton_wave_speed_m_s"] = np.where(study["level"] == "deformable", 200.0, np.nan)
+    choice = h.choose(study, cfg)
+    fig = hierarchy_figure(study, h.summary(study, cfg), choice, cfg, h.OBSERVABLES)
+    labels = [t.get_text() for t in fig.axes[0].get_legend().get_texts()]
+    assert any("deformable" in t and "beyond the paper" in t and "200 m/s" in t for t in labels)
+    texts = " ".join(t.get_text() for t in fig.texts)
+    assert "Moving skeleton" in texts and "needed for figs 5, 6, 7, 8" in texts
