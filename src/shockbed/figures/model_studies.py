@@ -96,8 +96,8 @@ def _level_label(row) -> str:
     assumed stiffness)."""
     if row["kind"] == "beyond":
         speed = row.get("skeleton_wave_speed_m_s", math.nan)
-        stiff = f", ASSUMED c_s = {speed:g} m/s" if math.isfinite(speed) else ""
-        return f"{row['level']} (beyond the paper{stiff}, {row['n_cases']} cases)"
+        stiff = f"ASSUMED c_s = {speed:g} m/s, " if math.isfinite(speed) else ""
+        return f"{row['level']} (beyond the paper,\n{stiff}{row['n_cases']} cases)"
     return f"{row['level']} ({row['kind']}, {row['n_cases']} cases)"
 
 
