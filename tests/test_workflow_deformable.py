@@ -188,7 +188,8 @@ def test_the_deformable_table_is_not_blanked_and_reaches_the_claims(tmp_path, cf
 def test_notes_name_the_assumed_stiffness_on_figures_5_13_only(cfg):
     base_note, base_caption = pipeline.figure_note(cfg), pipeline.caption_assumptions(cfg)
     for n in runs.FIGURE_NUMBERS:
-        note, caption = pipeline.figure_note(cfg, number=n), pipeline.caption_assumptions(cfg, number=n)
+        note = pipeline.figure_note(cfg, number=n)
+        caption = pipeline.caption_assumptions(cfg, number=n)
         if n in (2, 3, 4):
             assert (note, caption) == (base_note, base_caption)
         else:
