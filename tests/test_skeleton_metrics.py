@@ -103,3 +103,25 @@ def test_first_maximum_is_stable_in_depth_on_real_runs(material):
     times = np.array([r["T5_max_time_s"] for r in rows])
     assert np.all(np.diff(times) > 0), times
     assert all(r["T5_max_time_s"] >= r["compaction_arrival_s"] for r in rows)
+
+
+def test_deformable_table_gets_the_rate_over_the_rigid_section(tmp_path):
+    """pipeline.metrics_csv pairs each deformable run with the rigid run of the same name."""
+    import pandas as pd
+
+    from shockbed.pipeline import metrics_csv
+
+    rise = P1 + (P5 - P1) / (1.0 + np.exp(-(T - 1.5e-3) / 3e-4))
+    rigid = _record(T, rise, rise).drop_vars("wall_stress")
+    deformable = _record(T, rise + 2e7 * np.clip(T - 1e-3, 0, None), rise + 1e5)
+    for ds, folder in ((rigid, "runs"), (deformable, "runs_deformable")):
+        ds.attrs.update(material="N2", depth_mm=84.0)
+        (tmp_path / folder).mkdir()
+        ds.to_netcdf(tmp_path / folder / "N2_L084.nc")
+    out = metrics_csv([tmp_path / "runs_deformable" / "N2_L084.nc"], tmp_path / "d.csv",
+                      study="deformable", references=[tmp_path / "runs" / "N2_L084.nc"])
+    row = pd.read_csv(out).iloc[0]
+    expect = metrics.rate_on_reference_section(deformable, rigid)
+    assert row["level"] == "deformable" and row["study"] == "deformable"
+    assert row["slope_on_reference_Pa_s"] == pytest.approx(expect["slope_on_reference_Pa_s"])
+    assert row["slope_on_reference_Pa_s"] - row["reference_rate_Pa_s"] == pytest.approx(2e7, rel=1e-3)

@@ -82,7 +82,8 @@ def run_one(scene, out_path) -> Path:
     return path
 
 
-def metrics_csv(nc_paths, out_csv, study: str = "production", valid: dict | None = None) -> Path:
+def metrics_csv(nc_paths, out_csv, study: str = "production", valid: dict | None = None,
+                references=None) -> Path:
     """Tabulate :func:`shockbed.metrics.run_metrics` over run files into a CSV.
 
     Parameters
@@ -100,6 +101,11 @@ def metrics_csv(nc_paths, out_csv, study: str = "production", valid: dict | None
         (:func:`shockbed.studies.hierarchy.blank_unvalidated`). The ``level`` column
         comes from the run file's folder. The ``deformable`` table is never blanked:
         that level is more complete than the full model, not an approximation of it.
+    references : sequence of path-like, optional
+        Run files of the same cases under the same names (the rigid model's, for the
+        deformable table): each row gains
+        :func:`shockbed.metrics.rate_on_reference_section` of its run over the
+        reference's T4 linear section (claim C3).
 
     Returns
     -------
@@ -108,10 +114,16 @@ def metrics_csv(nc_paths, out_csv, study: str = "production", valid: dict | None
     import pandas as pd
 
     from .io import read_dataset
-    from .metrics import run_metrics
+    from .metrics import rate_on_reference_section, run_metrics
 
-    rows = [{"study": study, "level": level_of_path(p), **run_metrics(read_dataset(p))}
-            for p in nc_paths]
+    by_name = {Path(r).name: r for r in references or ()}
+    rows = []
+    for p in nc_paths:
+        ds = read_dataset(p)
+        row = {"study": study, "level": level_of_path(p), **run_metrics(ds)}
+        if by_name:
+            row.update(rate_on_reference_section(ds, read_dataset(by_name[Path(p).name])))
+        rows.append(row)
     df = pd.DataFrame(rows)
     if not df.empty:
         df = df.sort_values(["material", "depth_mm"], kind="stable").reset_index(drop=True)

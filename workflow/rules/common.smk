@@ -138,7 +138,9 @@ def metrics_inputs(wildcards):
         return {"runs": runs.porosity_targets(cfg(wildcards), wildcards.root),
                 "code": METRICS_CODE}
     if wildcards.study == runs.DEFORMABLE:
+        # the rigid runs of the same cases: the deformable T4's rate over their sections (C3)
         return {"runs": runs.deformable_targets(cfg(wildcards), wildcards.root),
+                "references": runs.run_targets(cfg(wildcards), wildcards.root),
                 "code": METRICS_CODE}
     sets, path = run_sets(wildcards)
     return {"runs": sets[wildcards.study], "choice": path,
