@@ -75,7 +75,8 @@ def test_claims_csv_matches_module():
                              "units", "uncertainty"]
     assert [r["id"] for r in rows] == list(C.CLAIMS)
     assert [r["id"] for r in rows] == ["T1", "T2", "G1", "G2", "R1", "R2", "R3", "S1", "S2",
-                                       "S2a", "S2t", "E1", "E2", "M1", "M2", "X1"]
+                                       "S2a", "S2t", "E1", "E2", "M1", "M2", "X1",
+                                       "C1", "C2", "C3", "C4"]
     for r in rows:
         assert (r["section"], r["statement"]) == C.CLAIMS[r["id"]]
         assert r["test"] and r["quantity"]
@@ -95,6 +96,8 @@ def test_everything_holds_on_a_consistent_table():
     expected = {k: C.REPRODUCED for k in C.CLAIMS}
     # the table's N2 reaches p5 - p1 (the gauge reading): 3.1 bar absolute, not 2.3
     expected.update(E2=C.NEEDS_DIGITISED, X1=C.NOT_TESTABLE, S2a=C.NOT_REPRODUCED)
+    # no deformable-skeleton rows: the compaction claims are not evaluated
+    expected.update({cid: C.MISSING for cid in ("C1", "C2", "C3", "C4")})
     assert got == expected, [r for r in rows if r["outcome"] != expected[r["id"]]]
 
 
@@ -102,7 +105,7 @@ def test_missing_inputs_are_not_verdicts():
     rows = C.evaluate_claims(pd.DataFrame())
     got = {r["id"]: r["outcome"] for r in rows}
     for cid in ("T1", "T2", "G1", "G2", "R1", "R2", "R3", "S1", "S2", "S2a", "S2t", "E1",
-                "M1", "M2"):
+                "M1", "M2", "C1", "C2", "C3", "C4"):
         assert got[cid] == C.MISSING, cid
     assert got["X1"] == C.NOT_TESTABLE
 

@@ -47,6 +47,7 @@ __all__ = [
     "check_T1", "check_T2", "check_G1", "check_G2", "check_R1", "check_R2",
     "check_R3", "check_S1", "check_S2", "check_S2a", "check_S2t", "check_E1", "check_E2",
     "check_M1", "check_M2", "check_X1",
+    "check_C1", "check_C2", "check_C3", "check_C4", "compaction_claims",
     "evaluate_claims",
     "apply_test_windows",
     "write_ledger",
@@ -101,6 +102,17 @@ CLAIMS: dict[str, tuple[str, str]] = {
     "X1": ("4.2", "The measured T4 signal shows a sharp rise more than twice the "
            "simultaneous T3 pressure; the filtration model does not reproduce it, and it is "
            "attributed to the compaction wave."),
+    "C1": ("4.3", "In N2 the compaction wave lags the transmitted wave: it reaches the "
+           "end-wall after the transmitted wave's reflection there (the inertia of the "
+           "layer); in N4 the two travel at nearly the same speed and arrive almost "
+           "together."),
+    "C2": ("4.3; 5", "The linear filtration part of the end-wall signal T4 begins after the "
+           "maximum of the end-wall stress T5."),
+    "C3": ("4.3; 5", "Below a depth L* the piston effect of the compaction wave makes the "
+           "end-wall pressure rate differ from the filtration model's; beyond L* the two "
+           "agree."),
+    "C4": ("4.3", "After the stress maximum, T5 and T4 settle to the same equilibrium "
+           "pressure, about P5 (N2, near location A)."),
 }
 
 # thresholds, fixed before any result is seen
@@ -121,6 +133,14 @@ EPS_TOL_T1, F_TOL_T1, TAU_TOL_T2 = 0.01, 0.15, 0.05
 TAU_QUOTED = {"N1": 50.0, "N3": 26.0}
 TAU_MAX_QUOTED = (("N2", "N4", "N5"), 8.5)
 PRESSURE_UNCERTAINTY = 0.05   # the paper's stated 5 %
+# compaction claims (deformable-skeleton level), fixed with their tests in claims.md
+C1_MIN_DELAY_S = 1e-4     # C1: N2's delay > 0.1 ms ...
+C1_FACTOR = 2.0           # ... and more than twice N4's
+C3_SLOPE_TOL = 0.05       # C3: T4 slopes "agree" within 5 %
+DEPTH_C4 = 37.0           # C4: N2 at L = 37 mm ("near location A")
+C4_TOL = 0.03             # C4: within 3 %
+X1_RATIO = 2.0            # X1: T4/T3 overpressure "more than twice"
+T3_MM = 18.0              # X1: T3 is 18 mm above the end-wall (the paper): in the layer below
 THIN_MM = 10.0 + DEPTH_TOL    # G1: layers this thin, where the end-wall echo reaches G merged
 #: what the x-t field of N1 and N2 at L = 10 mm shows (tests/test_claims.py, the thin-layer
 #: test; the numbers: /work/notes/metric.md)
@@ -131,11 +151,17 @@ THIN_LAYER_NOTE = ("C_R >= 1 at L = 10 mm is not the layer's reflection alone: i
 
 
 # ------------------------------------------------------------------ row helpers
-def _row(cid: str, simulated: str, test: str, outcome: str, notes: str = "") -> dict:
+def _row(cid: str, simulated: str, test: str, outcome: str, notes: str = "",
+         headline: str = "") -> dict:
+    """One ledger row; ``headline`` (the number behind the verdict, in a few words) is
+    kept by the compaction study's table, not by the ledger files."""
     if outcome not in OUTCOMES:
         raise ValueError(f"unknown outcome {outcome!r}")
-    return {"id": cid, "statement": CLAIMS[cid][1], "simulated": simulated, "test": test,
-            "outcome": outcome, "notes": notes}
+    row = {"id": cid, "statement": CLAIMS[cid][1], "simulated": simulated, "test": test,
+           "outcome": outcome, "notes": notes}
+    if headline:
+        row["headline"] = headline
+    return row
 
 
 def _fmt(v: float, spec: str = ".3g") -> str:
@@ -944,30 +970,350 @@ def check_M2(runs: pd.DataFrame | None = None, datasets: Iterable | None = None,
                 REPRODUCED if ok else NOT_REPRODUCED, "; ".join(notes))
 
 
-def check_X1(runs: pd.DataFrame) -> dict:
-    """X1: the measured T4 spike (> 2 x T3) needs a compaction wave: not testable here.
+def _x1_ratios(runs: pd.DataFrame | None) -> pd.DataFrame:
+    """Rows of N2 and N4 with T3 in the layer and a T4/T3 ratio (claim X1)."""
+    if runs is None or _need(runs, ["material", "depth_mm", "T4_T3_ratio_max"]):
+        return pd.DataFrame(columns=["material", "depth_mm", "T4_T3_ratio_max"])
+    r = runs[runs["material"].isin(["N2", "N4"]) & (runs["depth_mm"].astype(float) > T3_MM)]
+    return r.dropna(subset=["T4_T3_ratio_max"]).sort_values(["material", "depth_mm"])
 
-    The simulated largest T4/T3 overpressure ratio is reported for information.
+
+def _ratio_text(r: pd.DataFrame) -> str:
+    return ", ".join(f"{m} L={d:g}: {v:.2f}" for m, d, v in
+                     zip(r["material"], r["depth_mm"], r["T4_T3_ratio_max"]))
+
+
+def check_X1(runs: pd.DataFrame, deformable: pd.DataFrame | None = None) -> dict:
+    """X1: the measured T4 spike (T4 - p1 at least twice T3 - p1), tested on the
+    deformable-skeleton level; the rigid model's ratio is kept in the notes.
 
     Parameters
     ----------
     runs : pandas.DataFrame
-        Metrics table (T4_T3_ratio_max).
+        Metrics table of the rigid (paper's) model (T4_T3_ratio_max: max over 0-3 ms of
+        (T4 - p1)/(T3 - p1) where T3 - p1 >= 10 % of p5 - p1).
+    deformable : pandas.DataFrame, optional
+        Metrics table of the deformable level; without rows the claim is not testable
+        (the rigid skeleton has no compaction wave), as the paper says.
 
     Returns
     -------
     dict
-        Ledger row (always "not testable with this model").
+        Ledger row.
     """
-    test = ("none: the rigid-skeleton model has no compaction wave; the simulated max "
-            "T4/T3 overpressure ratio (0 <= t <= 3 ms, T3 >= 10 % of p5 - p1) is reported")
-    sim = ""
-    if not _need(runs, ["material", "depth_mm", "T4_T3_ratio_max"]):
-        r = production_runs(runs).dropna(subset=["T4_T3_ratio_max"])
-        sim = ", ".join(f"{m} L={d:g}: {v:.2f}" for m, d, v in
-                        zip(r["material"], r["depth_mm"], r["T4_T3_ratio_max"]))
-    return _row("X1", sim, test, NOT_TESTABLE,
-                "expected not to be reproduced by construction (fixed particles, eq. [10])")
+    rigid = _x1_ratios(production_runs(runs) if runs is not None else None)
+    rigid_max = rigid["T4_T3_ratio_max"].max() if len(rigid) else math.nan
+    rigid_note = ("the paper says the filtration model does not reproduce the spike: rigid "
+                  f"max ratio {_fmt(rigid_max, '.2f')}"
+                  + (f" ({'reaches' if rigid_max >= X1_RATIO else 'below'} {X1_RATIO:g}; "
+                     f"{_ratio_text(rigid)})" if len(rigid) else " (no rigid rows)"))
+    if deformable is None or len(deformable) == 0:
+        test = ("none: the rigid-skeleton model has no compaction wave; the simulated max "
+                "T4/T3 overpressure ratio (0 <= t <= 3 ms, T3 >= 10 % of p5 - p1) is reported")
+        return _row("X1", _ratio_text(rigid), test, NOT_TESTABLE,
+                    "expected not to be reproduced by construction (fixed particles, eq. [10]); "
+                    + rigid_note, headline=f"rigid max {_fmt(rigid_max, '.2f')}")
+    test = (f"deformable level: for N2 or N4 at some depth with T3 (18 mm) in the layer, max "
+            f"over 0-3 ms of (T4 - p1)/(T3 - p1), where T3 - p1 >= 10 % of p5 - p1, is >= "
+            f"{X1_RATIO:g}")
+    r = _x1_ratios(deformable)
+    if r.empty:
+        return _missing_row("X1", test, "no deformable N2/N4 run with T3 in the layer; "
+                            + rigid_note)
+    k = r["T4_T3_ratio_max"].astype(float).idxmax()
+    best = float(r.loc[k, "T4_T3_ratio_max"])
+    ok = best >= X1_RATIO
+    return _row("X1", _ratio_text(r), test, REPRODUCED if ok else NOT_REPRODUCED,
+                f"deformable max {best:.2f} ({r.loc[k, 'material']} L={r.loc[k, 'depth_mm']:g}); "
+                + rigid_note,
+                headline=f"max {best:.2f} ({r.loc[k, 'material']} {r.loc[k, 'depth_mm']:g} mm)")
+
+
+# ------------------------------------------------- compaction (deformable level)
+def _c_lacking(cid, test, r, cols):
+    if r is None or len(r) == 0:
+        return _missing_row(cid, test, "no deformable-skeleton runs")
+    return _lacking(cid, test, r, cols)
+
+
+def _sections(r: pd.DataFrame, window: bool) -> pd.Series:
+    """Rows with a T4 linear section; ``window``: only those whose origin lies within the
+    3 ms test time (the part of the record the paper's traces show)."""
+    found = (_true(r["linear_found"]) & r["origin_s"].notna() & r["slope_Pa_s"].notna())
+    if window:
+        found &= r["origin_s"].astype(float) <= TEST_TIME_S
+    return found
+
+
+def check_C1(deformable: pd.DataFrame) -> dict:
+    """C1: at L = 138 mm the compaction front lags the transmitted wave in N2 (> 0.1 ms),
+    and in N4 the two arrive almost together (N2's delay more than twice N4's).
+
+    The delay is ``compaction_delay_s`` (:func:`shockbed.metrics.skeleton_metrics`):
+    arrival of the intergranular stress at the end-wall minus that of the transmitted
+    wave in T4. A negative delay is a compaction front that arrives *first*. "More than
+    twice N4's" is read as more than twice its size, |delay_N4| (N4's two waves "arrive
+    almost together", in either order); the signed reading (2 x a negative delay is
+    always beaten) is reported in the notes.
+
+    Parameters
+    ----------
+    deformable : pandas.DataFrame
+        Metrics table of the deformable level.
+
+    Returns
+    -------
+    dict
+        Ledger row.
+    """
+    test = (f"L = 138 +- 2 mm, delay = compaction-front arrival at the end-wall minus "
+            f"transmitted-wave arrival (5 % of p5 - p1): N2's delay > {C1_MIN_DELAY_S * 1e3:g} "
+            f"ms and > {C1_FACTOR:g} |N4's delay| (reading: the size of N4's delay, either order)")
+    cols = ["material", "depth_mm", "compaction_delay_s", "compaction_arrival_s",
+            "T4_arrival_s"]
+    if (lacking := _c_lacking("C1", test, deformable, cols)) is not None:
+        return lacking
+    r = _at_depth(deformable, DEPTH_DEEP).set_index("material")
+    if not {"N2", "N4"} <= set(r.index):
+        return _missing_row("C1", test, "deformable N2 and N4 runs at L = 138 +- 2 mm needed")
+    d2, d4 = (float(r.loc[m, "compaction_delay_s"]) for m in ("N2", "N4"))
+    if not (math.isfinite(d2) and math.isfinite(d4)):
+        return _missing_row("C1", test, f"compaction front or transmitted wave not detected "
+                            f"(delays N2 {_fmt(d2)} s, N4 {_fmt(d4)} s)")
+    ok = d2 > C1_MIN_DELAY_S and d2 > C1_FACTOR * abs(d4)
+    ok_signed = d2 > C1_MIN_DELAY_S and d2 > C1_FACTOR * d4
+    sim = "; ".join(
+        f"{m}: transmitted {float(r.loc[m, 'T4_arrival_s']) * 1e3:.3f} ms, compaction "
+        f"{float(r.loc[m, 'compaction_arrival_s']) * 1e3:.3f} ms, delay "
+        f"{float(r.loc[m, 'compaction_delay_s']) * 1e3:+.3f} ms" for m in ("N2", "N4"))
+    early = [m for m, d in (("N2", d2), ("N4", d4)) if d < 0]
+    notes = [f"signed reading (N2's delay > {C1_FACTOR:g} x N4's signed delay): "
+             f"{REPRODUCED if ok_signed else NOT_REPRODUCED}"
+             + (" (the same verdict)" if ok == ok_signed else " (differs: the verdict rests "
+                "on the reading)")]
+    if early:
+        notes.append(f"the compaction front reaches the end-wall before the transmitted wave "
+                     f"in {', '.join(early)}")
+    return _row("C1", sim, test, REPRODUCED if ok else NOT_REPRODUCED, "; ".join(notes),
+                headline=f"delay N2 {d2 * 1e3:+.2f} ms, N4 {d4 * 1e3:+.2f} ms")
+
+
+def check_C2(deformable: pd.DataFrame) -> dict:
+    """C2: the T4 linear section begins after the T5 maximum (every material and depth).
+
+    Reading of "where both exist": a linear section whose origin lies within the 3 ms
+    test time, the span of the paper's traces (the T5 maximum is taken there too). The
+    other reading, every section found in the record, is reported in the notes.
+
+    Parameters
+    ----------
+    deformable : pandas.DataFrame
+        Metrics table of the deformable level (T5_max_time_s, origin_s, linear_found).
+
+    Returns
+    -------
+    dict
+        Ledger row.
+    """
+    test = ("every material and depth with a T4 linear section whose origin is within the "
+            "3 ms test time: time of the T5 maximum (0-3 ms) <= origin of the section")
+    cols = ["material", "depth_mm", "T5_max_time_s", "origin_s", "slope_Pa_s", "linear_found"]
+    if (lacking := _c_lacking("C2", test, deformable, cols)) is not None:
+        return lacking
+    r = deformable[deformable["T5_max_time_s"].notna()].sort_values(["material", "depth_mm"])
+
+    def verdict(window):
+        s = r[_sections(r, window)]
+        bad = s[s["T5_max_time_s"].astype(float) > s["origin_s"].astype(float)]
+        return s, bad
+
+    s, bad = verdict(True)
+    if s.empty:
+        return _missing_row("C2", test, "no deformable run with a T4 linear section within 3 ms")
+    s_all, bad_all = verdict(False)
+
+    def cases(b):
+        return ", ".join(f"{m} L={d:g} (T5 max {t * 1e3:.2f} ms, origin {o * 1e3:.2f} ms)"
+                         for m, d, t, o in zip(b["material"], b["depth_mm"],
+                                               b["T5_max_time_s"], b["origin_s"]))
+
+    sim = f"{len(s) - len(bad)}/{len(s)} cases hold" + (f"; failing: {cases(bad)}" if len(bad)
+                                                         else "")
+    late = s_all[s_all["origin_s"].astype(float) > TEST_TIME_S]
+    ok_all = bad_all.empty
+    notes = [f"reading with every section of the record (origins after 3 ms too): "
+             f"{len(s_all) - len(bad_all)}/{len(s_all)} hold, "
+             f"{REPRODUCED if ok_all else NOT_REPRODUCED}"
+             + (" (the same verdict)" if ok_all == bad.empty else " (differs)")]
+    if len(late):
+        notes.append("sections starting after the test time (not counted): " + ", ".join(
+            f"{m} L={d:g} {o * 1e3:.2f} ms" for m, d, o in
+            zip(late["material"], late["depth_mm"], late["origin_s"])))
+    no_sec = r[~_sections(r, False)]
+    if len(no_sec):
+        notes.append("no section: " + ", ".join(f"{m} L={d:g}" for m, d in
+                                                zip(no_sec["material"], no_sec["depth_mm"])))
+    return _row("C2", sim, test, REPRODUCED if bad.empty else NOT_REPRODUCED, "; ".join(notes),
+                headline=f"{len(s) - len(bad)}/{len(s)} cases")
+
+
+def _c3_material(d: pd.DataFrame, g: pd.DataFrame, window: bool, one_sided_differs: bool):
+    """(L* or None, ok, text) of one material: deformable rows d, rigid rows g."""
+    rig = {round(float(x), 6): row for x, row in zip(g["depth_mm"], g.to_dict("records"))}
+    sec_d = _sections(d, window)
+    sec_g = _sections(g, window) if len(g) else pd.Series(dtype=bool)
+    sec_g = dict(zip(g["depth_mm"].astype(float).round(6), sec_g))
+    compared = []           # (depth, agrees, text)
+    for (_, row), has_d in zip(d.sort_values("depth_mm").iterrows(),
+                               sec_d.loc[d.sort_values("depth_mm").index]):
+        depth = round(float(row["depth_mm"]), 6)
+        if depth not in rig:
+            continue
+        has_g = bool(sec_g.get(depth, False))
+        if has_d and has_g:
+            rel = float(row["slope_Pa_s"]) / float(rig[depth]["slope_Pa_s"]) - 1.0
+            compared.append((depth, abs(rel) <= C3_SLOPE_TOL, f"{depth:g} {rel:+.1%}"))
+        elif (has_d or has_g) and one_sided_differs:
+            compared.append((depth, False, f"{depth:g} " + ("rigid" if has_g else "deformable")
+                             + " only"))
+    if not compared:
+        return None, False, "no depth with a section"
+    l_star = None
+    for depth, agrees, _ in reversed(compared):
+        if not agrees:
+            break
+        l_star = depth
+    ok = l_star is not None and not compared[0][1]
+    return l_star, ok, ", ".join(t for _, _, t in compared)
+
+
+def check_C3(deformable: pd.DataFrame, rigid: pd.DataFrame) -> dict:
+    """C3: per material an L* among the depths: T4 slopes of the two levels agree (5 %) at
+    every L >= L* and differ at the shallowest depth with a section.
+
+    Reading: sections whose origin lies within the 3 ms test time; a depth where neither
+    level has one is not compared, one where only one level has one counts as a
+    difference (the piston effect may remove or create a section). The notes give the
+    verdicts of the two other readings (one-sided depths skipped; every section of the
+    record).
+
+    Parameters
+    ----------
+    deformable : pandas.DataFrame
+        Metrics table of the deformable level.
+    rigid : pandas.DataFrame
+        Metrics table of the rigid model, same cases.
+
+    Returns
+    -------
+    dict
+        Ledger row.
+    """
+    test = (f"per material: an L* among the depths such that for every L >= L* the "
+            f"deformable T4 slope is within {C3_SLOPE_TOL:.0%} of the rigid one, and at the "
+            f"shallowest depth with a section it is not (sections with origin within 3 ms; "
+            f"a depth with a section on one level only differs)")
+    cols = ["material", "depth_mm", "origin_s", "slope_Pa_s", "linear_found"]
+    if (lacking := _c_lacking("C3", test, deformable, cols)) is not None:
+        return lacking
+    if (lacking := _lacking("C3", test, rigid, cols)) is not None:
+        return lacking
+    readings = {"test": (True, True), "one-sided depths skipped": (True, False),
+                "every section of the record": (False, True)}
+    results = {k: {} for k in readings}
+    for mat, d in deformable.groupby("material"):
+        g = rigid[rigid["material"] == mat]
+        for name, (window, one_sided) in readings.items():
+            results[name][mat] = _c3_material(d, g, window, one_sided)
+    main = results["test"]
+    tested = {m: v for m, v in main.items() if v[2] != "no depth with a section"}
+    if not tested:
+        return _missing_row("C3", test, "no depth with a T4 section on either level")
+
+    def lstar(v):
+        return f"{v[0]:g} mm" if v[0] is not None and v[1] else (
+            "none" if v[0] is None else f"none (agrees down to {v[0]:g} mm, the shallowest)")
+
+    ok = all(v[1] for v in tested.values())
+    sim = "; ".join(f"{m}: L* {lstar(v)}; slope deformable/rigid - 1 at {v[2]}"
+                    for m, v in tested.items())
+    notes = []
+    for name in list(readings)[1:]:
+        other = {m: v for m, v in results[name].items() if v[2] != "no depth with a section"}
+        ok_o = bool(other) and all(v[1] for v in other.values())
+        notes.append(f"reading '{name}': {REPRODUCED if ok_o else NOT_REPRODUCED}"
+                     + (" (the same verdict)" if ok_o == ok else " (differs)") + "; L* "
+                     + ", ".join(f"{m} {lstar(v)}" for m, v in other.items()))
+    return _row("C3", sim, test, REPRODUCED if ok else NOT_REPRODUCED, "; ".join(notes),
+                headline="L* " + ", ".join(f"{m} {lstar(v)}" for m, v in tested.items()))
+
+
+def check_C4(deformable: pd.DataFrame) -> dict:
+    """C4: N2 at L = 37 mm: T5 and T4 (means over 5-6 ms) within 3 % of each other and
+    of p5 (absolute pressures; the reading on the overpressure scale p5 - p1 is in the
+    notes).
+
+    Parameters
+    ----------
+    deformable : pandas.DataFrame
+        Metrics table of the deformable level (T5_late_mean_Pa, T4_late_mean_Pa, p5).
+
+    Returns
+    -------
+    dict
+        Ledger row.
+    """
+    test = (f"N2, L = 37 +- 2 mm, means over 5-6 ms: |T5/T4 - 1|, |T5/p5 - 1|, |T4/p5 - 1| "
+            f"<= {C4_TOL:.0%} (absolute pressures)")
+    cols = ["material", "depth_mm", "T5_late_mean_Pa", "T4_late_mean_Pa", "p5", "p1"]
+    if (lacking := _c_lacking("C4", test, deformable, cols)) is not None:
+        return lacking
+    r = _at_depth(deformable[deformable["material"] == "N2"], DEPTH_C4)
+    if r.empty:
+        return _missing_row("C4", test, "no deformable N2 run at L = 37 +- 2 mm")
+    r = r.iloc[0]
+    t5, t4, p5, p1 = (float(r[c]) for c in ("T5_late_mean_Pa", "T4_late_mean_Pa", "p5", "p1"))
+    if not (math.isfinite(t5) and math.isfinite(t4)):
+        return _missing_row("C4", test, "the record ends before 6 ms")
+    devs = (t5 / t4 - 1.0, t5 / p5 - 1.0, t4 / p5 - 1.0)
+    ok = all(abs(v) <= C4_TOL for v in devs)
+    gauge = [(t5 - t4) / (p5 - p1), (t5 - p5) / (p5 - p1), (t4 - p5) / (p5 - p1)]
+    ok_g = all(abs(v) <= C4_TOL for v in gauge)
+    sim = (f"T5 {t5 / 1e5:.4f} bar, T4 {t4 / 1e5:.4f} bar, p5 {p5 / 1e5:.4f} bar: T5/T4 - 1 "
+           f"{devs[0]:+.2%}, T5/p5 - 1 {devs[1]:+.2%}, T4/p5 - 1 {devs[2]:+.2%}")
+    notes = (f"reading on the overpressure scale (differences within 3 % of p5 - p1): "
+             f"{', '.join(f'{v:+.2%}' for v in gauge)}, {REPRODUCED if ok_g else NOT_REPRODUCED}"
+             + (" (the same verdict)" if ok_g == ok else " (differs)"))
+    return _row("C4", sim, test, REPRODUCED if ok else NOT_REPRODUCED, notes,
+                headline=f"T5/p5 {t5 / p5:.3f}, T4/p5 {t4 / p5:.3f}")
+
+
+def compaction_claims(deformable: pd.DataFrame | None, rigid: pd.DataFrame | None) -> list[dict]:
+    """Ledger rows C1, C2, C3, C4 and X1 of the deformable-skeleton level.
+
+    The ledger calls it with the deformable production rows and the rigid production
+    rows; the compaction study calls it once per skeleton stiffness.
+
+    Parameters
+    ----------
+    deformable : pandas.DataFrame or None
+        :func:`shockbed.metrics.run_metrics` rows of deformable runs (one stiffness);
+        empty or None: C1-C4 are "not evaluated (missing input)" and X1 is the rigid
+        model's "not testable" row.
+    rigid : pandas.DataFrame or None
+        Rows of the rigid model for the same cases (C3's reference, X1's notes).
+
+    Returns
+    -------
+    list of dict
+        Ledger rows, with a ``headline`` key (the number behind the verdict).
+    """
+    if deformable is not None and len(deformable) and "skeleton_wave_speed_m_s" in deformable:
+        speeds = deformable["skeleton_wave_speed_m_s"].dropna().unique()
+        if len(speeds) > 1:
+            raise ValueError(f"compaction_claims: one stiffness at a time, got {sorted(speeds)}")
+    return [check_C1(deformable), check_C2(deformable), check_C3(deformable, rigid),
+            check_C4(deformable), check_X1(rigid, deformable)]
 
 
 # ------------------------------------------------------------------ ledger
@@ -983,7 +1329,9 @@ def evaluate_claims(
     Parameters
     ----------
     runs : pandas.DataFrame
-        Metrics table (:func:`shockbed.metrics.metrics_table`).
+        Metrics table (:func:`shockbed.metrics.metrics_table`); rows with ``study ==
+        "deformable"`` are the deformable-skeleton level (claims C1-C4, X1: see
+        :func:`compaction_claims`), compared with the production rows.
     datasets : iterable of xarray.Dataset, optional
         Production runs (claim M2).
     materials : DataFrame, list of dict or path, optional
@@ -998,12 +1346,17 @@ def evaluate_claims(
     list of dict
         Ledger rows.
     """
-    return [
+    deformable = (runs[_study(runs) == "deformable"]
+                  if runs is not None and "study" in runs.columns else None)
+    rigid = production_runs(runs) if runs is not None else None
+    compaction = {r["id"]: r for r in compaction_claims(deformable, rigid)}
+    rows = [
         check_T1(materials), check_T2(materials), check_G1(runs), check_G2(runs),
         check_R1(runs), check_R2(runs), check_R3(runs), check_S1(runs), check_S2(runs),
         check_S2a(runs), check_S2t(runs), check_E1(runs), check_E2(runs, digitised),
-        check_M1(runs), check_M2(runs, datasets, levels), check_X1(runs),
+        check_M1(runs), check_M2(runs, datasets, levels),
     ]
+    return rows + [compaction[cid] for cid in CLAIMS if cid in compaction]
 
 
 def _atomic_write(path: Path, text: str) -> None:
