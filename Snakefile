@@ -3,6 +3,7 @@
 The one entry point. Targets:
   all            every production output under results/ (the default)
   smoke          the same on a coarse grid under results/smoke/ (CI; 1-2 min on 2 cores)
+  compaction_study  claims C1-C4, X1 against the skeleton stiffness (not in all: cost)
   fig02 .. fig13 one production figure and only what it needs
   experiment     one's own experiment: --config experiment=config/experiments/NAME.yaml
   any file, e.g. results/runs/N2_L037.nc (one simulation at an integer depth in mm)
@@ -25,6 +26,7 @@ include: "workflow/rules/metrics.smk"
 include: "workflow/rules/figures.smk"
 include: "workflow/rules/studies_numerics.smk"
 include: "workflow/rules/studies_model.smk"
+include: "workflow/rules/studies_compaction.smk"
 include: "workflow/rules/experiment.smk"
 
 
@@ -50,4 +52,12 @@ rule smoke:
         study_hier.targets(CONFIGS["results/smoke"], "results/smoke"),
         study_tube.targets(CONFIGS["results/smoke"], "results/smoke"),
         study_unc.targets(CONFIGS["results/smoke"], "results/smoke"),
+        study_comp.targets(CONFIGS["results/smoke"], "results/smoke"),
+    localrule: True
+
+
+rule compaction_study:
+    """Claims C1-C4 and X1 against the skeleton stiffness (results/studies/compaction.csv)."""
+    input:
+        study_comp.targets(CONFIGS["results"], "results"),
     localrule: True

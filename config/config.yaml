@@ -193,6 +193,19 @@ uncertainty:
     T1_K: [288.0, 298.0]        # ASSUMED laboratory range (15-25 C)
     probe_shift_mm: [-5.0, 5.0] # G, T1, T2, T3 moved together (T4 is on the end-wall)
 
+# Issue 11, the compaction study (not a figure of the paper; target compaction_study, not in
+# `all`): claims C1-C4 and X1 of the deformable-skeleton level against the skeleton stiffness
+# model.skeleton_wave_speed, each c_s and the rigid model run at every depth to the scene's
+# t_end (C4 reads 5-6 ms). Outputs results/studies/compaction{,_runs}.csv and
+# results/figures/compaction.png. Logic: shockbed.studies.compaction.
+compaction_study:
+  cells_per_mm: 2.0             # study grid, as model_studies (verdicts at 200 m/s: same as 4 cells/mm)
+  materials: [N1, N2, N3, N4, N5]   # C3's L* is per material; C1, C4 need N2 and N4
+  depths_mm: [10, 15, 22, 30, 37, 50, 65, 84, 100, 120, 138]   # every production depth (C2, C3)
+  # the default 200 m/s is uncertain by a factor of about 2 (docs/deformable.md): 100-400 m/s;
+  # 800 and 1600 m/s reach a stiffer skeleton (towards the rigid limit)
+  wave_speeds_m_s: [100, 200, 400, 800, 1600]
+
 # `snakemake smoke`: merged over the sections above (lists replaced), outputs under
 # results/smoke/. A coarse grid that exercises every rule in well under two minutes.
 smoke:
@@ -234,3 +247,8 @@ smoke:
     cells_per_mm: 0.5
     materials: [N2, N4]
     depths_mm: [37, 138]
+  compaction_study:
+    cells_per_mm: 1.0
+    materials: [N2, N4]
+    depths_mm: [37, 138]
+    wave_speeds_m_s: [200, 1600]

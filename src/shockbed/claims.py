@@ -1244,8 +1244,12 @@ def check_C3(deformable: pd.DataFrame, rigid: pd.DataFrame) -> dict:
         notes.append(f"reading '{name}': {REPRODUCED if ok_o else NOT_REPRODUCED}"
                      + (" (the same verdict)" if ok_o == ok else " (differs)") + "; L* "
                      + ", ".join(f"{m} {lstar(v)}" for m, v in other.items()))
-    return _row("C3", sim, test, REPRODUCED if ok else NOT_REPRODUCED, "; ".join(notes),
-                headline="L* " + ", ".join(f"{m} {lstar(v)}" for m, v in tested.items()))
+    row = _row("C3", sim, test, REPRODUCED if ok else NOT_REPRODUCED, "; ".join(notes),
+               headline="L* " + ", ".join(f"{m} {lstar(v)}" for m, v in tested.items()))
+    # L* per material for the study's figure (NaN: none under the test's reading)
+    row["l_star_mm"] = {m: (v[0] if v[0] is not None and v[1] else math.nan)
+                        for m, v in main.items()}
+    return row
 
 
 def check_C4(deformable: pd.DataFrame) -> dict:

@@ -377,6 +377,21 @@ $defs:
           T1_K: {type: array, items: {type: number, minimum: 150, maximum: 1000}}
           probe_shift_mm: {type: array, items: {type: number, minimum: -50, maximum: 50}}
 
+  compaction_study:
+    description: issue 11, claims C1-C4 and X1 against the skeleton stiffness
+    type: object
+    additionalProperties: false
+    properties:
+      cells_per_mm: {type: number, minimum: 0.05, maximum: 100}
+      materials: {$ref: "#/$defs/materials"}
+      depths_mm: {$ref: "#/$defs/depths"}
+      wave_speeds_m_s:
+        description: model.skeleton_wave_speed values (m/s), as the scene allows them
+        type: array
+        items: {type: number, minimum: 1, maximum: 1.0e+6}
+        minItems: 1
+        uniqueItems: true
+
   depths:
     type: array
     items: {$ref: "#/$defs/depth"}
@@ -438,6 +453,10 @@ properties:
     allOf:
       - {$ref: "#/$defs/uncertainty"}
       - required: [cells_per_mm, materials, depths_mm, trace_cases, trace_probes, inputs]
+  compaction_study:
+    allOf:
+      - {$ref: "#/$defs/compaction_study"}
+      - required: [cells_per_mm, materials, depths_mm, wave_speeds_m_s]
   smoke:
     description: overrides for `snakemake smoke` (merged over the sections above)
     type: object
@@ -453,3 +472,4 @@ properties:
       model_studies: {$ref: "#/$defs/model_studies"}
       shock_tube: {$ref: "#/$defs/shock_tube"}
       uncertainty: {$ref: "#/$defs/uncertainty"}
+      compaction_study: {$ref: "#/$defs/compaction_study"}
