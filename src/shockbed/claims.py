@@ -1030,6 +1030,27 @@ def check_X1(runs: pd.DataFrame, deformable: pd.DataFrame | None = None) -> dict
 
 
 # ------------------------------------------------- compaction (deformable level)
+_DEFORMABLE_DOC = """
+
+    Parameters
+    ----------
+    deformable : pandas.DataFrame
+        Metrics table of the deformable level (run_metrics rows with the
+        :func:`shockbed.metrics.skeleton_metrics` columns), one stiffness.
+
+    Returns
+    -------
+    dict
+        Ledger row.
+    """
+
+
+def _deformable_check(fn):
+    """Decorator: the Parameters and Returns of a check that reads the deformable table only."""
+    fn.__doc__ = fn.__doc__.rstrip() + _DEFORMABLE_DOC
+    return fn
+
+
 def _c_lacking(cid, test, r, cols):
     if r is None or len(r) == 0:
         return _missing_row(cid, test, "no deformable-skeleton runs")
@@ -1045,6 +1066,7 @@ def _sections(r: pd.DataFrame, window: bool) -> pd.Series:
     return found
 
 
+@_deformable_check
 def check_C1(deformable: pd.DataFrame) -> dict:
     """C1: at L = 138 mm the compaction front lags the transmitted wave in N2 (> 0.1 ms),
     and in N4 the two arrive almost together (N2's delay more than twice N4's).
@@ -1055,16 +1077,6 @@ def check_C1(deformable: pd.DataFrame) -> dict:
     twice N4's" is read as more than twice its size, |delay_N4| (N4's two waves "arrive
     almost together", in either order); the signed reading (2 x a negative delay is
     always beaten) is reported in the notes.
-
-    Parameters
-    ----------
-    deformable : pandas.DataFrame
-        Metrics table of the deformable level.
-
-    Returns
-    -------
-    dict
-        Ledger row.
     """
     test = (f"L = 138 +- 2 mm, delay = compaction-front arrival at the end-wall minus "
             f"transmitted-wave arrival (5 % of p5 - p1): N2's delay > {C1_MIN_DELAY_S * 1e3:g} "
@@ -1098,22 +1110,13 @@ def check_C1(deformable: pd.DataFrame) -> dict:
                 headline=f"delay N2 {d2 * 1e3:+.2f} ms, N4 {d4 * 1e3:+.2f} ms")
 
 
+@_deformable_check
 def check_C2(deformable: pd.DataFrame) -> dict:
     """C2: the T4 linear section begins after the T5 maximum (every material and depth).
 
     Reading of "where both exist": a linear section whose origin lies within the 3 ms
     test time, the span of the paper's traces (the T5 maximum is taken there too). The
     other reading, every section found in the record, is reported in the notes.
-
-    Parameters
-    ----------
-    deformable : pandas.DataFrame
-        Metrics table of the deformable level (T5_max_time_s, origin_s, linear_found).
-
-    Returns
-    -------
-    dict
-        Ledger row.
     """
     test = ("every material and depth with a T4 linear section whose origin is within the "
             "3 ms test time: time of the T5 maximum (0-3 ms) <= origin of the section")
@@ -1252,20 +1255,11 @@ def check_C3(deformable: pd.DataFrame, rigid: pd.DataFrame) -> dict:
     return row
 
 
+@_deformable_check
 def check_C4(deformable: pd.DataFrame) -> dict:
     """C4: N2 at L = 37 mm: T5 and T4 (means over 5-6 ms) within 3 % of each other and
     of p5 (absolute pressures; the reading on the overpressure scale p5 - p1 is in the
     notes).
-
-    Parameters
-    ----------
-    deformable : pandas.DataFrame
-        Metrics table of the deformable level (T5_late_mean_Pa, T4_late_mean_Pa, p5).
-
-    Returns
-    -------
-    dict
-        Ledger row.
     """
     test = (f"N2, L = 37 +- 2 mm, means over 5-6 ms: |T5/T4 - 1|, |T5/p5 - 1|, |T4/p5 - 1| "
             f"<= {C4_TOL:.0%} (absolute pressures)")
