@@ -128,3 +128,31 @@ def test_combine_writes_the_tables_and_the_figure(tmp_path):
 def test_unknown_task():
     with pytest.raises(ValueError, match="unknown task"):
         S.task("nope", {}, {}, {})
+
+
+@pytest.mark.slow
+def test_study_grid_gives_the_production_verdicts_of_c1_and_c4():
+    """At the default stiffness the study grid (2 cells/mm) gives the production grid's
+    (4 cells/mm) verdicts of C1 (N2, N4 at 138 mm) and C4 (N2 at 37 mm), with the same
+    delays within 0.01 ms and the same late levels within 0.1 % (measured: 0.002 ms,
+    /work/notes/compaction.md). C2, C3 and X1 need every depth: compared in the notes."""
+    from shockbed.metrics import run_metrics
+    from shockbed.simulate import simulate
+    from shockbed.scene import Scene
+
+    with open(ROOT / "config" / "config.yaml") as fh:
+        prod = runs.variant_config(yaml.safe_load(fh), "production")
+    tables = {}
+    for grid in (prod["compaction_study"]["cells_per_mm"], prod["scene"]["numerics"]["cells_per_mm"]):
+        rows = []
+        for mat, depth in (("N2", 138), ("N4", 138), ("N2", 37)):
+            scene = runs.scene_for(prod, mat, depth, {"numerics.cells_per_mm": float(grid),
+                                                      "model.skeleton": "deformable"})
+            rows.append(run_metrics(simulate(Scene.from_dict(scene))))
+        tables[grid] = pd.DataFrame(rows)
+    (coarse, fine) = tables.values()
+    verdicts = [{r["id"]: r["outcome"] for r in C.compaction_claims(t, None)} for t in (coarse, fine)]
+    assert verdicts[0]["C1"] == verdicts[1]["C1"] and verdicts[0]["C4"] == verdicts[1]["C4"]
+    assert (coarse["compaction_delay_s"] - fine["compaction_delay_s"]).abs().max() < 1e-5
+    for col in ("T5_late_mean_Pa", "T4_late_mean_Pa"):
+        assert abs(coarse[col].iloc[2] / fine[col].iloc[2] - 1.0) < 1e-3
