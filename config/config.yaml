@@ -203,8 +203,9 @@ compaction_study:
   materials: [N1, N2, N3, N4, N5]   # C3's L* is per material; C1, C4 need N2 and N4
   depths_mm: [10, 15, 22, 30, 37, 50, 65, 84, 100, 120, 138]   # every production depth (C2, C3)
   # the default 200 m/s is uncertain by a factor of about 2 (docs/deformable.md): 100-400 m/s;
-  # 800 and 1600 m/s reach a stiffer skeleton (towards the rigid limit)
-  wave_speeds_m_s: [100, 200, 400, 800, 1600]
+  # 50 m/s: the sources' softest (dry sand near the surface, ~40 m/s); 800 and 1600 m/s: a
+  # stiffer skeleton, towards the rigid limit
+  wave_speeds_m_s: [50, 100, 200, 400, 800, 1600]
 
 # `snakemake smoke`: merged over the sections above (lists replaced), outputs under
 # results/smoke/. A coarse grid that exercises every rule in well under two minutes.
