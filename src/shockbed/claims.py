@@ -14,7 +14,9 @@ Which runs count
     Claims about the paper's experiments use the *production* runs. When ``runs`` has a
     ``study`` column, production rows are those with ``study`` empty or ``"production"``;
     ``study == "f_sweep"`` rows add the permeability sweep of claim R1 and ``study ==
-    "porosity"`` rows are the +-10 % porosity runs of claim M1. Without a ``study``
+    "porosity"`` rows are the +-10 % porosity runs of claim M1; ``study ==
+    "deformable"`` rows are the deformable-skeleton level, read by claims C1-C4 and X1
+    only (:func:`compaction_claims`, against the production rows). Without a ``study``
     column, the nominal porosity of a material is its most frequent value over all its
     runs (ties: the one nearest the median); each (material, depth) group contributes
     the row nearest that value and the other rows of the group are read as porosity
