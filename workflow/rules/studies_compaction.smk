@@ -19,12 +19,6 @@ NOTE_SKELETON = ("Beyond the paper: the deformable-skeleton level (moving grains
 COMPACTION_FIGURE = [_rel(str(PKG / "figures" / n)) for n in ("compaction.py", "style.py")]
 
 
-def compaction_combine_spec(wildcards):
-    """params.spec of compaction_combine: the default stiffness and the figure note."""
-    return json.dumps({**study_comp.combine_spec(cfg(wildcards)),
-                       "note": _study_note(wildcards, "compaction_study") + " " + NOTE_SKELETON},
-                      sort_keys=True)
-
 
 rule compaction_material:
     """The rigid model and the deformable level at every stiffness, one material, every
@@ -69,7 +63,11 @@ rule compaction_combine:
     params:
         study="compaction",
         task="combine",
-        spec=compaction_combine_spec,
+        # the default stiffness and the figure note
+        spec=lambda wildcards: json.dumps(
+            {**study_comp.combine_spec(cfg(wildcards)),
+             "note": f"{_study_note(wildcards, 'compaction_study')} {NOTE_SKELETON}"},
+            sort_keys=True),
     threads: 1
     localrule: True
     conda:
