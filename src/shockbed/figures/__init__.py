@@ -8,6 +8,12 @@ legend notes labelled "paper (text)", and measured data appear only when digitis
 frames are passed in (black markers, "measured (digitised)"): nothing is invented.
 Each function takes ``note``, small grey text drawn under the axes (assumptions).
 
+Figures 5-13 optionally draw the deformable-skeleton level (beyond the paper) beside the
+rigid model, which stays "the paper's model": keyword ``deformable`` (figures 5, 7-13)
+or ``field_deformable`` (figure 6). Every deformable curve is labelled "beyond the paper"
+with the assumed stiffness its run file records (``skeleton_wave_speed_m_s``); without
+those inputs a figure draws the paper's model alone.
+
 Modules: :mod:`.style` (style, palette, :func:`save_figure`), :mod:`.ahead` (figures
 2-3, gas ahead of the layer), :mod:`.inside` (figures 4-6, gas inside the layer),
 :mod:`.endwall` (figures 7-13, end-wall pressure).
@@ -16,7 +22,7 @@ Modules: :mod:`.style` (style, palette, :func:`save_figure`), :mod:`.ahead` (fig
 from .ahead import fig02, fig03
 from .endwall import (fig07, fig08, fig09, fig10, fig11, fig12, fig13,
                       linear_section_vs_depth, t4_vs_depth)
-from .inside import fig04, fig05, fig06, first_arrival
+from .inside import compaction_front, fig04, fig05, fig06, first_arrival
 from .style import (DOUBLE_COLUMN_IN, MATERIAL_COLORS, SINGLE_COLUMN_IN, material_color,
                     save_figure)
 
@@ -25,5 +31,5 @@ FIGURES = {2: fig02, 3: fig03, 4: fig04, 5: fig05, 6: fig06, 7: fig07, 8: fig08,
 
 __all__ = ["fig02", "fig03", "fig04", "fig05", "fig06", "fig07", "fig08", "fig09",
            "fig10", "fig11", "fig12", "fig13", "linear_section_vs_depth", "t4_vs_depth",
-           "first_arrival", "save_figure", "material_color", "MATERIAL_COLORS",
+           "first_arrival", "compaction_front", "save_figure", "material_color", "MATERIAL_COLORS",
            "SINGLE_COLUMN_IN", "DOUBLE_COLUMN_IN", "FIGURES"]
