@@ -99,6 +99,16 @@ def test_c2_flips_when_the_t5_maximum_passes_the_origin():
     assert row["outcome"] == C.NOT_REPRODUCED and "N4 L=37" in row["simulated"]
 
 
+def test_c2_reports_the_largest_t5_reading():
+    df = deformable_rows()
+    df["T5_global_max_time_s"] = 0.5 * MS
+    df.loc[(df["material"] == "N2") & (df["depth_mm"] == 84.0), "T5_global_max_time_s"] = 2.0 * MS
+    row = rows_of(df)["C2"]
+    assert row["outcome"] == C.REPRODUCED
+    assert "largest T5 over 0-3 ms instead of the first maximum: 7/8 hold, not reproduced " \
+           "(differs)" in row["notes"]
+
+
 def test_c2_counts_sections_within_the_test_time_and_reports_the_others():
     df = deformable_rows({("N4", 138.0, "origin_s"): 5.4 * MS,
                             ("N2", 22.0, "linear_found"): False})

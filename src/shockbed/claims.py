@@ -1121,7 +1121,8 @@ def check_C2(deformable: pd.DataFrame) -> dict:
     other reading, every section found in the record, is reported in the notes.
     """
     test = ("every material and depth with a T4 linear section whose origin is within the "
-            "3 ms test time: time of the T5 maximum (0-3 ms) <= origin of the section")
+            "3 ms test time: time of the T5 maximum (T5_max_time_s, 0-3 ms) <= origin of the "
+            "section")
     cols = ["material", "depth_mm", "T5_max_time_s", "origin_s", "slope_Pa_s", "linear_found"]
     if (lacking := _c_lacking("C2", test, deformable, cols)) is not None:
         return lacking
@@ -1154,6 +1155,14 @@ def check_C2(deformable: pd.DataFrame) -> dict:
         notes.append("sections starting after the test time (not counted): " + ", ".join(
             f"{m} L={d:g} {o * 1e3:.2f} ms" for m, d, o in
             zip(late["material"], late["depth_mm"], late["origin_s"])))
+    if "T5_global_max_time_s" in s.columns and s["T5_global_max_time_s"].notna().all():
+        # "the maximum of T5" read as the largest value over 0-3 ms (T5_max_time_s is the
+        # onset of the first maximum: the plateau's later ringing peaks are nearly as high)
+        bad_g = s[s["T5_global_max_time_s"].astype(float) > s["origin_s"].astype(float)]
+        notes.append(f"reading with the largest T5 over 0-3 ms instead of the first maximum: "
+                     f"{len(s) - len(bad_g)}/{len(s)} hold, "
+                     f"{REPRODUCED if bad_g.empty else NOT_REPRODUCED}"
+                     + (" (the same verdict)" if bad_g.empty == bad.empty else " (differs)"))
     no_sec = r[~_sections(r, False)]
     if len(no_sec):
         notes.append("no section: " + ", ".join(f"{m} L={d:g}" for m, d in
