@@ -106,8 +106,8 @@ def compaction_figure(table, runs, *, note: str = ""):
     p5 = float(runs["p5"].iloc[0]) if "p5" in runs and len(runs) else math.nan
     ax.axhline(p5 / PA_PER_BAR, color="k", ls=":", lw=0.8)
     ax.text(speeds[0], p5 / PA_PER_BAR, " P5", va="bottom", fontsize=6)
-    ax.set_ylabel("max T5, 0-3 ms (bar)")
-    ax.set_title("(c) max T5, L = 138 mm", loc="left")
+    ax.set_ylabel("first maximum of T5 (bar)")
+    ax.set_title("(c) T5 maximum, L = 138 mm", loc="left")
     _log_x(ax, speeds)
 
     # (d) X1: max T4/T3 over the depths with T3 in the layer
