@@ -28,6 +28,8 @@ def deformable_rows(over=None):
                 T4_arrival_s=0.5 * MS, compaction_arrival_s=(0.8 if mat == "N2" else 0.55) * MS,
                 compaction_delay_s=(0.3 if mat == "N2" else 0.05) * MS,
                 T5_max_time_s=0.5 * MS, origin_s=1.0 * MS, slope_Pa_s=slope, linear_found=True,
+                slope_on_reference_Pa_s=slope, reference_rate_Pa_s=1e8,
+                reference_origin_s=1.0 * MS,
                 T5_late_mean_Pa=P5, T4_late_mean_Pa=P5,
                 T4_T3_ratio_max=2.2 if (mat, d) == ("N2", 138.0) else 1.1))
     df = pd.DataFrame(rows)
@@ -121,26 +123,42 @@ def test_c2_counts_sections_within_the_test_time_and_reports_the_others():
 # ----------------------------------------------------------------------- C3
 @pytest.mark.parametrize("rel, expected", [(0.049, C.REPRODUCED), (0.051, C.NOT_REPRODUCED)])
 def test_c3_deepest_depth_must_agree_within_5_percent(rel, expected):
-    df = deformable_rows({("N4", 138.0, "slope_Pa_s"): 1e8 * (1 + rel)})
+    df = deformable_rows({("N4", 138.0, "slope_on_reference_Pa_s"): 1e8 * (1 + rel)})
     assert outcome(df, "C3") == expected
+    # the own-section slope is a reading in the notes, not the test
+    df = deformable_rows({("N4", 138.0, "slope_Pa_s"): 1e8 * (1 + rel)})
+    row = rows_of(df)["C3"]
+    assert row["outcome"] == C.REPRODUCED
+    assert ("reading 'own sections within 3 ms, one-sided depths differ': "
+            + expected + (" (the same verdict)" if expected == C.REPRODUCED else " (differs)")
+            ) in row["notes"]
+
+
+def test_c3_compares_only_depths_whose_rigid_section_starts_within_the_test_time():
+    df = deformable_rows({("N2", d, "reference_origin_s"): 3.5 * MS for d in DEPTHS})
+    row = rows_of(df)["C3"]
+    assert "N2:" not in row["simulated"] and "N4: L* 84 mm" in row["simulated"]
 
 
 def test_c3_needs_a_difference_at_the_shallowest_depth():
-    df = deformable_rows({("N2", 22.0, "slope_Pa_s"): 1.04e8, ("N2", 37.0, "slope_Pa_s"): 1e8})
+    df = deformable_rows({("N2", 22.0, "slope_on_reference_Pa_s"): 1.04e8,
+                          ("N2", 37.0, "slope_on_reference_Pa_s"): 1e8})
     row = rows_of(df)["C3"]
     assert row["outcome"] == C.NOT_REPRODUCED
     assert "N2 none (agrees down to 22 mm" in row["headline"]
     # L* moves with the depths that agree
-    df = deformable_rows({("N2", 37.0, "slope_Pa_s"): 1.0e8})
+    df = deformable_rows({("N2", 37.0, "slope_on_reference_Pa_s"): 1.0e8})
     assert rows_of(df)["C3"]["l_star_mm"]["N2"] == 37.0
 
 
 def test_c3_one_sided_section_counts_as_a_difference_and_the_other_reading_is_reported():
     df = deformable_rows({("N4", 138.0, "linear_found"): False})
     row = rows_of(df)["C3"]
-    assert row["outcome"] == C.NOT_REPRODUCED and "138 deformable" not in row["simulated"]
-    assert "138 rigid only" in row["simulated"]
-    assert "reading 'one-sided depths skipped': reproduced (differs)" in row["notes"]
+    assert row["outcome"] == C.REPRODUCED      # the test's rate needs no deformable section
+    assert ("reading 'own sections within 3 ms, one-sided depths differ': not reproduced"
+            in row["notes"])
+    assert ("reading 'own sections within 3 ms, one-sided depths skipped': reproduced "
+            "(the same verdict)") in row["notes"]
 
 
 def test_c3_window_sections_starting_after_the_test_time():
@@ -148,8 +166,10 @@ def test_c3_window_sections_starting_after_the_test_time():
     df = deformable_rows({("N2", 138.0, "origin_s"): 5.4 * MS,
                             ("N2", 138.0, "slope_Pa_s"): 1.9e8})
     row = rows_of(df)["C3"]
-    assert row["outcome"] == C.NOT_REPRODUCED and "138 rigid only" in row["simulated"]
-    assert "reading 'every section of the record': not reproduced" in row["notes"]
+    assert row["outcome"] == C.REPRODUCED
+    assert ("reading 'own sections within 3 ms, one-sided depths differ': not reproduced"
+            in row["notes"])
+    assert "reading 'own sections, every section of the record': not reproduced" in row["notes"]
 
 
 # ----------------------------------------------------------------------- C4

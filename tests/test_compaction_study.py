@@ -78,7 +78,9 @@ def _runs_table():
                     compaction_delay_s=(delay if mat == "N2" else 0.05) * MS,
                     T5_max_time_s=0.5 * MS, T5_max_Pa=5e5, T5_late_mean_Pa=3.1e5,
                     T4_late_mean_Pa=3.1e5,
-                    slope_Pa_s=1e8 * (1.2 if d == 37.0 else 1.0)))
+                    slope_Pa_s=1e8 * (1.2 if d == 37.0 else 1.0),
+                    slope_on_reference_Pa_s=1e8 * (1.2 if d == 37.0 else 1.0),
+                    reference_rate_Pa_s=1e8, reference_origin_s=1.0 * MS))
     return pd.DataFrame(rows)
 
 

@@ -1171,13 +1171,15 @@ def check_C2(deformable: pd.DataFrame) -> dict:
                 headline=f"{len(s) - len(bad)}/{len(s)} cases")
 
 
-def _c3_material(d: pd.DataFrame, g: pd.DataFrame, window: bool, one_sided_differs: bool):
-    """(L* or None, ok, text) of one material: deformable rows d, rigid rows g."""
+def _c3_own_sections(d: pd.DataFrame, g: pd.DataFrame, window: bool,
+                     one_sided_differs: bool) -> list:
+    """(depth, agrees, text) of one material from each level's own T4 section: deformable
+    rows d, rigid rows g (the readings in C3's notes)."""
     rig = {round(float(x), 6): row for x, row in zip(g["depth_mm"], g.to_dict("records"))}
     sec_d = _sections(d, window)
     sec_g = _sections(g, window) if len(g) else pd.Series(dtype=bool)
     sec_g = dict(zip(g["depth_mm"].astype(float).round(6), sec_g))
-    compared = []           # (depth, agrees, text)
+    compared = []
     for (_, row), has_d in zip(d.sort_values("depth_mm").iterrows(),
                                sec_d.loc[d.sort_values("depth_mm").index]):
         depth = round(float(row["depth_mm"]), 6)
@@ -1190,6 +1192,27 @@ def _c3_material(d: pd.DataFrame, g: pd.DataFrame, window: bool, one_sided_diffe
         elif (has_d or has_g) and one_sided_differs:
             compared.append((depth, False, f"{depth:g} " + ("rigid" if has_g else "deformable")
                              + " only"))
+    return compared
+
+
+def _c3_rigid_section(d: pd.DataFrame, g: pd.DataFrame) -> list:
+    """(depth, agrees, text) of one material from the deformable T4's least-squares rate
+    over the rigid model's section against the rigid rate over it (the test's reading;
+    depths where the rigid section starts within the test time)."""
+    compared = []
+    for _, row in d.sort_values("depth_mm").iterrows():
+        ref, rate = float(row["reference_rate_Pa_s"]), float(row["slope_on_reference_Pa_s"])
+        origin = float(row["reference_origin_s"])
+        if not (math.isfinite(ref) and math.isfinite(rate) and origin <= TEST_TIME_S):
+            continue
+        rel = rate / ref - 1.0
+        depth = round(float(row["depth_mm"]), 6)
+        compared.append((depth, abs(rel) <= C3_SLOPE_TOL, f"{depth:g} {rel:+.1%}"))
+    return compared
+
+
+def _c3_material(compared: list):
+    """(L* or None, ok, text) from the compared depths of one material."""
     if not compared:
         return None, False, "no depth with a section"
     l_star = None
@@ -1201,20 +1224,34 @@ def _c3_material(d: pd.DataFrame, g: pd.DataFrame, window: bool, one_sided_diffe
     return l_star, ok, ", ".join(t for _, _, t in compared)
 
 
-def check_C3(deformable: pd.DataFrame, rigid: pd.DataFrame) -> dict:
-    """C3: per material an L* among the depths: T4 slopes of the two levels agree (5 %) at
-    every L >= L* and differ at the shallowest depth with a section.
+#: C3's readings: the test's first (name -> compared depths of one material)
+C3_READINGS = {
+    "test": _c3_rigid_section,
+    "own sections within 3 ms, one-sided depths differ":
+        lambda d, g: _c3_own_sections(d, g, True, True),
+    "own sections within 3 ms, one-sided depths skipped":
+        lambda d, g: _c3_own_sections(d, g, True, False),
+    "own sections, every section of the record":
+        lambda d, g: _c3_own_sections(d, g, False, True),
+}
 
-    Reading: sections whose origin lies within the 3 ms test time; a depth where neither
-    level has one is not compared, one where only one level has one counts as a
-    difference (the piston effect may remove or create a section). The notes give the
-    verdicts of the two other readings (one-sided depths skipped; every section of the
-    record).
+
+def check_C3(deformable: pd.DataFrame, rigid: pd.DataFrame) -> dict:
+    """C3: per material an L* among the depths: the T4 rates of the two levels agree (5 %)
+    at every L >= L* and differ at the shallowest depth compared.
+
+    Reading: the rate over the rigid model's linear section (origin within the 3 ms test
+    time), the deformable T4's least-squares rate over that interval against the rigid
+    one's (``slope_on_reference_Pa_s``, ``reference_rate_Pa_s``:
+    :func:`shockbed.metrics.rate_on_reference_section`). Why not each level's own
+    section: on a deformable T4 the steepest tangent locks onto short rate bursts of the
+    skeleton's ringing, so the two sections would time different things. The notes give
+    the verdicts of the own-section readings.
 
     Parameters
     ----------
     deformable : pandas.DataFrame
-        Metrics table of the deformable level.
+        Metrics table of the deformable level (with the rate over the rigid section).
     rigid : pandas.DataFrame
         Metrics table of the rigid model, same cases.
 
@@ -1224,35 +1261,34 @@ def check_C3(deformable: pd.DataFrame, rigid: pd.DataFrame) -> dict:
         Ledger row.
     """
     test = (f"per material: an L* among the depths such that for every L >= L* the "
-            f"deformable T4 slope is within {C3_SLOPE_TOL:.0%} of the rigid one, and at the "
-            f"shallowest depth with a section it is not (sections with origin within 3 ms; "
-            f"a depth with a section on one level only differs)")
-    cols = ["material", "depth_mm", "origin_s", "slope_Pa_s", "linear_found"]
+            f"deformable T4 rate is within {C3_SLOPE_TOL:.0%} of the rigid one, and at the "
+            f"shallowest depth compared it is not; rate = least-squares rate over the rigid "
+            f"model's T4 linear section (origin within 3 ms), the same interval on both")
+    cols = ["material", "depth_mm", "origin_s", "slope_Pa_s", "linear_found",
+            "slope_on_reference_Pa_s", "reference_rate_Pa_s", "reference_origin_s"]
     if (lacking := _c_lacking("C3", test, deformable, cols)) is not None:
         return lacking
-    if (lacking := _lacking("C3", test, rigid, cols)) is not None:
+    if (lacking := _lacking("C3", test, rigid, cols[:5])) is not None:
         return lacking
-    readings = {"test": (True, True), "one-sided depths skipped": (True, False),
-                "every section of the record": (False, True)}
-    results = {k: {} for k in readings}
+    results = {k: {} for k in C3_READINGS}
     for mat, d in deformable.groupby("material"):
         g = rigid[rigid["material"] == mat]
-        for name, (window, one_sided) in readings.items():
-            results[name][mat] = _c3_material(d, g, window, one_sided)
+        for name, compare in C3_READINGS.items():
+            results[name][mat] = _c3_material(compare(d, g))
     main = results["test"]
     tested = {m: v for m, v in main.items() if v[2] != "no depth with a section"}
     if not tested:
-        return _missing_row("C3", test, "no depth with a T4 section on either level")
+        return _missing_row("C3", test, "no depth with a rigid T4 section within 3 ms")
 
     def lstar(v):
         return f"{v[0]:g} mm" if v[0] is not None and v[1] else (
             "none" if v[0] is None else f"none (agrees down to {v[0]:g} mm, the shallowest)")
 
     ok = all(v[1] for v in tested.values())
-    sim = "; ".join(f"{m}: L* {lstar(v)}; slope deformable/rigid - 1 at {v[2]}"
+    sim = "; ".join(f"{m}: L* {lstar(v)}; rate deformable/rigid - 1 at {v[2]}"
                     for m, v in tested.items())
     notes = []
-    for name in list(readings)[1:]:
+    for name in list(C3_READINGS)[1:]:
         other = {m: v for m, v in results[name].items() if v[2] != "no depth with a section"}
         ok_o = bool(other) and all(v[1] for v in other.values())
         notes.append(f"reading '{name}': {REPRODUCED if ok_o else NOT_REPRODUCED}"

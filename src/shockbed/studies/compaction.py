@@ -104,17 +104,20 @@ def run_material(spec: dict, progress=print) -> pd.DataFrame:
     -------
     pandas.DataFrame
         One row per run: ``skeleton`` (rigid/deformable), ``c_s_m_s`` (NaN for rigid),
-        the :func:`shockbed.metrics.run_metrics` columns, and the cost ``wall_s`` (the
-        compiled loop), ``total_s`` (the call), ``steps``.
+        the :func:`shockbed.metrics.run_metrics` columns, for a deformable run the rate
+        of its T4 over the rigid run's section
+        (:func:`shockbed.metrics.rate_on_reference_section`, claim C3), and the cost
+        ``wall_s`` (the compiled loop), ``total_s`` (the call), ``steps``.
     """
-    from ..metrics import run_metrics
+    from ..metrics import rate_on_reference_section, run_metrics
     from ..scene import Scene
     from ..simulate import simulate
 
     rows = []
     keys = [(RIGID, None)] + [(f"{c:g}", c) for c in spec["wave_speeds_m_s"]]
     for depth in spec["depths_mm"]:
-        for key, c in keys:
+        rigid = None
+        for key, c in keys:         # the rigid run first: its section sets C3's interval
             scene = Scene.from_dict(spec["scenes"][key][str(depth)])
             start = time.perf_counter()
             ds = simulate(scene)
@@ -123,6 +126,10 @@ def run_material(spec: dict, progress=print) -> pd.DataFrame:
                    "c_s_m_s": math.nan if c is None else float(c),
                    **run_metrics(ds), "wall_s": float(ds.attrs["wall_time_s"]),
                    "total_s": float(total), "steps": int(ds.attrs["steps"])}
+            if c is None:
+                rigid = ds
+            else:
+                row.update(rate_on_reference_section(ds, rigid))
             rows.append(row)
             if progress:
                 progress(f"{spec['material']} L={depth} {key}: wall {row['wall_s']:.2f} s")
