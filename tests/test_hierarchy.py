@@ -265,12 +265,16 @@ def test_the_deformable_level_is_studied_everywhere_and_builds_the_production_ru
     prod = h.level_scene(cfg, "N4", 138, "deformable")
     assert study["model"]["skeleton"] == prod["model"]["skeleton"] == "deformable"
     assert study["numerics"]["cells_per_mm"] == ms["cells_per_mm"]
-    assert prod["numerics"]["cells_per_mm"] == cfg["scene"]["numerics"]["cells_per_mm"]
+    # the production deformable runs are on the study grid
+    assert prod == study
+    assert h.level_scene(cfg, "N4", 138, "filtration")["numerics"]["cells_per_mm"] == \
+        cfg["scene"]["numerics"]["cells_per_mm"]
     # the rule simulate_level builds {root}/runs_deformable/ from level_scene
     path = runs.at_level(runs.run_path("results", "N4", 138), "deformable")
     assert path == "results/runs_deformable/N4_L138.nc"
     assert runs.level_of_path(path) == "deformable"
-    assert prod == runs.scene_for(cfg, "N4", 138, runs.deformable_overrides(cfg))
+    assert prod == runs.scene_for(cfg, "N4", 138, {
+        **runs.deformable_overrides(cfg), "numerics.cells_per_mm": float(ms["cells_per_mm"])})
 
 
 def test_a_cheap_deformable_level_within_the_tolerances_is_never_chosen(cfg):
@@ -332,3 +336,4 @@ def test_the_hierarchy_figure_labels_the_deformable_level_beyond_the_paper(cfg):
     assert any("deformable" in t and "beyond the paper" in t and "200 m/s" in t for t in labels)
     texts = " ".join(t.get_text() for t in fig.texts)
     assert "Moving skeleton" in texts and "needed for figs 5, 6, 7, 8" in texts
+

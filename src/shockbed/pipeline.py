@@ -334,9 +334,10 @@ def _deformable_sentence(cfg: dict, number) -> str:
     """The one sentence of a figure that draws deformable curves (figures 5-13)."""
     if number is None or int(number) not in DEFORMABLE_FIGURES:
         return ""
+    cpm = float(cfg["model_studies"]["cells_per_mm"])
     return (f"Beyond the paper: deformable skeleton, ASSUMED skeleton wave speed c_s = "
             f"{skeleton_wave_speed(cfg):g} m/s (model.skeleton_wave_speed; sources in "
-            "docs/deformable.md).")
+            f"docs/deformable.md), on the study grid ({cpm:g} cells/mm).")
 
 
 def figure_note(cfg: dict, variant: str = "production", number: int | None = None) -> str:

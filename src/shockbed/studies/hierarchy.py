@@ -149,8 +149,13 @@ def study_scene(cfg: dict, material: str, depth_mm: float, level: str) -> dict:
 
 
 def level_scene(cfg: dict, material: str, depth_mm: float, level: str) -> dict:
-    """Scene dict of a production run at ``level`` (the production grid); for the
-    deformable level, the scenes of ``{root}/runs_deformable/`` that figures 5-13 draw."""
+    """Scene dict of a production run at ``level``: the production grid for the levels; for
+    the models beyond the paper's (``{root}/runs_deformable/``, drawn by figures 5-13), the
+    study grid: it quarters the cost of the deformable runs in ``all`` and changes no
+    claim's verdict at the default stiffness (tests/test_compaction_study.py,
+    docs/deformable.md)."""
+    if level in study_config(cfg)["beyond"]:
+        return study_scene(cfg, material, depth_mm, level)
     return scene_for(cfg, material, depth_mm, all_levels(cfg)[level])
 
 
