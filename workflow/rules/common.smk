@@ -221,7 +221,7 @@ def level_field_json(wildcards):
     """params.scene of rule simulate_field_level (the field scene at a model level)."""
     return runs.scene_json(runs.field_scene(
         cfg(wildcards), wildcards.material, int(wildcards.depth),
-        study_hier.all_levels(cfg(wildcards))[wildcards.level]))
+        study_hier.level_overrides(cfg(wildcards), wildcards.level)))
 
 
 def level_sweep_json(wildcards):

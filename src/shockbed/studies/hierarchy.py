@@ -148,15 +148,21 @@ def study_scene(cfg: dict, material: str, depth_mm: float, level: str) -> dict:
         "numerics.cells_per_mm": float(study_config(cfg)["cells_per_mm"]), **levels[level]})
 
 
-def level_scene(cfg: dict, material: str, depth_mm: float, level: str) -> dict:
-    """Scene dict of a production run at ``level``: the production grid for the levels; for
-    the models beyond the paper's (``{root}/runs_deformable/``, drawn by figures 5-13), the
-    study grid: it quarters the cost of the deformable runs in ``all`` and changes no
-    claim's verdict at the default stiffness (tests/test_compaction_study.py,
-    docs/deformable.md)."""
+def level_overrides(cfg: dict, level: str) -> dict:
+    """Scene overrides of the production runs at ``level``: the level's own; for the models
+    beyond the paper's (``{root}/runs_deformable/``, ``{root}/field_deformable/``, drawn by
+    figures 5-13) also the study grid: it quarters the cost of the deformable runs in
+    ``all`` and changes no claim's verdict at the default stiffness
+    (tests/test_compaction_study.py, docs/deformable.md)."""
+    over = dict(all_levels(cfg)[level])
     if level in study_config(cfg)["beyond"]:
-        return study_scene(cfg, material, depth_mm, level)
-    return scene_for(cfg, material, depth_mm, all_levels(cfg)[level])
+        over["numerics.cells_per_mm"] = float(study_config(cfg)["cells_per_mm"])
+    return over
+
+
+def level_scene(cfg: dict, material: str, depth_mm: float, level: str) -> dict:
+    """Scene dict of a production run at ``level`` (:func:`level_overrides`)."""
+    return scene_for(cfg, material, depth_mm, level_overrides(cfg, level))
 
 
 # ------------------------------------------------------------------ comparison
