@@ -273,8 +273,7 @@ def test_the_deformable_level_is_studied_everywhere_and_builds_the_production_ru
     path = runs.at_level(runs.run_path("results", "N4", 138), "deformable")
     assert path == "results/runs_deformable/N4_L138.nc"
     assert runs.level_of_path(path) == "deformable"
-    assert prod == runs.scene_for(cfg, "N4", 138, {
-        **runs.deformable_overrides(cfg), "numerics.cells_per_mm": float(ms["cells_per_mm"])})
+    assert prod == runs.scene_for(cfg, "N4", 138, runs.deformable_overrides(cfg))
 
 
 def test_a_cheap_deformable_level_within_the_tolerances_is_never_chosen(cfg):

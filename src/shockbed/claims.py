@@ -194,10 +194,17 @@ _RUNS_DOC = """
     """
 
 
-def _runs_check(fn):
-    """Decorator: the Parameters and Returns of a check that reads the metrics table only."""
-    fn.__doc__ = fn.__doc__.rstrip() + _RUNS_DOC
-    return fn
+def _appends_doc(doc: str):
+    """Decorator factory: append the shared Parameters and Returns ``doc`` of a family of
+    checks to each check's own docstring."""
+    def decorate(fn):
+        fn.__doc__ = fn.__doc__.rstrip() + doc
+        return fn
+    return decorate
+
+
+#: checks that read the metrics table only
+_runs_check = _appends_doc(_RUNS_DOC)
 
 
 def _missing_row(cid: str, test: str, what: str) -> dict:
@@ -1047,10 +1054,8 @@ _DEFORMABLE_DOC = """
     """
 
 
-def _deformable_check(fn):
-    """Decorator: the Parameters and Returns of a check that reads the deformable table only."""
-    fn.__doc__ = fn.__doc__.rstrip() + _DEFORMABLE_DOC
-    return fn
+#: checks that read the deformable table only
+_deformable_check = _appends_doc(_DEFORMABLE_DOC)
 
 
 def _c_lacking(cid, test, r, cols):

@@ -317,27 +317,23 @@ def _solid_cp() -> str:
     return ", ".join(f"{m.id} {m.name} {m.solid_cp:g}" for m in MATERIALS.values())
 
 
-def skeleton_wave_speed(cfg: dict) -> float:
-    """The ASSUMED skeleton wave speed (m/s) of the deformable runs of a variant config.
-
-    The scene of the deformable level (``model_studies.beyond.deformable`` over the
-    scene defaults): ``model.skeleton_wave_speed`` as the runs use it.
-    """
+def _deformable_scene(cfg: dict):
+    """The scene defaults under the deformable runs' overrides (stiffness and grid)."""
     from .runs import deformable_overrides
     from .scene import Scene
 
-    scene = Scene.from_dict(cfg["scene"]).with_overrides(deformable_overrides(cfg))
-    return float(scene.model.skeleton_wave_speed)
+    return Scene.from_dict(cfg["scene"]).with_overrides(deformable_overrides(cfg))
 
 
 def _deformable_sentence(cfg: dict, number) -> str:
-    """The one sentence of a figure that draws deformable curves (figures 5-13)."""
+    """The one sentence of a figure that draws deformable curves (figures 5-13): the
+    assumed stiffness and the grid the deformable runs use, read from their scene."""
     if number is None or int(number) not in DEFORMABLE_FIGURES:
         return ""
-    cpm = float(cfg["model_studies"]["cells_per_mm"])
+    scene = _deformable_scene(cfg)
     return (f"Beyond the paper: deformable skeleton, ASSUMED skeleton wave speed c_s = "
-            f"{skeleton_wave_speed(cfg):g} m/s (model.skeleton_wave_speed; sources in "
-            f"docs/deformable.md), on the study grid ({cpm:g} cells/mm).")
+            f"{scene.model.skeleton_wave_speed:g} m/s (model.skeleton_wave_speed; sources in "
+            f"docs/deformable.md), on the study grid ({scene.numerics.cells_per_mm:g} cells/mm).")
 
 
 def figure_note(cfg: dict, variant: str = "production", number: int | None = None) -> str:

@@ -135,8 +135,21 @@ def check_config(cfg: dict) -> None:
     porosity_scenes(cfg)
 
 
+def beyond_overrides(cfg: dict, level: str) -> dict:
+    """Scene overrides of the production runs of a model beyond the paper's: its
+    ``model_studies.beyond`` entry on the study grid (``model_studies.cells_per_mm``).
+
+    Why the study grid: it quarters the cost of the deformable runs in ``all`` and changes
+    no claim's verdict at the default stiffness (tests/test_compaction_study.py,
+    docs/deformable.md).
+    """
+    ms = cfg["model_studies"]
+    return {**ms["beyond"][level], "numerics.cells_per_mm": float(ms["cells_per_mm"])}
+
+
 def deformable_overrides(cfg: dict) -> dict:
-    """Scene overrides of the deformable level: ``model_studies.beyond.deformable``.
+    """Scene overrides of the deformable runs (``runs_deformable/``, ``field_deformable/``):
+    :func:`beyond_overrides` of ``model_studies.beyond.deformable``.
 
     Raises
     ------
@@ -148,7 +161,7 @@ def deformable_overrides(cfg: dict) -> dict:
     if over is None or over.get("model.skeleton") != DEFORMABLE:
         raise ValueError(f"model_studies.beyond.{DEFORMABLE} must set model.skeleton: "
                          f"{DEFORMABLE} (figures 5-13 draw that level; got {over!r})")
-    return dict(over)
+    return beyond_overrides(cfg, DEFORMABLE)
 
 
 def table1_path() -> Path:

@@ -24,7 +24,7 @@ import time
 
 import pandas as pd
 
-from ..runs import scene_for
+from ..runs import deformable_overrides, scene_for
 
 RIGID = "rigid"
 DEFORMABLE = "deformable"
@@ -51,9 +51,9 @@ def study_config(cfg: dict) -> dict:
 def study_scene(cfg: dict, material: str, depth_mm: float, wave_speed: float | None) -> dict:
     """Scene of one study run: the production scene on the study grid, rigid when
     ``wave_speed`` is None, else deformable with that skeleton wave speed (m/s)."""
-    over = {"numerics.cells_per_mm": float(study_config(cfg)["cells_per_mm"])}
-    if wave_speed is not None:
-        over.update({"model.skeleton": DEFORMABLE, "model.skeleton_wave_speed": float(wave_speed)})
+    over = {} if wave_speed is None else {**deformable_overrides(cfg),
+                                          "model.skeleton_wave_speed": float(wave_speed)}
+    over["numerics.cells_per_mm"] = float(study_config(cfg)["cells_per_mm"])   # its own grid
     return scene_for(cfg, material, depth_mm, over)
 
 

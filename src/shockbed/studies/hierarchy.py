@@ -46,7 +46,7 @@ import time
 import numpy as np
 import pandas as pd
 
-from ..runs import (DEFORMABLE, FIGURE_NUMBERS, at_level, figure_inputs, run_targets, scene_for,
+from ..runs import (DEFORMABLE, FIGURE_NUMBERS, at_level, beyond_overrides, figure_inputs, run_targets, scene_for,
                     sweep_targets)
 
 REFERENCE = "full"
@@ -150,14 +150,11 @@ def study_scene(cfg: dict, material: str, depth_mm: float, level: str) -> dict:
 
 def level_overrides(cfg: dict, level: str) -> dict:
     """Scene overrides of the production runs at ``level``: the level's own; for the models
-    beyond the paper's (``{root}/runs_deformable/``, ``{root}/field_deformable/``, drawn by
-    figures 5-13) also the study grid: it quarters the cost of the deformable runs in
-    ``all`` and changes no claim's verdict at the default stiffness
-    (tests/test_compaction_study.py, docs/deformable.md)."""
-    over = dict(all_levels(cfg)[level])
+    beyond the paper's (drawn by figures 5-13), :func:`shockbed.runs.beyond_overrides`
+    (on the study grid)."""
     if level in study_config(cfg)["beyond"]:
-        over["numerics.cells_per_mm"] = float(study_config(cfg)["cells_per_mm"])
-    return over
+        return beyond_overrides(cfg, level)
+    return dict(all_levels(cfg)[level])
 
 
 def level_scene(cfg: dict, material: str, depth_mm: float, level: str) -> dict:
