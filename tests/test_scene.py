@@ -124,3 +124,38 @@ def test_round_trip_through_dict_and_json():
     scene = Scene().with_overrides({"layer.material": "N4", "model.ergun_B": 4.0})
     assert Scene.from_dict(scene.to_dict()) == scene
     assert json.loads(scene.to_json())["model"]["ergun_B"] == 4.0
+
+
+def _text_form(value):
+    """What a user types for a value on the command line (``--set key=TEXT``)."""
+    return "none" if value is None else str(value)
+
+
+def test_every_scalar_field_converts_from_its_text_form():
+    # `shockbed run --set ms=1.5` once kept the text '1.5' (the converter was given the
+    # class float, not the annotation string); every scalar field round-trips its text
+    from dataclasses import fields
+
+    from shockbed.scene import _SECTIONS
+
+    base = Scene.from_dict({"layer": {"material": "N2", "depth_mm": 37.0}})
+    keys = {"ms": base.ms}
+    for section, cls in _SECTIONS.items():
+        if section == "probes":
+            keys.update({f"probes.{k}": v for k, v in base.to_dict()["probes"].items()})
+            continue
+        for f in fields(cls):
+            value = getattr(getattr(base, section), f.name)
+            if isinstance(value, (bool, int, float, str)) or value is None:
+                keys[f"{section}.{f.name}"] = value
+    assert len(keys) > 40
+    for key, value in keys.items():
+        got = base.with_overrides({key: _text_form(value)})
+        section, _, name = key.rpartition(".")
+        out = got.to_dict()[section][name] if section else got.to_dict()[name]
+        assert out == value and type(out) is type(value), (key, value, out)
+
+
+def test_ms_from_text_is_a_number():
+    assert Scene.from_dict({"layer": {"material": "N2", "depth_mm": 37.0}}).with_overrides(
+        {"ms": "1.5"}).ms == 1.5

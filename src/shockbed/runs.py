@@ -31,9 +31,10 @@ deformable_overrides, deformable_targets, field_deformable_targets
 from __future__ import annotations
 
 import copy
-import json
 import math
 from pathlib import Path
+
+from .scene import canonical_json
 
 #: output root of each variant (smoke never writes into the production tree)
 ROOTS = {"production": "results", "smoke": "results/smoke"}
@@ -297,7 +298,7 @@ def porosity_scenes(cfg: dict) -> dict:
 
 def scene_json(scene: dict) -> str:
     """Canonical JSON of a scene: the ``params`` value that makes reruns exact."""
-    return json.dumps(scene, sort_keys=True)
+    return canonical_json(scene)
 
 
 # ------------------------------------------------------------------ paths

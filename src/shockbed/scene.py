@@ -34,6 +34,15 @@ MAX_DEPTH_MM = 140.0   # the paper's test section is 0.14 m long (geometry.test_
 CFL_LIMITS = {("hancock", 1): 1.0, ("hancock", 2): 1.0, ("ssprk2", 1): 1.0, ("ssprk2", 2): 0.5}
 
 
+def canonical_json(obj) -> str:
+    """The one text form of a scene or spec (sorted keys): what Snakemake's params compare.
+
+    Rerun detection depends on every writer producing the same text for the same
+    content, so every scene and study spec goes through this function.
+    """
+    return json.dumps(obj, sort_keys=True)
+
+
 def _check_choice(name, value, choices):
     if value not in choices:
         raise ValueError(f"{name} = {value!r} is not valid; choose one of {sorted(choices)}")
@@ -589,7 +598,7 @@ class Scene:
 
     def to_json(self) -> str:
         """The full scene as JSON (stored as provenance in every output file)."""
-        return json.dumps(self.to_dict(), sort_keys=True)
+        return canonical_json(self.to_dict())
 
     def with_overrides(self, overrides: dict) -> "Scene":
         """A copy with dotted keys replaced, e.g. ``{"numerics.limiter": "mc"}``.
@@ -600,7 +609,7 @@ class Scene:
         for key, value in overrides.items():
             parts = key.split(".")
             if len(parts) == 1 and parts[0] == "ms":
-                data["ms"] = _convert("ms", value, float)
+                data["ms"] = _convert("ms", value, "float")
                 continue
             if len(parts) != 2 or parts[0] not in _SECTIONS:
                 raise ValueError(f"unknown key {key!r}; use 'ms' or SECTION.FIELD with SECTION in "
