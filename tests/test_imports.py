@@ -27,7 +27,7 @@ LAYERS = (
                              "shockbed.numerics.*")),
     ("scene", ("shockbed.scene", "shockbed.exact")),
     ("models", ("shockbed.models.*",)),
-    ("runs and files", ("shockbed.simulate", "shockbed.metrics", "shockbed.io",
+    ("runs and files", ("shockbed.simulate", "shockbed.metrics.*", "shockbed.io",
                         "shockbed.runs", "shockbed.bench", "shockbed.compare",
                         "shockbed.traces")),
     ("claims and figures", ("shockbed.claims", "shockbed.figures.*")),

@@ -7,13 +7,15 @@ import pytest
 import xarray as xr
 
 from shockbed import metrics as M
+from shockbed.metrics.longest_line import longest_line_section
+from shockbed.metrics.signals import moving_median, noise_sigma
 
 P1, P2_ATTR, P6 = 1.0e5, 1.805e5, 3.108e5
 DT = 2e-6
 
 
 def make_dataset(time, traces, **attrs):
-    """Dataset in the spec's schema from pressure arrays {probe: p(time)}."""
+    """Dataset in the shockbed schema from pressure arrays {probe: p(time)}."""
     probes = list(traces)
     p = np.vstack([np.asarray(traces[k], float) for k in probes])
     x = {"G": 0.16, "T1": 0.098, "T2": 0.058, "T3": 0.018, "T4": 0.0}
@@ -187,8 +189,8 @@ def test_filtration_tangent_of_an_s_rise(jump):
     assert r["slope_Pa_s"] == pytest.approx(RISE / (4 * TAU_S), rel=0.005)
     assert r["tangent_s"] == pytest.approx(T_MID, abs=2e-5)
     # the band: 2 % of the amplitude plus 4 x the (difference-based) noise estimate
-    amp = float(np.ptp(M._moving_median(p)))
-    assert r["tolerance_Pa"] == pytest.approx(0.02 * amp + 4 * M._noise_sigma(p))
+    amp = float(np.ptp(moving_median(p)))
+    assert r["tolerance_Pa"] == pytest.approx(0.02 * amp + 4 * noise_sigma(p))
     assert r["origin_s"] == pytest.approx(s_band_origin(r["tolerance_Pa"]), abs=2 * DT)
     assert r["origin_s"] < T_MID < r["end_s"]
 
@@ -250,7 +252,7 @@ def test_a_concave_rise_after_a_jump_gives_no_section():
 
 @pytest.mark.parametrize("spike", [True, False])
 def test_longest_line_exact(spike):
-    r = M.longest_line_section(make_dataset(T_4, {"T4": t4_trace(T_4, spike)}))
+    r = longest_line_section(make_dataset(T_4, {"T4": t4_trace(T_4, spike)}))
     assert r["found"] and not r["truncated"]
     assert r["origin_s"] == pytest.approx(T_ORIGIN, abs=2e-5)
     assert r["duration_s"] == pytest.approx(DURATION, rel=0.02)
@@ -263,7 +265,7 @@ def test_longest_line_exact(spike):
 def test_longest_line_noise():
     rng = np.random.default_rng(2024)
     p = t4_trace(T_4) + 500.0 * rng.standard_normal(T_4.size)
-    r = M.longest_line_section(make_dataset(T_4, {"T4": p}))
+    r = longest_line_section(make_dataset(T_4, {"T4": p}))
     assert r["found"]
     assert r["origin_s"] == pytest.approx(T_ORIGIN, abs=5e-5)
     assert r["duration_s"] == pytest.approx(DURATION, rel=0.05)
@@ -272,12 +274,12 @@ def test_longest_line_noise():
 
 def test_longest_line_truncated():
     t = T_4[T_4 <= 2e-3]
-    r = M.longest_line_section(make_dataset(t, {"T4": t4_trace(t)}))
+    r = longest_line_section(make_dataset(t, {"T4": t4_trace(t)}))
     assert r["found"] and r["truncated"]
     assert r["slope_Pa_s"] == pytest.approx(SLOPE, rel=0.002)
 
 
-@pytest.mark.parametrize("section", [M.linear_section, M.longest_line_section])
+@pytest.mark.parametrize("section", [M.linear_section, longest_line_section])
 @pytest.mark.parametrize("kind", ["flat", "noise", "step", "noisy step", "missing"])
 def test_linear_section_absent(kind, section):
     rng = np.random.default_rng(5)

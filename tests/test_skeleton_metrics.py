@@ -1,11 +1,17 @@
 """metrics.skeleton_metrics on synthetic end-wall records whose answers are known."""
 import math
+from pathlib import Path
 
 import numpy as np
+import pandas as pd
 import pytest
 import xarray as xr
+import yaml
 
-from shockbed import metrics
+from shockbed import metrics, runs
+from shockbed.pipeline import metrics_csv
+from shockbed.scene import Scene
+from shockbed.simulate import simulate
 
 P1, P5 = 1.0e5, 3.1e5
 
@@ -86,14 +92,6 @@ def test_first_maximum_ignores_a_later_higher_one():
 def test_first_maximum_is_stable_in_depth_on_real_runs(material):
     """Deformable runs at every production depth (1 cell/mm, ~10 s): the time of the first
     T5 maximum rises strictly with L and never precedes the compaction front's arrival."""
-    from pathlib import Path
-
-    import yaml
-
-    from shockbed import runs
-    from shockbed.scene import Scene
-    from shockbed.simulate import simulate
-
     config = yaml.safe_load((Path(__file__).resolve().parents[1] / "config" / "config.yaml")
                             .read_text())
     cfg = runs.variant_config(config)
@@ -107,10 +105,6 @@ def test_first_maximum_is_stable_in_depth_on_real_runs(material):
 
 def test_deformable_table_gets_the_rate_over_the_rigid_section(tmp_path):
     """pipeline.metrics_csv pairs each deformable run with the rigid run of the same name."""
-    import pandas as pd
-
-    from shockbed.pipeline import metrics_csv
-
     rise = P1 + (P5 - P1) / (1.0 + np.exp(-(T - 1.5e-3) / 3e-4))
     rigid = _record(T, rise, rise).drop_vars("wall_stress")
     deformable = _record(T, rise + 2e7 * np.clip(T - 1e-3, 0, None), rise + 1e5)

@@ -50,16 +50,17 @@ def _rel(path):
 # (their scene reaches them through params); post-processing depends on its own
 # modules and on pipeline.py, which calls them, and runs.py (run-file paths).
 PKG = Path(shockbed.__file__).resolve().parent
-_POST = {"metrics.py", "claims.py", "pipeline.py", "runs.py", "cli.py", "bench.py", "experiment.py",
+_POST = {"claims.py", "pipeline.py", "runs.py", "cli.py", "bench.py", "experiment.py",
          "traces.py", "compare.py"}
 SIM_CODE = sorted(_rel(str(p)) for p in PKG.rglob("*.py")
-                  if not {"figures", "studies"} & set(p.relative_to(PKG).parts)
+                  if not {"figures", "studies", "metrics"} & set(p.relative_to(PKG).parts)
                   and p.name not in _POST)
+METRICS_PKG = sorted(_rel(str(p)) for p in (PKG / "metrics").glob("*.py"))
 # the study jobs also run the study modules (and the metrics they compare)
-STUDY_CODE = SIM_CODE + [_rel(str(PKG / "metrics.py"))] + \
+STUDY_CODE = SIM_CODE + METRICS_PKG + \
     sorted(_rel(str(p)) for p in (PKG / "studies").glob("*.py"))
 _PIPELINE = [_rel(str(PKG / "pipeline.py")), _rel(str(PKG / "runs.py"))]
-METRICS_CODE = [_rel(str(PKG / "metrics.py")), *_PIPELINE]
+METRICS_CODE = [*METRICS_PKG, *_PIPELINE]
 CLAIMS_CODE = [_rel(str(PKG / "claims.py")), *_PIPELINE]
 FIGURE_CODE = sorted(_rel(str(p)) for p in (PKG / "figures").glob("*.py")) + METRICS_CODE
 MODEL_FIGURE_CODE = [_rel(str(PKG / "studies" / n)) for n in ("hierarchy.py", "uncertainty.py")]
@@ -243,7 +244,7 @@ if config.get("experiment"):
     except ValueError as err:
         raise WorkflowError(str(err))
 
-EXPERIMENT_CODE = [_rel(str(PKG / n)) for n in ("experiment.py", "traces.py", "metrics.py")] + \
+EXPERIMENT_CODE = [_rel(str(PKG / n)) for n in ("experiment.py", "traces.py")] + METRICS_PKG + \
     [_rel(str(PKG / "figures" / "experiment.py"))]
 
 

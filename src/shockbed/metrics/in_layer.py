@@ -1,0 +1,150 @@
+"""The pressure inside the layer: sharpness of the side-wall traces and overpressures.
+
+- :func:`min_rise_time` -- the sharpness of the side-wall traces T1-T3 (claim S1).
+- :func:`max_overpressure` and :func:`overpressure_ratio` -- levels reached inside the
+  layer during the test time (claims S2 and X1).
+"""
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable
+
+import numpy as np
+import xarray as xr
+
+from ..constants import TEST_TIME_S
+from .signals import (QUASI_STEADY_WINDOW, float_attr, has_probe, moving_mean, moving_median,
+                      probe_trace)
+
+
+def min_rise_time(
+    ds: xr.Dataset,
+    probes: Iterable[str] = ("T1", "T2", "T3"),
+    fraction: float = 0.1,
+    t_max: float | None = None,
+) -> dict:
+    """Sharpness of side-wall traces: shortest time to gain ``fraction`` of the rise.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A run in the shockbed schema.
+    probes : iterable of str
+        Probes to examine; absent probes are skipped.
+    fraction : float
+        Fraction of the trace's total rise (max - first value of the 5-sample moving
+        median) that must be gained.
+    t_max : float, optional
+        Ignore samples after this time.
+
+    Returns
+    -------
+    dict
+        ``{probe: rise time (s)}`` for each probe present (NaN for a trace that does
+        not rise) and ``"min"``: the smallest of them (NaN if none). A captured shock
+        gives a time of the order of its numerical width; a spreading compression fan
+        gives a much longer one.
+
+    Notes
+    -----
+    The rise time is the smallest lag k*dt such that s[i + k] - s[i] >= fraction * rise
+    for some i (uniform grid; exact, found by increasing k).
+    """
+    out = {}
+    for pr in probes:
+        if not has_probe(ds, pr):
+            continue
+        t, p = probe_trace(ds, pr)
+        if t_max is not None:
+            keep = t <= t_max
+            t, p = t[keep], p[keep]
+        s = moving_median(p)
+        if s.size < 2 or not (s.max() - s[0]) > 0:
+            out[pr] = math.nan
+            continue
+        h = fraction * float(s.max() - s[0])
+        dt = float(t[1] - t[0])
+        val = math.nan
+        for k in range(1, s.size):
+            if np.max(s[k:] - s[:-k]) >= h:
+                val = k * dt
+                break
+        out[pr] = val
+    vals = [v for v in out.values() if math.isfinite(v)]
+    out["min"] = min(vals) if vals else math.nan
+    return out
+
+
+def max_overpressure(
+    ds: xr.Dataset, probe: str, t_end: float = TEST_TIME_S, window: float = QUASI_STEADY_WINDOW
+) -> float:
+    """Largest quasi-steady overpressure p - p1 at ``probe`` for 0 <= t <= t_end.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A run in the shockbed schema (``attrs["p1"]``; else the first sample is p1).
+    probe : str
+        Probe name.
+    t_end : float
+        End of the interval (s); t = 0 is the shock arrival at the layer surface.
+    window : float
+        Moving-average width (s).
+
+    Returns
+    -------
+    float
+        Max of the moving mean of p - p1 (Pa); NaN if the probe is absent.
+    """
+    if not has_probe(ds, probe):
+        return math.nan
+    t, p = probe_trace(ds, probe)
+    p1 = float_attr(ds, "p1", float(p[0]))
+    keep = (t >= 0.0) & (t <= t_end)
+    if not keep.any():
+        return math.nan
+    seg = p[keep] - p1
+    n = max(1, int(round(window / float(t[1] - t[0]))))
+    return float(moving_mean(seg, n).max()) if seg.size >= n else float(seg.mean())
+
+
+def overpressure_ratio(
+    ds: xr.Dataset,
+    num: str = "T4",
+    den: str = "T3",
+    t_end: float = TEST_TIME_S,
+    min_fraction: float = 0.1,
+) -> float:
+    """Largest simultaneous ratio of overpressures (p_num - p1)/(p_den - p1).
+
+    Only times 0 <= t <= t_end where the denominator's overpressure is at least
+    ``min_fraction`` (p5 - p1) count (no division by a near-zero pressure).
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A run in the shockbed schema.
+    num, den : str
+        Probe names (claim X1: T4 over T3).
+    t_end : float
+        End of the interval (s).
+    min_fraction : float
+        Minimal denominator overpressure as a fraction of p5 - p1.
+
+    Returns
+    -------
+    float
+        The ratio, NaN when either probe is absent or no time qualifies.
+    """
+    if not (has_probe(ds, num) and has_probe(ds, den)):
+        return math.nan
+    t, pn = probe_trace(ds, num)
+    t2, pd_ = probe_trace(ds, den)
+    pd_ = np.interp(t, t2, pd_)
+    p1 = float_attr(ds, "p1", float(pn[0]))
+    p5 = float_attr(ds, "p5")
+    floor = min_fraction * (p5 - p1) if math.isfinite(p5) else 0.0
+    keep = (t >= 0.0) & (t <= t_end) & (pd_ - p1 >= max(floor, 1e-12))
+    if not keep.any():
+        return math.nan
+    return float(np.max((pn[keep] - p1) / (pd_[keep] - p1)))

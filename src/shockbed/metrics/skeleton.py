@@ -1,0 +1,110 @@
+"""The deformable level's end-wall stress T5: its first maximum and the arrivals.
+
+:func:`skeleton_metrics` reads T5 (``wall_stress``: gas pressure plus intergranular
+stress on the end-wall) and the gas pressure T4 there: the first maximum of T5 and its
+onset, the compaction front's arrival at the end-wall against the transmitted wave's,
+and the late levels of T5 and T4 (claims C1-C4, figures 6 and 9-13 (a)).
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import xarray as xr
+
+from ..constants import TEST_TIME_S
+from .signals import first_crossing, float_attr, has_probe, uniform_grid
+
+#: a wave "arrives" at the end-wall when its rise reaches this fraction of p5 - p1
+ARRIVAL_FRACTION = 0.05
+#: the first T5 maximum ends where T5 - p1 falls this fraction below its running maximum
+PEAK_DROP = 0.10
+#: its time is when T5 - p1 first reaches this fraction of that maximum (the onset)
+PEAK_FRACTION = 0.95
+#: window of the late (settled) end-wall levels of claim C4 (s)
+LATE_WINDOW = (5e-3, 6e-3)
+
+
+def skeleton_metrics(ds: xr.Dataset, test_time: float = TEST_TIME_S,
+                     arrival_fraction: float = ARRIVAL_FRACTION,
+                     peak_drop: float = PEAK_DROP, peak_fraction: float = PEAK_FRACTION,
+                     late_window: tuple[float, float] = LATE_WINDOW) -> dict:
+    """End-wall stress metrics of a deformable-skeleton run (empty for a rigid one).
+
+    T5 is ``wall_stress`` (gas pressure plus intergranular stress on the end-wall), T4
+    the gas pressure there, and their difference the intergranular stress at the wall.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A run in the shockbed schema; only runs with a ``wall_stress`` variable count.
+    test_time : float
+        The T5 maximum is taken over 0 <= t <= test_time (s).
+    peak_drop, peak_fraction : float
+        The T5 maximum is the FIRST maximum: the largest T5 before T5 - p1 first falls
+        ``peak_drop`` below its running maximum (the whole test time if it never does),
+        and its time is when T5 - p1 first reaches ``peak_fraction`` of it. Why: an
+        elastic skeleton loaded suddenly holds T5 on a plateau flat to a few per cent
+        for about 2 L / c_s, then unloads and rings, and later maxima (the ringing on
+        the rising gas pressure) can exceed the first one. The instant of the largest
+        sample then wanders from one depth to the next; the onset of the first maximum,
+        the compaction wave's arrival in force, does not. The largest sample over the
+        test time and its instant are kept as ``T5_global_max_Pa`` and
+        ``T5_global_max_time_s``.
+    arrival_fraction : float
+        A wave arrives when its rise first reaches this fraction of p5 - p1: the
+        transmitted wave in T4 - p1, the compaction front in the intergranular stress
+        T5 - T4 (the same scale for both, so the delay compares like with like).
+    late_window : (float, float)
+        Interval (s) of the settled levels; NaN when the record ends before its end.
+
+    Returns
+    -------
+    dict
+        ``T5_max_Pa`` and ``T5_max_time_s`` (the first maximum and its onset, see
+        ``peak_drop``), ``T5_global_max_Pa``, ``T5_global_max_time_s``, ``T4_arrival_s``,
+        ``compaction_arrival_s``, ``compaction_delay_s`` (compaction minus transmitted
+        arrival; claim C1), ``T5_late_mean_Pa``, ``T4_late_mean_Pa`` (claim C4) and
+        ``skeleton_wave_speed_m_s``; ``{}`` without ``wall_stress``.
+    """
+    if "wall_stress" not in ds.variables or not has_probe(ds, "T4"):
+        return {}
+    t_all = np.asarray(ds["time"].values, dtype=float)
+    t5_all = np.asarray(ds["wall_stress"].values, dtype=float)
+    p4_all = np.asarray(ds["pressure"].sel(probe="T4").values, dtype=float)
+    keep = np.isfinite(t_all) & np.isfinite(t5_all) & np.isfinite(p4_all)
+    t, t5 = uniform_grid(t_all[keep], t5_all[keep])
+    _, p4 = uniform_grid(t_all[keep], p4_all[keep])
+    p1 = float_attr(ds, "p1", float(p4[0]))
+    scale = arrival_fraction * (float_attr(ds, "p5") - p1)
+    test = (t >= 0.0) & (t <= test_time)
+    first, onset, k = _first_maximum(t[test], t5[test] - p1, peak_drop, peak_fraction)
+    t4_arrival = first_crossing(t, p4 - p1, scale)
+    front = first_crossing(t, t5 - p4, scale)
+    late = (t >= late_window[0]) & (t <= late_window[1])
+    complete = late.any() and t[-1] >= late_window[1] - 0.5 * float(t[1] - t[0])
+    return {
+        "T5_max_Pa": p1 + first,
+        "T5_max_time_s": onset,
+        "T5_global_max_Pa": float(t5[test][k]) if k >= 0 else math.nan,
+        "T5_global_max_time_s": float(t[test][k]) if k >= 0 else math.nan,
+        "T4_arrival_s": t4_arrival,
+        "compaction_arrival_s": front,
+        "compaction_delay_s": front - t4_arrival,
+        "T5_late_mean_Pa": float(t5[late].mean()) if complete else math.nan,
+        "T4_late_mean_Pa": float(p4[late].mean()) if complete else math.nan,
+        "skeleton_wave_speed_m_s": float_attr(ds, "skeleton_wave_speed_m_s"),
+    }
+
+
+def _first_maximum(t: np.ndarray, y: np.ndarray, drop: float, fraction: float):
+    """(first maximum of y, when y first reaches ``fraction`` of it, index of the global
+    maximum): the first maximum ends where y first falls ``drop`` below its running
+    maximum. NaNs (and index -1) when y never rises above 0."""
+    if not y.size or not np.max(y) > 0.0:
+        return math.nan, math.nan, -1
+    running = np.maximum.accumulate(y)
+    fell = (running > 0.0) & (y < (1.0 - drop) * running)
+    end = int(np.argmax(fell)) if fell.any() else y.size
+    first = float(running[end - 1])
+    return first, first_crossing(t[:end], y[:end], fraction * first), int(np.argmax(y))
