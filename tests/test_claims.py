@@ -82,6 +82,51 @@ def test_claims_csv_matches_module():
         assert r["test"] and r["quantity"]
 
 
+# ------------------------------------------------------------------ registry
+def test_every_claim_has_one_registered_check():
+    assert set(C.REGISTRY) == set(C.CLAIMS)
+    for cid, entry in C.REGISTRY.items():
+        assert entry.id == cid and entry.check is getattr(C, f"check_{cid}")
+        assert entry.needs and set(entry.needs) <= set(C.INPUTS)
+        assert "Parameters" in entry.check.__doc__ and "Ledger row" in entry.check.__doc__
+
+
+def test_the_ledger_and_the_compaction_study_run_the_same_checks():
+    assert C.compaction_ids() == ["C1", "C2", "C3", "C4", "X1"]
+    assert all("deformable" in C.REGISTRY[cid].needs for cid in C.compaction_ids())
+    assert not any("deformable" in e.needs for cid, e in C.REGISTRY.items()
+                   if cid not in C.compaction_ids())
+
+
+def test_a_new_claim_is_a_statement_and_one_decorated_function(monkeypatch):
+    claims = dict(C.CLAIMS)
+    order = list(claims)
+    order.insert(order.index("C1"), "Z9")
+    monkeypatch.setattr(C.ledger, "CLAIMS",
+                        {k: claims.get(k, ("4.3", "A new claim.")) for k in order})
+    monkeypatch.setattr(C.ledger, "REGISTRY", dict(C.REGISTRY))
+
+    @C.claim("Z9", needs=("deformable", "table"))
+    def check_Z9(deformable, table):
+        """Z9: a new claim."""
+        return C.ledger.ledger_row("Z9", f"{len(table)} rows", "a test", C.REPRODUCED)
+
+    assert "deformable : pandas.DataFrame" in check_Z9.__doc__
+    rows = C.evaluate_claims(good_runs())
+    assert [r["id"] for r in rows] == order
+    z9 = rows[order.index("Z9")]
+    assert z9["statement"] == "A new claim." and z9["simulated"] == f"{len(good_runs())} rows"
+    with pytest.raises(ValueError, match="registered twice"):
+        C.claim("Z9")(check_Z9)
+
+
+def test_claim_registry_rejects_unknown_ids_and_inputs():
+    with pytest.raises(KeyError, match="no statement"):
+        C.claim("Q0")
+    with pytest.raises(ValueError, match="unknown inputs"):
+        C.claim("R1", needs=("runs",))
+
+
 def test_no_digitised_points_shipped():
     assert C.load_digitised(DATA / "digitised") == []
 

@@ -1,4 +1,4 @@
-"""Claims C1-C4 and X1 of the deformable-skeleton level (shared/notes/claims.md, lines 26-37).
+"""Claims C1-C4 and X1 of the deformable-skeleton level (docs/claims.md).
 
 Synthetic metric tables: every verdict flips when its number crosses the threshold fixed
 before any run, and the reading each test uses is the one its row states. One test on

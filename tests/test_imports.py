@@ -30,7 +30,7 @@ LAYERS = (
     ("runs and files", ("shockbed.simulate", "shockbed.metrics", "shockbed.io",
                         "shockbed.runs", "shockbed.bench", "shockbed.compare",
                         "shockbed.traces")),
-    ("claims and figures", ("shockbed.claims", "shockbed.figures.*")),
+    ("claims and figures", ("shockbed.claims.*", "shockbed.figures.*")),
     ("studies", ("shockbed.studies.*",)),
     ("pipeline", ("shockbed.pipeline", "shockbed.experiment", "shockbed.cli")),
     ("workflow", ("workflow.scripts.*",)),

@@ -50,17 +50,18 @@ def _rel(path):
 # (their scene reaches them through params); post-processing depends on its own
 # modules and on pipeline.py, which calls them, and runs.py (run-file paths).
 PKG = Path(shockbed.__file__).resolve().parent
-_POST = {"metrics.py", "claims.py", "pipeline.py", "runs.py", "cli.py", "bench.py", "experiment.py",
+_POST = {"metrics.py", "pipeline.py", "runs.py", "cli.py", "bench.py", "experiment.py",
          "traces.py", "compare.py"}
 SIM_CODE = sorted(_rel(str(p)) for p in PKG.rglob("*.py")
-                  if not {"figures", "studies"} & set(p.relative_to(PKG).parts)
+                  if not {"figures", "studies", "claims"} & set(p.relative_to(PKG).parts)
                   and p.name not in _POST)
 # the study jobs also run the study modules (and the metrics they compare)
 STUDY_CODE = SIM_CODE + [_rel(str(PKG / "metrics.py"))] + \
     sorted(_rel(str(p)) for p in (PKG / "studies").glob("*.py"))
 _PIPELINE = [_rel(str(PKG / "pipeline.py")), _rel(str(PKG / "runs.py"))]
 METRICS_CODE = [_rel(str(PKG / "metrics.py")), *_PIPELINE]
-CLAIMS_CODE = [_rel(str(PKG / "claims.py")), *_PIPELINE]
+CLAIMS_MODULES = sorted(_rel(str(p)) for p in (PKG / "claims").glob("*.py"))
+CLAIMS_CODE = [*CLAIMS_MODULES, *_PIPELINE]
 FIGURE_CODE = sorted(_rel(str(p)) for p in (PKG / "figures").glob("*.py")) + METRICS_CODE
 MODEL_FIGURE_CODE = [_rel(str(PKG / "studies" / n)) for n in ("hierarchy.py", "uncertainty.py")]
 # the materials file the runs read: Table 1, or the config's scene.layer.materials_file

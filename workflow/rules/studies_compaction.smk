@@ -50,7 +50,7 @@ rule compaction_combine:
         cases=lambda wildcards: [f"{wildcards.root}/studies/compaction/{m}.csv"
                                  for m in study_comp.study_config(cfg(wildcards))["materials"]],
         code=COMPACTION_FIGURE + [_rel(str(PKG / "studies" / "compaction.py")),
-                                  _rel(str(PKG / "claims.py"))],
+                                  *CLAIMS_MODULES],
     output:
         table=report("{root}/studies/compaction.csv", caption="../report/compaction.rst",
                      category="Model studies"),
