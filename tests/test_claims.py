@@ -7,10 +7,16 @@ import numpy as np
 import pandas as pd
 import pytest
 import xarray as xr
+import yaml
 
 from shockbed import claims as C
+from shockbed.metrics import reflection_metrics
+from shockbed.runs import scene_for, variant_config
+from shockbed.scene import Scene
+from shockbed.simulate import simulate
 
-DATA = Path(__file__).resolve().parents[1] / "data"
+ROOT = Path(__file__).resolve().parents[1]
+DATA = ROOT / "data"
 P1, P2, P5 = 1.0e5, 1.805e5, 3.108e5
 F = {"N1": 0.00954, "N2": 0.00496, "N3": 0.00099, "N4": 0.00018, "N5": 0.00027}
 EPS = {"N1": 0.39, "N2": 0.46, "N3": 0.39, "N4": 0.40, "N5": 0.42}
@@ -324,17 +330,8 @@ def test_thin_layer_first_jump_at_G_is_reflection_and_end_wall_echo(material):
     The level 6 us behind the reflected shock, as a fraction of P6 - P2: the layer's
     reflection alone just above the surface, the rigid-wall value or more at G.
     """
-    from pathlib import Path
-
-    import yaml
-
-    from shockbed import metrics, runs
-    from shockbed.scene import Scene
-    from shockbed.simulate import simulate
-
-    cfg = runs.variant_config(yaml.safe_load(
-        (Path(__file__).resolve().parents[1] / "config" / "config.yaml").read_text()))
-    ds = simulate(Scene.from_dict(runs.scene_for(cfg, material, 10.0, {
+    cfg = variant_config(yaml.safe_load((ROOT / "config" / "config.yaml").read_text()))
+    ds = simulate(Scene.from_dict(scene_for(cfg, material, 10.0, {
         "output.t_end_ms": 0.8, "output.field": True, "output.field_dt_us": 2.0,
         "output.field_dx_mm": 0.5})))
     pf = ds["pressure_field"].transpose("time_field", "x").values
@@ -348,4 +345,4 @@ def test_thin_layer_first_jump_at_G_is_reflection_and_end_wall_echo(material):
 
     assert first_jump(20.0) < 0.75          # 10 mm above the surface: the layer alone
     assert first_jump(float(ds["x_probe"].sel(probe="G")) * 1e3) >= 1.0   # at G: merged
-    assert metrics.reflection_metrics(ds)["C_R"] > 1.0
+    assert reflection_metrics(ds)["C_R"] > 1.0

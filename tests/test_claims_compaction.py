@@ -11,6 +11,9 @@ import pandas as pd
 import pytest
 
 from shockbed import claims as C
+from shockbed.metrics import run_metrics
+from shockbed.scene import Scene
+from shockbed.simulate import simulate
 
 P1, P5 = 1.0e5, 3.108e5
 DEPTHS = (22.0, 37.0, 84.0, 138.0)
@@ -237,10 +240,6 @@ def test_ledger_takes_the_deformable_rows_by_study():
 def test_compaction_front_follows_the_stiffness_on_real_runs():
     """N2, 138 mm, 1 cell/mm: a soft skeleton's front lags the transmitted wave by more
     than C1's 0.1 ms, a stiff one's arrives first (travel time 138 mm / c_s)."""
-    from shockbed.metrics import run_metrics
-    from shockbed.scene import Scene
-    from shockbed.simulate import simulate
-
     delays = {}
     for c in (100.0, 1600.0):
         scene = Scene.from_dict({"layer": {"material": "N2", "depth_mm": 138.0},
