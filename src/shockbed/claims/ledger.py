@@ -155,11 +155,11 @@ def claim(cid: str, needs: Iterable[str] = ("table",)):
         raise ValueError(f"claim {cid!r} needs unknown inputs {unknown}")
 
     def register(fn):
-        if "Parameters" not in (fn.__doc__ or ""):
-            fn.__doc__ = (fn.__doc__ or "").rstrip() + _inputs_doc(needs)
         if cid in REGISTRY:
             raise ValueError(f"claim {cid!r} is registered twice "
                              f"({REGISTRY[cid].check.__qualname__}, {fn.__qualname__})")
+        if "Parameters" not in (fn.__doc__ or ""):
+            fn.__doc__ = (fn.__doc__ or "").rstrip() + _inputs_doc(needs)
         REGISTRY[cid] = Claim(cid, fn, needs)
         return fn
     return register
@@ -205,7 +205,7 @@ def check_one_stiffness(deformable: pd.DataFrame | None) -> None:
 
 # ------------------------------------------------------------------ row helpers
 def ledger_row(cid: str, simulated: str, test: str, outcome: str, notes: str = "",
-        headline: str = "") -> dict:
+               headline: str = "") -> dict:
     """One ledger row.
 
     Parameters
