@@ -7,10 +7,16 @@ import numpy as np
 import pandas as pd
 import pytest
 import xarray as xr
+import yaml
 
 from shockbed import claims as C
+from shockbed.metrics import reflection_metrics
+from shockbed.runs import scene_for, variant_config
+from shockbed.scene import Scene
+from shockbed.simulate import simulate
 
-DATA = Path(__file__).resolve().parents[1] / "data"
+ROOT = Path(__file__).resolve().parents[1]
+DATA = ROOT / "data"
 P1, P2, P5 = 1.0e5, 1.805e5, 3.108e5
 F = {"N1": 0.00954, "N2": 0.00496, "N3": 0.00099, "N4": 0.00018, "N5": 0.00027}
 EPS = {"N1": 0.39, "N2": 0.46, "N3": 0.39, "N4": 0.40, "N5": 0.42}
@@ -80,6 +86,51 @@ def test_claims_csv_matches_module():
     for r in rows:
         assert (r["section"], r["statement"]) == C.CLAIMS[r["id"]]
         assert r["test"] and r["quantity"]
+
+
+# ------------------------------------------------------------------ registry
+def test_every_claim_has_one_registered_check():
+    assert set(C.REGISTRY) == set(C.CLAIMS)
+    for cid, entry in C.REGISTRY.items():
+        assert entry.id == cid and entry.check is getattr(C, f"check_{cid}")
+        assert entry.needs and set(entry.needs) <= set(C.INPUTS)
+        assert "Parameters" in entry.check.__doc__ and "Ledger row" in entry.check.__doc__
+
+
+def test_the_ledger_and_the_compaction_study_run_the_same_checks():
+    assert C.compaction_ids() == ["C1", "C2", "C3", "C4", "X1"]
+    assert all("deformable" in C.REGISTRY[cid].needs for cid in C.compaction_ids())
+    assert not any("deformable" in e.needs for cid, e in C.REGISTRY.items()
+                   if cid not in C.compaction_ids())
+
+
+def test_a_new_claim_is_a_statement_and_one_decorated_function(monkeypatch):
+    claims = dict(C.CLAIMS)
+    order = list(claims)
+    order.insert(order.index("C1"), "Z9")
+    monkeypatch.setattr(C.ledger, "CLAIMS",
+                        {k: claims.get(k, ("4.3", "A new claim.")) for k in order})
+    monkeypatch.setattr(C.ledger, "REGISTRY", dict(C.REGISTRY))
+
+    @C.claim("Z9", needs=("deformable", "table"))
+    def check_Z9(deformable, table):
+        """Z9: a new claim."""
+        return C.ledger.ledger_row("Z9", f"{len(table)} rows", "a test", C.REPRODUCED)
+
+    assert "deformable : pandas.DataFrame" in check_Z9.__doc__
+    rows = C.evaluate_claims(good_runs())
+    assert [r["id"] for r in rows] == order
+    z9 = rows[order.index("Z9")]
+    assert z9["statement"] == "A new claim." and z9["simulated"] == f"{len(good_runs())} rows"
+    with pytest.raises(ValueError, match="registered twice"):
+        C.claim("Z9")(check_Z9)
+
+
+def test_claim_registry_rejects_unknown_ids_and_inputs():
+    with pytest.raises(KeyError, match="no statement"):
+        C.claim("Q0")
+    with pytest.raises(ValueError, match="unknown inputs"):
+        C.claim("R1", needs=("runs",))
 
 
 def test_no_digitised_points_shipped():
@@ -279,17 +330,8 @@ def test_thin_layer_first_jump_at_G_is_reflection_and_end_wall_echo(material):
     The level 6 us behind the reflected shock, as a fraction of P6 - P2: the layer's
     reflection alone just above the surface, the rigid-wall value or more at G.
     """
-    from pathlib import Path
-
-    import yaml
-
-    from shockbed import metrics, runs
-    from shockbed.scene import Scene
-    from shockbed.simulate import simulate
-
-    cfg = runs.variant_config(yaml.safe_load(
-        (Path(__file__).resolve().parents[1] / "config" / "config.yaml").read_text()))
-    ds = simulate(Scene.from_dict(runs.scene_for(cfg, material, 10.0, {
+    cfg = variant_config(yaml.safe_load((ROOT / "config" / "config.yaml").read_text()))
+    ds = simulate(Scene.from_dict(scene_for(cfg, material, 10.0, {
         "output.t_end_ms": 0.8, "output.field": True, "output.field_dt_us": 2.0,
         "output.field_dx_mm": 0.5})))
     pf = ds["pressure_field"].transpose("time_field", "x").values
@@ -303,4 +345,4 @@ def test_thin_layer_first_jump_at_G_is_reflection_and_end_wall_echo(material):
 
     assert first_jump(20.0) < 0.75          # 10 mm above the surface: the layer alone
     assert first_jump(float(ds["x_probe"].sel(probe="G")) * 1e3) >= 1.0   # at G: merged
-    assert metrics.reflection_metrics(ds)["C_R"] > 1.0
+    assert reflection_metrics(ds)["C_R"] > 1.0
