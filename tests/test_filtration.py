@@ -16,8 +16,8 @@ EPS, D, P0, T0 = 0.4, 0.45e-3, 1.0e5, 293.0
 def _step_run(law, dp=200.0, t_end=2.0e-3, n=500, length=0.5, dt=5e-6, ergun_b=0.0):
     dx = length / n
     x = (np.arange(n) + 0.5) * dx
-    res = filtration.filtration(np.full(n, P0), dx, t_end, dt, eps=EPS, d=D, ergun_b=ergun_b,
-                                T_solid=T0, law=law, drive=([0.0, 1.0], [P0 + dp, P0 + dp]))
+    res = filtration.run(np.full(n, P0), dx, t_end, dt, eps=EPS, d=D, ergun_b=ergun_b,
+                         T_solid=T0, law=law, drive=([0.0, 1.0], [P0 + dp, P0 + dp]))
     f = D ** 2 * EPS ** 3 / (180.0 * (1.0 - EPS) ** 2)
     diffusivity = exact.filtration_diffusivity(f, P0, EPS, float(gas.viscosity(T0)))
     return res, length - x, diffusivity
@@ -48,8 +48,8 @@ def test_bdf2_is_second_order_in_time():
     drive = (tt, P0 + 5.0e3 * np.sin(0.5 * np.pi * tt / t_end) ** 2)   # smooth, starts flat
 
     def final(dt):
-        return filtration.filtration(np.full(n, P0), dx, t_end, dt, eps=EPS, d=D, ergun_b=1.8,
-                                     T_solid=T0, drive=drive).p
+        return filtration.run(np.full(n, P0), dx, t_end, dt, eps=EPS, d=D, ergun_b=1.8,
+                              T_solid=T0, drive=drive).p
     ref = final(0.25e-6)
     errors = np.array([np.max(np.abs(final(dt) - ref)) for dt in (20e-6, 10e-6, 5e-6)])
     orders = np.log2(errors[:-1] / errors[1:])
@@ -62,8 +62,8 @@ def test_column_mode_relaxes_to_the_rigid_wall_state_and_conserves_mass():
     s5, _, _ = gas.reflected_shock(1.3, P0, T0)
     n, length, t_end, dt = 40, 0.010, 0.03, 5e-6
     dx = length / n
-    res = filtration.filtration(np.full(n, P0), dx, t_end, dt, eps=0.39, d=3.33e-3, T_solid=T0,
-                                column=s2)
+    res = filtration.run(np.full(n, P0), dx, t_end, dt, eps=0.39, d=3.33e-3, T_solid=T0,
+                         column=s2)
     assert res.history[-1, 1] == pytest.approx(s5.p, rel=1e-6)
     assert np.max(np.abs(res.p / s5.p - 1.0)) < 1e-6
     rt = gas.R_AIR * T0
@@ -114,9 +114,9 @@ def test_filtration_level_against_the_full_model_late_in_a_scene():
     t4_full = full.pressure.sel(probe="T4").values[full.time.values >= 0]
 
     def error(law):
-        driven = filtration.filtration(np.full(n, P0), dx, 3.0e-3, 5e-6, eps=0.40, d=0.45e-3,
-                                       T_solid=T0, law=law, drive=(t_s, p_s), probe_cells=[0],
-                                       probe_weights=[0.0], sample_times=t_s)
+        driven = filtration.run(np.full(n, P0), dx, 3.0e-3, 5e-6, eps=0.40, d=0.45e-3,
+                                T_solid=T0, law=law, drive=(t_s, p_s), probe_cells=[0],
+                                probe_weights=[0.0], sample_times=t_s)
         return np.abs(driven.samples[0, 0, :] - t4_full) / scale
 
     iso, adiabatic = error("isothermal"), error("polytropic")

@@ -8,7 +8,7 @@ from shockbed.numerics import _jit
 def test_every_kernel_module_is_hashed():
     names = {p.name for p in _jit.kernel_sources()}
     assert {"_jit.py", "fluxes.py", "reconstruction.py", "sources.py", "porosity_jump.py",
-            "stepper.py", "filtration.py"} <= names
+            "stepper.py", "finite_volume.py", "skeleton.py", "filtration.py"} <= names
 
 
 def test_tag_changes_with_any_module(tmp_path):

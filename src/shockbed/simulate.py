@@ -14,6 +14,7 @@ import xarray as xr
 
 from . import __version__, gas
 from .io import annotate
+from .materials import carman_kozeny_f
 from .models import deformable, euler, filtration
 from .scene import Scene
 
@@ -39,7 +40,7 @@ def base_attrs(scene: Scene) -> dict:
                  f"{scene.layer.depth_mm:g} mm",
         "material": material.id, "material_name": material.name,
         "depth_mm": float(scene.layer.depth_mm), "eps": float(eps), "d_mm": float(d_mm),
-        "f_mm2": float((d_mm ** 2 / 180.0) * eps ** 3 / (1.0 - eps) ** 2),
+        "f_mm2": float(carman_kozeny_f(d_mm, eps)),
         "ms": float(scene.ms), "p1": float(amb.p1), "T1": float(amb.T1),
         "p2": float(state2.p), "p5": float(state5.p),
         "model_equations": scene.model.equations, "tube": scene.geometry.tube,

@@ -128,7 +128,39 @@ def first_sample(scene: Scene, dx: float, n_layer: int, sample_dt: float) -> flo
     return float(np.ceil(-start / wave_speed / sample_dt - 1e-9))
 
 
-def compile_loop(loop, args) -> float:
+def kernel_args(kernel, named: dict) -> tuple:
+    """The positional arguments of a compiled kernel, bound by name from its signature.
+
+    The loops take forty-odd positional arguments; binding them by name means
+    two swapped floats cannot run silently with the wrong physics.
+
+    Parameters
+    ----------
+    kernel : numba dispatcher
+        A compiled kernel (its Python function, ``kernel.py_func``, gives the names).
+    named : dict
+        Parameter name -> value, one entry for every parameter.
+
+    Returns
+    -------
+    tuple
+        The values in the kernel's order.
+
+    Raises
+    ------
+    TypeError
+        If a parameter is missing or a name is not a parameter (both listed).
+    """
+    params = list(inspect.signature(kernel.py_func).parameters)
+    missing = [name for name in params if name not in named]
+    unexpected = sorted(set(named) - set(params))
+    if missing or unexpected:
+        raise TypeError(f"{kernel.py_func.__module__}.{kernel.py_func.__name__}: the arguments "
+                        f"do not match its parameters; missing {missing}, unexpected {unexpected}")
+    return tuple(named[name] for name in params)
+
+
+def compile_loop(loop, named: dict) -> float:
     """Compile (or load from the cache) a compiled loop on a throw-away copy; return its cost in s.
 
     ``loop`` is a numba dispatcher with an argument ``t_stop``; with
@@ -138,7 +170,115 @@ def compile_loop(loop, args) -> float:
     if loop.signatures:
         return 0.0
     start = time.perf_counter()
-    dry = [a.copy() if isinstance(a, np.ndarray) else a for a in args]
-    dry[list(inspect.signature(loop.py_func).parameters).index("t_stop")] = 0.0
-    loop(*dry)
+    dry = {name: value.copy() if isinstance(value, np.ndarray) else value
+           for name, value in named.items()}
+    dry["t_stop"] = 0.0
+    loop(*kernel_args(loop, dry))
     return time.perf_counter() - start
+
+
+def run_loop(loop, named: dict):
+    """Run a compiled loop with its arguments bound by name (:func:`kernel_args`).
+
+    Returns
+    -------
+    tuple
+        (what the loop returns, compilation or cache loading in s, run time in s).
+    """
+    args = kernel_args(loop, named)
+    compile_s = compile_loop(loop, named)
+    start = time.perf_counter()
+    result = loop(*args)
+    return result, compile_s, time.perf_counter() - start
+
+
+def grid_count(t0: float, t_end: float, step: float) -> int:
+    """Number of points of the time grid t0 + k step up to ``t_end``.
+
+    The relative slack of 1e-12 keeps a point that lands on ``t_end`` up to
+    round-off.
+    """
+    return int(np.floor((t_end - t0) / step * (1 + 1e-12))) + 1
+
+
+@dataclass(frozen=True)
+class SampleGrid:
+    """The probe and field grids of a run, as the compiled loops take them.
+
+    Attributes
+    ----------
+    sample_t0, sample_dt, n_samples :
+        Probe sample times sample_t0 + k sample_dt, k < n_samples (0: none; the
+        step is then a placeholder 1.0 the loop never uses).
+    field_stride, field_t0, field_dt, n_field_x, n_field_t :
+        Field record of every ``field_stride``-th cell (its middle one),
+        ``n_field_x`` of them, at ``n_field_t`` times field_t0 + k field_dt
+        (0: off; stride and step are then placeholders 1).
+    """
+
+    sample_t0: float
+    sample_dt: float
+    n_samples: int
+    field_stride: int
+    field_t0: float
+    field_dt: float
+    n_field_x: int
+    n_field_t: int
+
+    @property
+    def loop_args(self) -> dict:
+        """The grid's arguments of either compiled loop, by name."""
+        return dict(sample_t0=float(self.sample_t0), sample_dt=float(self.sample_dt),
+                    field_stride=int(self.field_stride), field_t0=float(self.field_t0),
+                    field_dt=float(self.field_dt))
+
+    def probe_array(self, n_probes: int) -> np.ndarray:
+        """Zeros (n_probes, 3, n_samples) for pressure, temperature and velocity."""
+        return np.zeros((n_probes, 3, self.n_samples))
+
+    def field_array(self) -> np.ndarray:
+        """Zeros (n_field_t, n_field_x) for one recorded field."""
+        return np.zeros((self.n_field_t, self.n_field_x))
+
+    def sample_times(self) -> np.ndarray:
+        """Probe sample times, in the run's clock."""
+        return self.sample_t0 + self.sample_dt * np.arange(self.n_samples)
+
+    def field_times(self) -> np.ndarray:
+        """Field record times, in the run's clock."""
+        return self.field_t0 + self.field_dt * np.arange(self.n_field_t)
+
+    def field_x(self, dx: float, n: int) -> np.ndarray:
+        """Positions (m) of the field's cells in a grid of ``n`` cells of size ``dx``."""
+        centres = (np.arange(n) + 0.5) * dx
+        return centres[self.field_stride // 2::self.field_stride][:self.n_field_x]
+
+
+def sample_grid(n: int, t_end: float, *, sample_t0=0.0, sample_dt=None, field_stride=0,
+                field_t0=0.0, field_dt=None, field_cells=None) -> SampleGrid:
+    """The probe and field grids of a run of ``n`` cells to ``t_end`` (both levels' wrappers).
+
+    Parameters
+    ----------
+    n : int
+        Cells of the domain.
+    t_end : float
+        End of the run (s, the run's clock).
+    sample_t0, sample_dt : float
+        First probe sample and sample interval (``sample_dt`` None: no samples).
+    field_stride, field_t0, field_dt, field_cells :
+        Field every ``field_stride`` cells (0 or ``field_dt`` None: off) on the
+        time grid ``field_t0 + k field_dt``, over the first ``field_cells``
+        cells (default: all).
+    """
+    if sample_dt is None:
+        n_samples, sample_dt = 0, 1.0
+    else:
+        n_samples = max(grid_count(sample_t0, t_end, sample_dt), 0)
+    if field_stride and field_dt:
+        n_fx = min(n, field_cells or n) // field_stride
+        n_ft = grid_count(field_t0, t_end, field_dt)
+    else:
+        field_stride, field_dt, n_fx, n_ft = 1, 1.0, 0, 0
+    return SampleGrid(sample_t0, sample_dt, n_samples, field_stride, field_t0, field_dt, n_fx,
+                      n_ft)

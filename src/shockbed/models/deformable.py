@@ -20,21 +20,20 @@ probe traces a run returns the end-wall stress T5 = p + sigma
 
 from __future__ import annotations
 
-import time
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from .. import gas
 from ..numerics import skeleton as kernel
+from ..numerics.finite_volume import BC_CODES
 from ..numerics.fluxes import FLUX_CODES
 from ..numerics.reconstruction import LIMITER_CODES
 from ..numerics.sources import DRAG_CODES, HEAT_CODES, NUSSELT_CODES
-from ..numerics.stepper import BC_TRANSMISSIVE, BC_WALL
 from ..scene import (DEFAULT_SKELETON_WAVE_SPEED, SKELETON_PHI_MAX, Model, Numerics, Scene,
                      check_deformable)
 from . import euler
-from .common import ProbeRun, SimulationError, compile_loop
+from .common import ProbeRun, SimulationError, run_loop, sample_grid
 
 #: the level's entry points, and the solver of any 1D problem below them
 __all__ = ["LEVEL", "READS", "Setup", "build", "solve", "PHI_MAX", "Skeleton",
@@ -46,7 +45,8 @@ PHI_MAX = SKELETON_PHI_MAX
 #: grain sub-cycles per gas step allowed in a scene run (a stiffer skeleton shortens the gas step)
 SCENE_MAX_SUB = 64
 
-BCS = {"wall": BC_WALL, "transmissive": BC_TRANSMISSIVE}
+#: far boundaries the deformable loop implements (not the rigid loop's reservoir)
+FAR_BOUNDARIES = ("transmissive", "wall")
 
 
 @dataclass(frozen=True)
@@ -216,8 +216,8 @@ def run(rho, u, p, dx, t_end, *, skeleton: Skeleton, solid_v=None, solid_T=None,
     ns = int(skeleton.n_cells)
     if not 1 <= ns <= n:
         raise ValueError(f"skeleton.n_cells = {ns} must be in [1, {n}]")
-    if bc_right not in BCS:
-        raise ValueError(f"bc_right = {bc_right!r}; choose one of {sorted(BCS)}")
+    if bc_right not in FAR_BOUNDARIES:
+        raise ValueError(f"bc_right = {bc_right!r}; choose one of {sorted(FAR_BOUNDARIES)}")
     phi = skeleton.phi_array()
     ref = skeleton.reference
     if not (np.all(phi > 0.0) and ref < skeleton.phi_max and np.all(phi < skeleton.phi_max)):
@@ -228,37 +228,29 @@ def run(rho, u, p, dx, t_end, *, skeleton: Skeleton, solid_v=None, solid_T=None,
     q0, q1, q2, s0, s1, s2 = initial_conserved(rho, u, p, skeleton, solid_v, solid_T, gamma,
                                                r_gas)
 
-    n_probes = len(probe_cells)
-    if sample_dt is None:
-        n_samples, sample_dt = 0, 1.0
-    else:
-        n_samples = int(np.floor((t_end - sample_t0) / sample_dt * (1 + 1e-12))) + 1
-    samples = np.zeros((n_probes, 3, max(n_samples, 0)))
-    wall = np.zeros((3, max(n_samples, 0)))
-    if field_stride and field_dt:
-        n_fx = min(n, field_cells or n) // field_stride
-        n_ft = int(np.floor((t_end - field_t0) / field_dt * (1 + 1e-12))) + 1
-    else:
-        field_stride, field_dt, n_fx, n_ft = 1, 1.0, 0, 0
-    field_p = np.zeros((n_ft, n_fx))
-    field_e = np.zeros((n_ft, n_fx))
+    # the end-wall values are sampled on the probes' grid, with or without probes
+    grid = sample_grid(n, t_end, sample_t0=sample_t0, sample_dt=sample_dt,
+                       field_stride=field_stride, field_t0=field_t0, field_dt=field_dt,
+                       field_cells=field_cells)
+    samples = grid.probe_array(len(probe_cells))
+    wall = np.zeros((3, grid.n_samples))
+    field_p = grid.field_array()
+    field_e = grid.field_array()
     impulse = np.zeros(4)
-
-    args = [q0, q1, q2, s0, s1, s2, ns, float(dx), float(t_end), float(numerics.cfl),
-            gamma, r_gas, float(transport.k), transport.kernel_viscosity(),
-            FLUX_CODES[numerics.flux], int(numerics.order),
-            LIMITER_CODES[numerics.limiter], float(skeleton.d), float(skeleton.rho_p),
-            float(skeleton.solid_cp), ref, float(skeleton.phi_max), float(skeleton.wave_speed),
-            DRAG_CODES[model.drag], HEAT_CODES[model.heat_exchange], float(model.ergun_A),
-            float(model.ergun_B), NUSSELT_CODES[model.nusselt_floor], BCS[bc_right],
-            int(max_sub), np.asarray(probe_cells, dtype=np.int64),
-            np.asarray(probe_weights, dtype=float), float(sample_t0), float(sample_dt), samples,
-            wall, int(field_stride), float(field_t0), float(field_dt), field_p, field_e,
-            int(max_steps), bool(skip_uniform), impulse]
-    compile_s = compile_loop(kernel.advance, args)
-    start = time.perf_counter()
-    status, steps, t, bad, chokes, contacts = kernel.advance(*args)
-    wall_s = time.perf_counter() - start
+    (status, steps, t, bad, chokes, contacts), compile_s, wall_s = run_loop(kernel.advance, dict(
+        q0=q0, q1=q1, q2=q2, s0=s0, s1=s1, s2=s2, n_solid=ns, dx=float(dx), t_stop=float(t_end),
+        cfl=float(numerics.cfl), gamma=gamma, r_gas=r_gas, k_gas=float(transport.k),
+        visc=transport.kernel_viscosity(), flux=FLUX_CODES[numerics.flux],
+        order=int(numerics.order), limiter=LIMITER_CODES[numerics.limiter],
+        d=float(skeleton.d), rho_p=float(skeleton.rho_p), solid_cp=float(skeleton.solid_cp),
+        phi0=ref, phi_max=float(skeleton.phi_max), wave_speed=float(skeleton.wave_speed),
+        drag=DRAG_CODES[model.drag], heat=HEAT_CODES[model.heat_exchange],
+        ergun_a=float(model.ergun_A), ergun_b=float(model.ergun_B),
+        nusselt=NUSSELT_CODES[model.nusselt_floor], bc_right=BC_CODES[bc_right],
+        max_sub=int(max_sub), probe_cell=np.asarray(probe_cells, dtype=np.int64),
+        probe_weight=np.asarray(probe_weights, dtype=float), samples=samples,
+        wall_samples=wall, field_p=field_p, field_eps=field_e, max_steps=int(max_steps),
+        skip_uniform=bool(skip_uniform), impulse=impulse, **grid.loop_args))
 
     eps = np.ones(n)
     eps[:ns] = 1.0 - s0
@@ -273,13 +265,12 @@ def run(rho, u, p, dx, t_end, *, skeleton: Skeleton, solid_v=None, solid_T=None,
     if status != kernel.STATUS_OK:
         _raise(status, t, steps, bad, dx, ns, rho_f, u_f, p_f, s0, v, skeleton, max_steps, t_end)
     sigma = np.array([kernel.stress(f, ref, skeleton.phi_max, modulus) for f in s0])
-    centres = (np.arange(n) + 0.5) * dx
     return DeformableResult(
         rho=rho_f, u=u_f, p=p_f, phi=s0.copy(), v=v, solid_T=s2 / (skeleton.rho_p *
         skeleton.solid_cp * s0), sigma=sigma, conserved=(q0, q1, q2, s0, s1, s2),
-        samples=samples, wall=wall, sample_times=sample_t0 + sample_dt * np.arange(n_samples),
-        field=field_p, field_eps=field_e, field_times=field_t0 + field_dt * np.arange(n_ft),
-        field_x=centres[field_stride // 2::field_stride][:n_fx], steps=int(steps),
+        samples=samples, wall=wall, sample_times=grid.sample_times(),
+        field=field_p, field_eps=field_e, field_times=grid.field_times(),
+        field_x=grid.field_x(dx, n), steps=int(steps),
         substeps=int(impulse[3]), impulse=impulse[:3].copy(), lid_contacts=int(contacts),
         chokes=int(chokes), wall_time_s=wall_s, compile_s=compile_s)
 

@@ -54,8 +54,8 @@ import numpy as np
 from .. import gas
 from ..numerics._jit import inline_kernel, kernel
 from ..scene import Scene
-from .common import (ProbeRun, SimulationError, covered_probes, first_sample, layer_grid,
-                     probe_stencil)
+from .common import (ProbeRun, SimulationError, covered_probes, first_sample, grid_count,
+                     kernel_args, layer_grid, probe_stencil)
 
 LAW_ISOTHERMAL = 0
 LAW_POLYTROPIC = 1
@@ -176,7 +176,7 @@ def _assemble(star, rho_old, rho_old2, ps, c0, c1, c2, dx, dt, eps, a_lin, b_qua
         cf[i] = rf * _conductance(rf, g, a_lin, b_quad) / dx
     rs, _ = _density(ps, law, rt, rho_ref, p_ref, gamma)
     gs = (ps - star[n - 1]) / (0.5 * dx)
-    c_s = rs * _conductance(rs, gs, a_lin, b_quad) / (0.5 * dx)
+    c_surface = rs * _conductance(rs, gs, a_lin, b_quad) / (0.5 * dx)
     for i in range(n):
         rho, drho = _density(star[i], law, rt, rho_ref, p_ref, gamma)
         s = eps * dx * c0 * drho / dt
@@ -187,24 +187,25 @@ def _assemble(star, rho_old, rho_old2, ps, c0, c1, c2, dx, dt, eps, a_lin, b_qua
         diag[i] = s + left + right
         rhs[i] = s * star[i] - eps * dx * (c0 * rho - c1 * rho_old[i]
                                            + c2 * rho_old2[i]) / dt
-    return c_s
+    return c_surface
 
 
 @inline_kernel
-def _couple_column(ps, c_s, rho2, u2, p2, a2, gamma, diag, rhs):
+def _couple_column(ps, c_surface, rho2, u2, p2, a2, gamma, diag, rhs):
     """Close the last row with the wave relation of the column, linearised about ``ps``.
 
-    The mass flux into the layer, c_s (ps - p_last), equals the flux mg(ps) of
-    the wave state behind the surface; eliminating ps leaves a term in the
-    last row.  Returns (mg, dmg/dps, c_s - dmg/dps) for the update of ps.
+    The mass flux into the layer, c_surface (ps - p_last) with c_surface the
+    surface face's conductance, equals the flux mg(ps) of the wave state
+    behind the surface; eliminating ps leaves a term in the last row.
+    Returns (mg, dmg/dps, c_surface - dmg/dps) for the update of ps.
     """
     n = diag.shape[0]
     ug, rg, dug, drg = wave_state(ps, rho2, u2, p2, a2, gamma)
     mg = rg * ug
     dmg = drg * ug + rg * dug          # < 0
-    den = c_s - dmg
-    alpha = c_s * (mg - dmg * ps) / den
-    beta = c_s * dmg / den
+    den = c_surface - dmg
+    alpha = c_surface * (mg - dmg * ps) / den
+    beta = c_surface * dmg / den
     diag[n - 1] += -beta
     rhs[n - 1] += alpha
     return mg, dmg, den
@@ -339,16 +340,17 @@ def advance(p, dx, dt, n_steps, eps, a_lin, b_quad, law, rt, rho_ref, p_ref, gam
         converged = False
         for it in range(max_iter):
             iterations += 1
-            c_s = _assemble(star, rho_old, rho_old2, ps, c0, c1, c2, dx, dt, eps, a_lin, b_quad,
-                            law, rt, rho_ref, p_ref, gamma, cf, lower, diag, upper, rhs)
+            c_surface = _assemble(star, rho_old, rho_old2, ps, c0, c1, c2, dx, dt, eps, a_lin,
+                                  b_quad, law, rt, rho_ref, p_ref, gamma, cf, lower, diag, upper,
+                                  rhs)
             if mode == MODE_PRESSURE:
-                diag[n - 1] += c_s
-                rhs[n - 1] += c_s * ps
+                diag[n - 1] += c_surface
+                rhs[n - 1] += c_surface * ps
             else:
-                mg, dmg, den = _couple_column(ps, c_s, rho2, u2, p2, a2, gamma, diag, rhs)
+                mg, dmg, den = _couple_column(ps, c_surface, rho2, u2, p2, a2, gamma, diag, rhs)
             change = _solve_tridiagonal(lower, diag, upper, rhs, star)
             if mode == MODE_COLUMN:
-                ps_new = (mg - dmg * ps + c_s * star[n - 1]) / den
+                ps_new = (mg - dmg * ps + c_surface * star[n - 1]) / den
                 d = abs(ps_new - ps)
                 if d > change:
                     change = d
@@ -435,9 +437,9 @@ class FiltrationResult:
         self.wall_time_s = wall_time_s
 
 
-def filtration(p0, dx, t_end, dt, *, eps, d, ergun_a=180.0, ergun_b=1.8, T_solid=293.0,
-               law="isothermal", drive=None, column=None, probe_cells=(), probe_weights=(),
-               sample_times=(), tol=1e-10, max_iter=200, gamma=gas.GAMMA, r_gas=gas.R_AIR):
+def run(p0, dx, t_end, dt, *, eps, d, ergun_a=180.0, ergun_b=1.8, T_solid=293.0,
+        law="isothermal", drive=None, column=None, probe_cells=(), probe_weights=(),
+        sample_times=(), tol=1e-10, max_iter=200, gamma=gas.GAMMA, r_gas=gas.R_AIR):
     """Integrate the Darcy-Forchheimer filtration equation in a layer on a rigid wall.
 
     Parameters
@@ -495,30 +497,35 @@ def filtration(p0, dx, t_end, dt, *, eps, d, ergun_a=180.0, ergun_b=1.8, T_solid
     if drive is not None:
         drive_t = np.asarray(drive[0], dtype=float)
         drive_p = np.asarray(drive[1], dtype=float)
-        mode, state = MODE_PRESSURE, (1.0, 0.0, 1.0, 1.0)
+        mode, state = MODE_PRESSURE, (1.0, 0.0, 1.0, 1.0)   # the column state is not read
         ps0 = float(drive_p[0])
     else:
         drive_t = drive_p = np.zeros(1)
         mode = MODE_COLUMN
         state = (column.rho, column.u, column.p, column.a)
         ps0 = float(column.p)
+    rho2, u2, p2, a2 = map(float, state)
     sample_t = np.asarray(sample_times, dtype=float)
     if sample_t.size and (np.any(np.diff(sample_t) < 0) or sample_t[0] < 0):
         raise ValueError("sample_times must be ascending and >= 0")
     cells = np.asarray(probe_cells, dtype=np.int64)
     samples = np.zeros((cells.size, 3, sample_t.size))
     history = np.zeros((n_steps + 1, 3))
+    args = kernel_args(advance, dict(
+        p=p, dx=float(dx), dt=float(dt), n_steps=int(n_steps), eps=float(eps), a_lin=a_lin,
+        b_quad=b_quad, law=LAWS[law], rt=rt, rho_ref=rho_ref, p_ref=p_ref, gamma=float(gamma),
+        r_gas=float(r_gas), mode=mode, drive_t=drive_t, drive_p=drive_p, rho2=rho2, u2=u2,
+        p2=p2, a2=a2, ps0=ps0, probe_cell=cells,
+        probe_weight=np.asarray(probe_weights, dtype=float), sample_t=sample_t,
+        samples=samples, history=history, tol=float(tol), max_iter=int(max_iter)))
+    # the first call's compilation is part of the time (the level reports compile_s = 0)
     start = _time.perf_counter()
-    status, steps, iterations = advance(
-        p, float(dx), float(dt), int(n_steps), float(eps), a_lin, b_quad, LAWS[law], rt,
-        rho_ref, p_ref, float(gamma), float(r_gas), mode, drive_t, drive_p, *map(float, state),
-        ps0, cells, np.asarray(probe_weights, dtype=float), sample_t, samples, history,
-        float(tol), int(max_iter))
+    status, steps, iterations = advance(*args)
     wall = _time.perf_counter() - start
     if status != STATUS_OK:
         raise SimulationError(f"filtration: Picard iteration did not converge in step {steps} "
-                           f"(t = {(steps + 1) * dt:.6e} s); try a smaller "
-                           "numerics.filtration_dt_us")
+                              f"(t = {(steps + 1) * dt:.6e} s); try a smaller "
+                              "numerics.filtration_dt_us")
     return FiltrationResult(p, samples, history, int(steps), int(iterations), wall)
 
 
@@ -620,8 +627,7 @@ def build(scene: Scene) -> Setup:
     out = scene.output
     sample_dt = out.sample_us * 1e-6
     first = first_sample(scene, dx, n_layer, sample_dt)
-    n_samples = int(np.floor((out.t_end_ms * 1e-3 - first * sample_dt) / sample_dt
-                             * (1 + 1e-12))) + 1
+    n_samples = grid_count(first * sample_dt, out.t_end_ms * 1e-3, sample_dt)
     names, xs, left_out = covered_probes(scene, depth)
     stencils = [probe_stencil(x, dx, 0, n_layer - 1) for x in xs if x <= depth]
     return Setup(scene=scene, dx=dx, n_layer=n_layer,
@@ -657,12 +663,12 @@ def solve(setup: Setup, progress=None) -> ProbeRun:
         progress(f"{material.id} L={scene.layer.depth_mm:g} mm (filtration, {setup.law}): "
                  f"{n_layer} cells, dx={dx * 1e3:.4g} mm, "
                  f"dt={scene.numerics.filtration_dt_us:g} us, to t={out.t_end_ms:g} ms")
-    res = filtration(np.full(n_layer, amb.p1), dx, out.t_end_ms * 1e-3,
-                     scene.numerics.filtration_dt_us * 1e-6,
-                     eps=eps, d=d_mm * 1e-3, ergun_a=model.ergun_A,
-                     ergun_b=model.ergun_B if model.drag == "ergun" else 0.0, T_solid=amb.T1,
-                     law=setup.law, column=setup.state2, probe_cells=setup.cells,
-                     probe_weights=setup.weights, sample_times=times[later])
+    res = run(np.full(n_layer, amb.p1), dx, out.t_end_ms * 1e-3,
+              scene.numerics.filtration_dt_us * 1e-6,
+              eps=eps, d=d_mm * 1e-3, ergun_a=model.ergun_A,
+              ergun_b=model.ergun_B if model.drag == "ergun" else 0.0, T_solid=amb.T1,
+              law=setup.law, column=setup.state2, probe_cells=setup.cells,
+              probe_weights=setup.weights, sample_times=times[later])
     samples = np.empty((len(names), 3, times.size))
     j = 0
     for i, x in enumerate(xs):

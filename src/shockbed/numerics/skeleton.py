@@ -55,7 +55,12 @@ grains; cell 0 touches the end-wall):
 
 Stress law (``stress``): zero at or looser than the initial packing phi0,
 sigma = rho_p c_s^2 (phi - phi0) (phi_max - phi0) / (phi_max - phi) when
-compressed, so sigma'(phi0) = rho_p c_s^2 and sigma diverges at phi_max.
+compressed, so sigma'(phi0) = rho_p c_s^2 and sigma diverges at phi_max;
+c_s is the dry-skeleton wave speed (the kernels' argument ``wave_speed``).
+
+The steps this loop shares with the rigid one (gas primitives, ghost cells,
+face states, fluxes, the far-state test, probe and field records) are the
+narrow kernels of :mod:`~shockbed.numerics.finite_volume`.
 """
 
 import math
@@ -68,9 +73,10 @@ from .reconstruction import limited_slope
 from .sources import (DRAG_NONE, HEAT_ISOTHERMAL, HEAT_NONE, SOURCES_EXACT, drag_factors,
                       drag_rates, drag_step, equilibrium_temperature, exchange_temperatures,
                       heat_conductance, log_viscosity_law)
-from .stepper import (BC_TRANSMISSIVE, BC_WALL, NG, STATUS_JUMP_UNSUPPORTED, STATUS_MAX_STEPS,
-                      STATUS_NONPHYSICAL, STATUS_OK, _disturbed_extent, _face_states, _fill_ghosts,
-                      _fluxes, _primitives, _probe_values)
+from .finite_volume import (BC_TRANSMISSIVE, BC_WALL, NG, STATUS_JUMP_UNSUPPORTED,
+                            STATUS_MAX_STEPS, STATUS_NONPHYSICAL, STATUS_OK, disturbed_extent,
+                            face_fluxes, face_states, field_values, fill_ghosts, interpolate,
+                            primitives, probe_values, sample_due, sample_fraction, sample_probes)
 
 STATUS_PACKING = 4   # phi left (0, phi_max): eps left (0, 1) or packed beyond the law's limit
 
@@ -108,27 +114,27 @@ def elastic_energy(phi, phi0, phi_max, modulus):
 
 
 @inline_kernel
-def skeleton_speed(phi, phi0, phi_max, c_s):
+def skeleton_speed(phi, phi0, phi_max, wave_speed):
     """Small-strain wave speed of the dry skeleton sqrt(sigma'/rho_p) at phi."""
-    return c_s * (phi_max - phi0) / (phi_max - phi) if phi > phi0 else 0.0
+    return wave_speed * (phi_max - phi0) / (phi_max - phi) if phi > phi0 else 0.0
 
 
 @inline_kernel
-def signal_speed(phi, phi0, phi_max, c_s):
+def signal_speed(phi, phi0, phi_max, wave_speed):
     """Grain signal speed for the time step: the compression wave's.
 
     A loose packing has no wave of its own, but one step can compress it; a
     speed of 0 there would let the first compression run at the gas's time
     step with a stiff skeleton (unstable).
     """
-    return c_s * (phi_max - phi0) / (phi_max - max(phi, phi0))
+    return wave_speed * (phi_max - phi0) / (phi_max - max(phi, phi0))
 
 
 # -- primitives -----------------------------------------------------------------------------
 
 @kernel
 def _layer_primitives(q0, q1, q2, s0, s1, s2, r, u, p, ph, vs, sg, tps, n_solid, gamma,
-                      rho_p, solid_cp, phi0, phi_max, modulus, c_s):
+                      rho_p, solid_cp, phi0, phi_max, modulus, wave_speed):
     """Gas and grain primitives of the grain-carrying cells.
 
     Returns (status, bad cell, gas signal speed, grain signal speed).
@@ -159,13 +165,13 @@ def _layer_primitives(q0, q1, q2, s0, s1, s2, r, u, p, ph, vs, sg, tps, n_solid,
         sg[k] = stress(phi, phi0, phi_max, modulus)
         tps[k] = s2[i] / (m_s * solid_cp)
         s_gas = max(s_gas, abs(vel) + math.sqrt(gamma * pres / rho))
-        s_solid = max(s_solid, abs(v) + signal_speed(phi, phi0, phi_max, c_s))
+        s_solid = max(s_solid, abs(v) + signal_speed(phi, phi0, phi_max, wave_speed))
     return STATUS_OK, -1, s_gas, s_solid
 
 
 @kernel
 def _grain_primitives(s0, s1, s2, ph, vs, sg, tps, n_solid, rho_p, solid_cp, phi0, phi_max,
-                      modulus, c_s):
+                      modulus, wave_speed):
     """Grain primitives only (between sub-cycles). Returns (status, bad cell, speed)."""
     s_solid = 0.0
     for i in range(n_solid):
@@ -181,7 +187,7 @@ def _grain_primitives(s0, s1, s2, ph, vs, sg, tps, n_solid, rho_p, solid_cp, phi
         vs[k] = v
         sg[k] = stress(phi, phi0, phi_max, modulus)
         tps[k] = s2[i] / (m_s * solid_cp)
-        s_solid = max(s_solid, abs(v) + signal_speed(phi, phi0, phi_max, c_s))
+        s_solid = max(s_solid, abs(v) + signal_speed(phi, phi0, phi_max, wave_speed))
     return STATUS_OK, -1, s_solid
 
 
@@ -245,7 +251,7 @@ def _gas_nozzle_terms(r, u, p, ph, vs, dph, dvs, rlf, plf, rrf, prf, n_solid, ha
 
 
 @kernel
-def _wall_face_states(rlf, ulf, plf, rrf, urf, prf, n, n_solid, bc_right):
+def _wallface_states(rlf, ulf, plf, rrf, urf, prf, n, n_solid, bc_right):
     """Ghost face states at the end-wall (and the far end when grains fill the domain).
 
     The moving-porosity terms change the face states of the first cell, so
@@ -260,8 +266,8 @@ def _wall_face_states(rlf, ulf, plf, rrf, urf, prf, n, n_solid, bc_right):
 
 @kernel
 def _grain_substep(q2, s0, s1, s2, ph, vs, sg, tps, dph, dvs, dpg, pf, pc, n_solid, c, half,
-                   rho_p, solid_cp, phi0, phi_max, modulus, c_s, top_lid, top_bc, top_force,
-                   phf_sum, ef_sum, mf_sum, weight):
+                   rho_p, solid_cp, phi0, phi_max, modulus, wave_speed, top_lid, top_bc,
+                   top_force, phf_sum, ef_sum, mf_sum, weight):
     """One grain step of length c dx (c = dt/dx), the gas pressure frozen.
 
     ``pf`` face pressures of the gas, ``pc`` its cell pressures, ``dpg`` its
@@ -318,8 +324,8 @@ def _grain_substep(q2, s0, s1, s2, ph, vs, sg, tps, dph, dvs, dpg, pf, pc, n_sol
         sl = stress(al, phi0, phi_max, modulus)
         sr = stress(ar, phi0, phi_max, modulus)
         # the face's own wave speeds (0 when loose, so that grains at rest stay so)
-        s = max(abs(bl) + skeleton_speed(al, phi0, phi_max, c_s),
-                abs(br) + skeleton_speed(ar, phi0, phi_max, c_s))
+        s = max(abs(bl) + skeleton_speed(al, phi0, phi_max, wave_speed),
+                abs(br) + skeleton_speed(ar, phi0, phi_max, wave_speed))
         ml = rho_p * al * bl
         mr = rho_p * ar * br
         el = rho_p * al * 0.5 * bl * bl + elastic_energy(al, phi0, phi_max, modulus)
@@ -392,8 +398,9 @@ def _apply_sources(q0, q1, q2, s0, s1, s2, n_solid, h, d, rho_p, solid_cp, phi0,
     m_g/(m_g + m_s) of its velocity in each step where alpha dt >> 1, even
     for a rigid skeleton (measured: 1e-3 of p5 - p1 in the rigid limit).
     The kinetic energy drag removes stays in the mixture energy, so it
-    heats the gas (the rigid level's consistent energy source).  Heat: the exact two-temperature relaxation (or the
-    isothermal projection), the same amount taken from the solid.
+    heats the gas (the rigid level's consistent energy source).  Heat: the
+    exact two-temperature relaxation (or the isothermal projection), the
+    same amount taken from the solid.
     """
     cv = r_gas / (gamma - 1.0)
     cp = cv + r_gas
@@ -421,13 +428,14 @@ def _apply_sources(q0, q1, q2, s0, s1, s2, n_solid, h, d, rho_p, solid_cp, phi0,
             v = s1[i] / m_s
             temp = (q2[i] - 0.5 * s1[i] * v - el - 0.5 * q1[i] * u) / (m_g * cv)
             cg = m_g * cv
-            cs = m_s * solid_cp
-            tp = s2[i] / cs
+            solid_capacity = m_s * solid_cp
+            tp = s2[i] / solid_capacity
             if heat == HEAT_ISOTHERMAL:
-                t_new = equilibrium_temperature(temp, tp, cg, cs)
+                t_new = equilibrium_temperature(temp, tp, cg, solid_capacity)
             else:
                 k = heat_conductance(rho, u - v, log_mu, eps, d, cp, k_gas, nusselt)
-                t_new, _ = exchange_temperatures(temp, tp, cg, cs, k, h, SOURCES_EXACT)
+                t_new, _ = exchange_temperatures(temp, tp, cg, solid_capacity, k, h,
+                                                 SOURCES_EXACT)
             dq = cg * (t_new - temp)
             q2[i] += dq
             s2[i] -= dq
@@ -443,17 +451,25 @@ def _apply_sources(q0, q1, q2, s0, s1, s2, n_solid, h, d, rho_p, solid_cp, phi0,
 
 @kernel
 def _wall_values(out, p, sg, ph):
-    """End-wall values of cell 0: total stress T5 = p + sigma, the gas pressure, porosity."""
+    """End-wall values of cell 0: total stress T5 = p + sigma, the stress sigma, porosity."""
     out[0] = p[NG] + sg[NG]
     out[1] = sg[NG]
     out[2] = 1.0 - ph[NG]
+
+
+@kernel
+def _porosity_values(out, ph, stride, n_solid):
+    """Porosity at the field's cells (:func:`~.finite_volume.field_values`); 1 above the grains."""
+    for j in range(out.shape[0]):
+        cell = j * stride + stride // 2
+        out[j] = 1.0 - ph[NG + cell] if cell < n_solid else 1.0
 
 
 # -- the loop ---------------------------------------------------------------------------------
 
 @kernel
 def advance(q0, q1, q2, s0, s1, s2, n_solid, dx, t_stop, cfl, gamma, r_gas, k_gas, visc,
-            flux, order, limiter, d, rho_p, solid_cp, phi0, phi_max, c_s,
+            flux, order, limiter, d, rho_p, solid_cp, phi0, phi_max, wave_speed,
             drag, heat, ergun_a, ergun_b, nusselt, bc_right, max_sub,
             probe_cell, probe_weight, sample_t0, sample_dt, samples, wall_samples,
             field_stride, field_t0, field_dt, field_p, field_eps, max_steps, skip_uniform,
@@ -482,8 +498,8 @@ def advance(q0, q1, q2, s0, s1, s2, n_solid, dx, t_stop, cfl, gamma, r_gas, k_ga
         Gas flux code (``fluxes``), order 1 or 2, limiter code.
     d, rho_p, solid_cp : float
         Grain diameter (m), density (kg/m^3), heat capacity (J/(kg K)).
-    phi0, phi_max, c_s : float
-        Initial packing, limit packing and dry-skeleton wave speed of the law.
+    phi0, phi_max, wave_speed : float
+        Initial packing, limit packing and dry-skeleton wave speed c_s (m/s) of the law.
     drag, heat, ergun_a, ergun_b, nusselt :
         Source options as in ``sources``.
     bc_right : int
@@ -539,7 +555,7 @@ def advance(q0, q1, q2, s0, s1, s2, n_solid, dx, t_stop, cfl, gamma, r_gas, k_ga
     phf_sum = np.zeros(n_solid + 1)
     ef_sum = np.zeros(n_solid + 1)
     mf_sum = np.zeros(2)
-    modulus = rho_p * c_s * c_s
+    modulus = rho_p * wave_speed * wave_speed
     has_top = n_solid < n
     top_bc = BC_TRANSMISSIVE if has_top else bc_right
     jump_cell = n_solid + NG - 1 if has_top else -10
@@ -553,22 +569,24 @@ def advance(q0, q1, q2, s0, s1, s2, n_solid, dx, t_stop, cfl, gamma, r_gas, k_ga
     n_field_t = field_p.shape[0]
     n_field_x = field_p.shape[1] if n_field_t > 0 else 0
     fprev = np.zeros(n_field_x)
+    fnow = np.zeros(n_field_x)
     feprev = np.zeros(n_field_x)
+    fenow = np.zeros(n_field_x)
 
     # far state and the extent of the disturbance (as in the rigid loop)
-    bad, _ = _primitives(q0, q1, q2, r, u, p, n, 0, 1.0, gamma, n_solid, n)
+    bad, _ = primitives(q0, q1, q2, r, u, p, n, 0, 1.0, gamma, n_solid, n)
     if bad >= 0:
         return STATUS_NONPHYSICAL, 0, 0.0, bad, 0, 0
     status, bad, _, _ = _layer_primitives(q0, q1, q2, s0, s1, s2, r, u, p, ph, vs, sg, tps,
                                           n_solid, gamma, rho_p, solid_cp, phi0, phi_max,
-                                          modulus, c_s)
+                                          modulus, wave_speed)
     if status != STATUS_OK:
         return status, 0, 0.0, bad, 0, 0
     s_far = abs(u[NG + n - 1]) + math.sqrt(gamma * p[NG + n - 1] / r[NG + n - 1])
     far0, far1, far2 = q0[n - 1], q1[n - 1], q2[n - 1]
     far_flux = far1 * u[NG + n - 1] + p[NG + n - 1]   # momentum flux of the far gas
     skipping = skip_uniform and bc_right == BC_TRANSMISSIVE and has_top
-    extent = _disturbed_extent(q0, q1, q2, n, far0, far1, far2) if skipping else n
+    extent = disturbed_extent(q0, q1, q2, n, far0, far1, far2) if skipping else n
     extent = max(extent, n_solid)
     widen = 4
 
@@ -582,50 +600,41 @@ def advance(q0, q1, q2, s0, s1, s2, n_solid, dx, t_stop, cfl, gamma, r_gas, k_ga
     while True:
         m = min(n, extent + widen)
         hi = min(n, m + 2)
-        bad, s_gas = _primitives(q0, q1, q2, r, u, p, n, 0, 1.0, gamma, n_solid, hi)
+        bad, s_gas = primitives(q0, q1, q2, r, u, p, n, 0, 1.0, gamma, n_solid, hi)
         if bad >= 0:
             return STATUS_NONPHYSICAL, steps, t, bad, chokes, contacts
         status, bad, s_layer, s_solid = _layer_primitives(
             q0, q1, q2, s0, s1, s2, r, u, p, ph, vs, sg, tps, n_solid, gamma, rho_p, solid_cp,
-            phi0, phi_max, modulus, c_s)
+            phi0, phi_max, modulus, wave_speed)
         if status != STATUS_OK:
             return status, steps, t, bad, chokes, contacts
         s_gas = max(s_gas, s_layer)
         if hi < n:
             s_gas = max(s_gas, s_far)
-        _fill_ghosts(r, u, p, n, BC_WALL, bc_right, 1.0, 1.0)
+        fill_ghosts(r, u, p, n, BC_WALL, bc_right, 1.0, 1.0)
         # samples passed during the last step
-        while next_sample < n_samples and sample_t0 + next_sample * sample_dt <= t * (1.0 + 1e-14):
-            ts = sample_t0 + next_sample * sample_dt
-            frac = 1.0 if t == t_prev else (ts - t_prev) / (t - t_prev)
-            _probe_values(now, probe_cell, probe_weight, r, u, p, r_gas)
+        while sample_due(next_sample, n_samples, sample_t0, sample_dt, t):
+            frac = sample_fraction(next_sample, sample_t0, sample_dt, t_prev, t)
+            sample_probes(samples, next_sample, probe_cell, probe_weight, r, u, p, r_gas, frac,
+                          prev, now)
             _wall_values(wnow, p, sg, ph)
-            for j in range(n_probes):
-                for k in range(3):
-                    samples[j, k, next_sample] = prev[j, k] + frac * (now[j, k] - prev[j, k])
-            for k in range(3):
-                wall_samples[k, next_sample] = wprev[k] + frac * (wnow[k] - wprev[k])
+            interpolate(wall_samples[:, next_sample], wprev, wnow, frac)
             next_sample += 1
-        while next_field < n_field_t and field_t0 + next_field * field_dt <= t * (1.0 + 1e-14):
-            tf = field_t0 + next_field * field_dt
-            frac = 1.0 if t == t_prev else (tf - t_prev) / (t - t_prev)
-            for j in range(n_field_x):
-                cell = j * field_stride + field_stride // 2
-                pcell = p[NG + cell]
-                ecell = 1.0 - ph[NG + cell] if cell < n_solid else 1.0
-                field_p[next_field, j] = fprev[j] + frac * (pcell - fprev[j])
-                field_eps[next_field, j] = feprev[j] + frac * (ecell - feprev[j])
+        while sample_due(next_field, n_field_t, field_t0, field_dt, t):
+            frac = sample_fraction(next_field, field_t0, field_dt, t_prev, t)
+            field_values(fnow, p, field_stride)
+            _porosity_values(fenow, ph, field_stride, n_solid)
+            interpolate(field_p[next_field], fprev, fnow, frac)
+            interpolate(field_eps[next_field], feprev, fenow, frac)
             next_field += 1
         if t >= t_stop:
             break
         if steps >= max_steps:
             return STATUS_MAX_STEPS, steps, t, -1, chokes, contacts
-        _probe_values(prev, probe_cell, probe_weight, r, u, p, r_gas)
+        probe_values(prev, probe_cell, probe_weight, r, u, p, r_gas)
         _wall_values(wprev, p, sg, ph)
-        for j in range(n_field_x):
-            cell = j * field_stride + field_stride // 2
-            fprev[j] = p[NG + cell]
-            feprev[j] = 1.0 - ph[NG + cell] if cell < n_solid else 1.0
+        field_values(fprev, p, field_stride)
+        _porosity_values(feprev, ph, field_stride, n_solid)
         t_prev = t
 
         dt = cfl * dx / s_gas
@@ -647,19 +656,19 @@ def advance(q0, q1, q2, s0, s1, s2, n_solid, dx, t_stop, cfl, gamma, r_gas, k_ga
                            nusselt, visc)
             status, bad, _, _ = _layer_primitives(
                 q0, q1, q2, s0, s1, s2, r, u, p, ph, vs, sg, tps, n_solid, gamma, rho_p,
-                solid_cp, phi0, phi_max, modulus, c_s)
+                solid_cp, phi0, phi_max, modulus, wave_speed)
             if status != STATUS_OK:
                 return status, steps, t, bad, chokes, contacts
-            _fill_ghosts(r, u, p, n, BC_WALL, bc_right, 1.0, 1.0)
+            fill_ghosts(r, u, p, n, BC_WALL, bc_right, 1.0, 1.0)
 
         # gas face states, then the moving-porosity terms of the predictor
         _grain_ghosts(ph, vs, sg, tps, n_solid, top_bc)
         _grain_slopes(ph, vs, dph, dvs, n_solid, order, limiter, has_top)
-        _face_states(r, u, p, rlf, ulf, plf, rrf, urf, prf, m + 3, order, limiter, 0.5 * c,
+        face_states(r, u, p, rlf, ulf, plf, rrf, urf, prf, m + 3, order, limiter, 0.5 * c,
                      gamma, jump_cell)
         _gas_nozzle_terms(r, u, p, ph, vs, dph, dvs, rlf, plf, rrf, prf, n_solid, 0.5 * c,
                           gamma, jump_cell)
-        _wall_face_states(rlf, ulf, plf, rrf, urf, prf, n, n_solid, bc_right)
+        _wallface_states(rlf, ulf, plf, rrf, urf, prf, n, n_solid, bc_right)
         for i in range(n_solid):
             k = i + NG
             flat = order == 1 or (has_top and i == n_solid - 1)
@@ -697,23 +706,23 @@ def advance(q0, q1, q2, s0, s1, s2, n_solid, dx, t_stop, cfl, gamma, r_gas, k_ga
         mf_sum[0] = 0.0
         mf_sum[1] = 0.0
         weight = 1.0 / n_sub
-        cs = c * weight
+        c_sub = c * weight
         for sub in range(n_sub):
             if sub > 0:
                 status, bad, _ = _grain_primitives(s0, s1, s2, ph, vs, sg, tps, n_solid, rho_p,
-                                                   solid_cp, phi0, phi_max, modulus, c_s)
+                                                   solid_cp, phi0, phi_max, modulus, wave_speed)
                 if status != STATUS_OK:
                     return status, steps, t, bad, chokes, contacts
                 _grain_ghosts(ph, vs, sg, tps, n_solid, top_bc)
                 _grain_slopes(ph, vs, dph, dvs, n_solid, order, limiter, has_top)
             contacts += _grain_substep(q2, s0, s1, s2, ph, vs, sg, tps, dph, dvs, dpg, pf, pc,
-                                       n_solid, cs, 0.5 * cs, rho_p, solid_cp, phi0, phi_max,
-                                       modulus, c_s, has_top, top_bc, top_force, phf_sum, ef_sum,
-                                       mf_sum, weight)
+                                       n_solid, c_sub, 0.5 * c_sub, rho_p, solid_cp, phi0,
+                                       phi_max, modulus, wave_speed, has_top, top_bc, top_force,
+                                       phf_sum, ef_sum, mf_sum, weight)
         impulse[3] += n_sub
 
         # gas fluxes: plain ones everywhere, weighted by the face porosity in the layer
-        _fluxes(rlf, ulf, plf, rrf, urf, prf, f0, f1, f2, m + 1, n, 0, 1.0, flux, 0, gamma)
+        face_fluxes(rlf, ulf, plf, rrf, urf, prf, f0, f1, f2, m + 1, n, 0, 1.0, flux, 0, gamma)
         top_face = n_solid if has_top else n_solid + 1
         for f in range(min(n_solid + 1, top_face)):
             e = 1.0 - phf_sum[f]
@@ -756,7 +765,7 @@ def advance(q0, q1, q2, s0, s1, s2, n_solid, dx, t_stop, cfl, gamma, r_gas, k_ga
                            phi_max, modulus, drag, heat, ergun_a, ergun_b, gamma, r_gas, k_gas,
                            nusselt, visc)
         if skipping:
-            extent = max(_disturbed_extent(q0, q1, q2, m, far0, far1, far2), n_solid)
+            extent = max(disturbed_extent(q0, q1, q2, m, far0, far1, far2), n_solid)
         t = t_stop if last else t + dt
         steps += 1
     return STATUS_OK, steps, t, -1, chokes, contacts

@@ -12,6 +12,10 @@ is exactly zero, so the result is bit-for-bit the same.  And the trailing
 source half-step of one step is merged with the leading half-step of the next
 (S(a) S(b) = S(a + b) to the splitting order), except where a probe sample
 or the end of the run needs the synchronised state.
+
+The steps this loop shares with the deformable one (primitives, ghost cells,
+face states, fluxes, probe and field records) are the narrow kernels of
+:mod:`~shockbed.numerics.finite_volume`.
 """
 
 import math
@@ -19,28 +23,18 @@ import math
 import numpy as np
 
 from ._jit import inline_kernel, kernel
-from .fluxes import HLL, HLLC, hll, hllc, rusanov
-from .porosity_jump import NAIVE, naive_fluxes, well_balanced_fluxes
-from .reconstruction import hancock_predictor, limited_slope
+from .finite_volume import (BC_TRANSMISSIVE, NG, STATUS_JUMP_UNSUPPORTED, STATUS_MAX_STEPS,
+                            STATUS_NONPHYSICAL, STATUS_OK, disturbed_extent, face_fluxes,
+                            face_states, field_values, fill_ghosts, interpolate, primitives,
+                            probe_values, sample_due, sample_fraction, sample_probes)
 from .sources import (DRAG_NONE, ENERGY_PAPER, HEAT_ISOTHERMAL, HEAT_NONE, SOURCES_EXPLICIT,
                       drag_factors, drag_rates, drag_step, drag_velocity,
                       equilibrium_temperature, exchange_temperatures, heat_conductance,
                       log_viscosity_law)
 
-BC_WALL = 0
-BC_TRANSMISSIVE = 1
-BC_RESERVOIR = 2
-
 TIME_HANCOCK = 0   # MUSCL-Hancock predictor-corrector (one flux evaluation per step)
 TIME_SSPRK2 = 1    # MUSCL + two-stage SSP Runge-Kutta (Heun), two flux evaluations
 TIME_CODES = {"hancock": TIME_HANCOCK, "ssprk2": TIME_SSPRK2}
-
-STATUS_OK = 0
-STATUS_NONPHYSICAL = 1
-STATUS_JUMP_UNSUPPORTED = 2
-STATUS_MAX_STEPS = 3
-
-NG = 2  # ghost cells on each side
 
 
 @inline_kernel
@@ -110,135 +104,6 @@ def _apply_sources(q0, q1, q2, tp, n_layer, h, eps, d, solid_capacity, drag, hea
 
 
 @kernel
-def _primitives(q0, q1, q2, r, u, p, n, n_layer, eps, gamma, lo, hi):
-    """Primitive state of cells lo..hi-1 into the ghosted arrays.
-
-    Returns (bad cell or -1, largest signal speed |u| + a).
-    """
-    smax = 0.0
-    inv_eps = 1.0 / eps
-    for i in range(lo, hi):
-        porous = i < n_layer
-        phi = eps if porous else 1.0
-        inv_phi = inv_eps if porous else 1.0
-        inv_q0 = 1.0 / q0[i]      # the one division per cell
-        rho = q0[i] * inv_phi
-        vel = q1[i] * inv_q0
-        pres = (gamma - 1.0) * (q2[i] - 0.5 * q1[i] * vel) * inv_phi
-        if not (rho > 0.0 and pres > 0.0 and math.isfinite(vel)):
-            return i, smax
-        k = i + NG
-        r[k] = rho
-        u[k] = vel
-        p[k] = pres
-        s = abs(vel) + math.sqrt(gamma * pres * phi * inv_q0)
-        if s > smax:
-            smax = s
-    return -1, smax
-
-
-@kernel
-def _fill_ghosts(r, u, p, n, bc_left, bc_right, rho_res, p_res):
-    for g in range(NG):
-        inner = NG + g          # mirror partner of ghost NG-1-g
-        ghost = NG - 1 - g
-        if bc_left == BC_WALL:
-            r[ghost], u[ghost], p[ghost] = r[inner], -u[inner], p[inner]
-        else:
-            r[ghost], u[ghost], p[ghost] = r[NG], u[NG], p[NG]
-        inner = NG + n - 1 - g
-        ghost = NG + n + g
-        if bc_right == BC_WALL:
-            r[ghost], u[ghost], p[ghost] = r[inner], -u[inner], p[inner]
-        elif bc_right == BC_RESERVOIR:
-            r[ghost], u[ghost], p[ghost] = rho_res, u[NG + n - 1], p_res
-        else:
-            r[ghost], u[ghost], p[ghost] = r[NG + n - 1], u[NG + n - 1], p[NG + n - 1]
-
-
-@kernel
-def _face_states(r, u, p, rlf, ulf, plf, rrf, urf, prf, k_hi, order, limiter, half, gamma,
-                 jump_cell):
-    """Face values of ghosted cells 1 .. k_hi-1 (limited MUSCL slopes).
-
-    ``half`` = dt/(2 dx) applies the Hancock half-step; 0 gives the plain
-    MUSCL face values used by the Runge-Kutta stages.  The two cells touching
-    the porosity jump (ghosted ``jump_cell`` and ``jump_cell + 1``; -1: no
-    jump) stay first order: a slope across the jump would break rest.
-    """
-    for k in range(1, k_hi):
-        rk, uk, pk = r[k], u[k], p[k]
-        # selects, not branches, so that the loop vectorises
-        flat = (order == 1) | (k == jump_cell) | (k == jump_cell + 1)
-        dr = 0.0 if flat else limited_slope(limiter, rk - r[k - 1], r[k + 1] - rk)
-        du = 0.0 if flat else limited_slope(limiter, uk - u[k - 1], u[k + 1] - uk)
-        dp = 0.0 if flat else limited_slope(limiter, pk - p[k - 1], p[k + 1] - pk)
-        a0, a1, a2, b0, b1, b2 = hancock_predictor(rk, uk, pk, dr, du, dp, half, gamma)
-        # positivity fallback: first order in this cell
-        bad = (a0 <= 0.0) | (a2 <= 0.0) | (b0 <= 0.0) | (b2 <= 0.0)
-        rlf[k] = rk if bad else a0
-        ulf[k] = uk if bad else a1
-        plf[k] = pk if bad else a2
-        rrf[k] = rk if bad else b0
-        urf[k] = uk if bad else b1
-        prf[k] = pk if bad else b2
-
-
-@inline_kernel
-def _store_flux(f0, f1, f2, f, a0, a1, a2, porous_faces, eps):
-    """Superficial flux of face f: the open-area flux times the face's porosity."""
-    phi = eps if f < porous_faces else 1.0
-    f0[f] = phi * a0
-    f1[f] = phi * a1
-    f2[f] = phi * a2
-
-
-@kernel
-def _fluxes(rlf, ulf, plf, rrf, urf, prf, f0, f1, f2, f_hi, n, n_layer, eps, flux, interface,
-            gamma):
-    """Superficial fluxes of faces 0 .. f_hi-1 (face f between cells f-1 and f).
-
-    Returns (status of the jump solver, jump flux seen from the gas side).
-    At the jump face ``f0..f2`` hold the flux seen from the layer side.
-    """
-    # one loop per flux (the choice outside the loop, so that it vectorises); the
-    # jump face gets a plain flux here and its own below
-    porous_faces = n_layer if n_layer < n else n + 1   # faces f < porous_faces: phi = eps
-    if flux == HLLC:
-        for f in range(f_hi):
-            kl = f + NG - 1
-            a0, a1, a2 = hllc(rrf[kl], urf[kl], prf[kl], rlf[kl + 1], ulf[kl + 1], plf[kl + 1],
-                              gamma)
-            _store_flux(f0, f1, f2, f, a0, a1, a2, porous_faces, eps)
-    elif flux == HLL:
-        for f in range(f_hi):
-            kl = f + NG - 1
-            a0, a1, a2 = hll(rrf[kl], urf[kl], prf[kl], rlf[kl + 1], ulf[kl + 1], plf[kl + 1],
-                             gamma)
-            _store_flux(f0, f1, f2, f, a0, a1, a2, porous_faces, eps)
-    else:
-        for f in range(f_hi):
-            kl = f + NG - 1
-            a0, a1, a2 = rusanov(rrf[kl], urf[kl], prf[kl], rlf[kl + 1], ulf[kl + 1],
-                                 plf[kl + 1], gamma)
-            _store_flux(f0, f1, f2, f, a0, a1, a2, porous_faces, eps)
-    has_jump = 0 < n_layer < n
-    if not has_jump or n_layer >= f_hi:
-        return 0, 0.0, 0.0, 0.0
-    kl = n_layer + NG - 1
-    if interface == NAIVE:
-        status, a0, a1, a2, j0, j1, j2 = naive_fluxes(
-            flux, rrf[kl], urf[kl], prf[kl], eps, rlf[kl + 1], ulf[kl + 1], plf[kl + 1], 1.0, gamma)
-    else:
-        status, a0, a1, a2, j0, j1, j2 = well_balanced_fluxes(
-            rrf[kl], urf[kl], prf[kl], eps, rlf[kl + 1], ulf[kl + 1], plf[kl + 1], 1.0, gamma)
-    f0[n_layer] = a0
-    f1[n_layer] = a1
-    f2[n_layer] = a2
-    return status, j0, j1, j2
-
-
-@kernel
 def _update(d0, d1, d2, s0, s1, s2, f0, f1, f2, j0, j1, j2, c, m, n_layer, n):
     """d = s - c (F_right - F_left) for cells 0 .. m-1 (d and s may be the same arrays)."""
     has_jump = 0 < n_layer < n
@@ -250,38 +115,6 @@ def _update(d0, d1, d2, s0, s1, s2, f0, f1, f2, j0, j1, j2, c, m, n_layer, n):
         d0[i] = s0[i] - c * (f0[i + 1] - g0)
         d1[i] = s1[i] - c * (f1[i + 1] - g1)
         d2[i] = s2[i] - c * (f2[i + 1] - g2)
-
-
-@kernel
-def _disturbed_extent(q0, q1, q2, hi, far0, far1, far2):
-    """1 + index of the last cell (below ``hi``) that differs from the far state."""
-    j = hi
-    while j > 0 and q0[j - 1] == far0 and q1[j - 1] == far1 and q2[j - 1] == far2:
-        j -= 1
-    return j
-
-
-@kernel
-def _probe_values(prev, probe_cell, probe_weight, r, u, p, r_gas):
-    for j in range(probe_cell.shape[0]):
-        k = probe_cell[j] + NG
-        w = probe_weight[j]
-        prev[j, 0] = (1.0 - w) * p[k] + w * p[k + 1]
-        prev[j, 1] = (1.0 - w) * p[k] / (r[k] * r_gas) + w * p[k + 1] / (r[k + 1] * r_gas)
-        prev[j, 2] = (1.0 - w) * u[k] + w * u[k + 1]
-
-
-@kernel
-def _sample(out, slot, probe_cell, probe_weight, r, u, p, r_gas, frac, prev, now):
-    """Probe values at a sample time into ``out[:, :, slot]``.
-
-    ``frac`` in [0, 1] interpolates linearly between the values at the start
-    of the last step (``prev``) and the current state (written to ``now``).
-    """
-    _probe_values(now, probe_cell, probe_weight, r, u, p, r_gas)
-    for j in range(probe_cell.shape[0]):
-        for v in range(3):
-            out[j, v, slot] = prev[j, v] + frac * (now[j, v] - prev[j, v])
 
 
 @kernel
@@ -313,7 +146,7 @@ def advance(q0, q1, q2, tp, n_layer, dx, t_stop, cfl, gamma, r_gas, k_gas, visc,
         TIME_*); ``order`` is 1 (Godunov) or 2 (MUSCL).
     eps, d, solid_capacity : float
         Porosity, particle diameter (m), solid heat capacity per mixture volume
-        (1-eps) rho_p c_s (J/m^3/K).
+        (1 - eps) rho_p solid_cp (J/m^3/K; solid_cp the solid's specific heat).
     drag, heat, energy, method : int
         Source model codes (see ``sources``).
     ergun_a, ergun_b : float
@@ -373,15 +206,16 @@ def advance(q0, q1, q2, tp, n_layer, dx, t_stop, cfl, gamma, r_gas, k_gas, visc,
     n_field_t = field.shape[0]
     n_field_x = field.shape[1] if n_field_t > 0 else 0
     field_prev = np.zeros(n_field_x)
+    field_now = np.zeros(n_field_x)
 
     # the uniform far state and the extent of the disturbance
-    bad, _ = _primitives(q0, q1, q2, r, u, p, n, n_layer, eps, gamma, 0, n)
+    bad, _ = primitives(q0, q1, q2, r, u, p, n, n_layer, eps, gamma, 0, n)
     if bad >= 0:
         return STATUS_NONPHYSICAL, 0, 0.0, bad, 0
     s_far = abs(u[NG + n - 1]) + math.sqrt(gamma * p[NG + n - 1] / r[NG + n - 1])
     far0, far1, far2 = q0[n - 1], q1[n - 1], q2[n - 1]
     skipping = skip_uniform and bc_right == BC_TRANSMISSIVE
-    extent = _disturbed_extent(q0, q1, q2, n, far0, far1, far2) if skipping else n
+    extent = disturbed_extent(q0, q1, q2, n, far0, far1, far2) if skipping else n
     widen = 4   # cells a step can disturb: two per flux evaluation
 
     t = 0.0
@@ -394,7 +228,7 @@ def advance(q0, q1, q2, tp, n_layer, dx, t_stop, cfl, gamma, r_gas, k_gas, visc,
     while True:
         m = min(n, extent + widen)
         hi = min(n, m + 2)
-        bad, smax = _primitives(q0, q1, q2, r, u, p, n, n_layer, eps, gamma, 0, hi)
+        bad, smax = primitives(q0, q1, q2, r, u, p, n, n_layer, eps, gamma, 0, hi)
         if bad >= 0:
             return STATUS_NONPHYSICAL, steps, t, bad, chokes
         if hi < n:
@@ -407,84 +241,83 @@ def advance(q0, q1, q2, tp, n_layer, dx, t_stop, cfl, gamma, r_gas, k_gas, visc,
         # coming step (its start is the left end of the interpolation)
         t_next = t + dt
         due = (t >= t_stop
-               or (next_sample < n_samples and sample_t0 + next_sample * sample_dt <= t_next * (1.0 + 1e-14))
-               or (next_field < n_field_t and field_t0 + next_field * field_dt <= t_next * (1.0 + 1e-14)))
+               or sample_due(next_sample, n_samples, sample_t0, sample_dt, t_next)
+               or sample_due(next_field, n_field_t, field_t0, field_dt, t_next))
         if due and pending > 0.0:
             _apply_sources(q0, q1, q2, tp, n_layer, pending, eps, d, solid_capacity, drag,
-                           heat, energy, method, ergun_a, ergun_b, gamma, r_gas, k_gas, nusselt, visc)
+                           heat, energy, method, ergun_a, ergun_b, gamma, r_gas, k_gas, nusselt,
+                           visc)
             pending = 0.0
-            bad, _ = _primitives(q0, q1, q2, r, u, p, n, n_layer, eps, gamma, 0, n_layer)
+            bad, _ = primitives(q0, q1, q2, r, u, p, n, n_layer, eps, gamma, 0, n_layer)
             if bad >= 0:
                 return STATUS_NONPHYSICAL, steps, t, bad, chokes
-        _fill_ghosts(r, u, p, n, bc_left, bc_right, rho_res, p_res)
+        fill_ghosts(r, u, p, n, bc_left, bc_right, rho_res, p_res)
         # probes and field at the sample times passed during the last step
-        while next_sample < n_samples and sample_t0 + next_sample * sample_dt <= t * (1.0 + 1e-14):
-            ts = sample_t0 + next_sample * sample_dt
-            frac = 1.0 if t == t_prev else (ts - t_prev) / (t - t_prev)
-            _sample(samples, next_sample, probe_cell, probe_weight, r, u, p, r_gas, frac, prev, now)
+        while sample_due(next_sample, n_samples, sample_t0, sample_dt, t):
+            frac = sample_fraction(next_sample, sample_t0, sample_dt, t_prev, t)
+            sample_probes(samples, next_sample, probe_cell, probe_weight, r, u, p, r_gas, frac,
+                          prev, now)
             next_sample += 1
-        while next_field < n_field_t and field_t0 + next_field * field_dt <= t * (1.0 + 1e-14):
-            tf = field_t0 + next_field * field_dt
-            frac = 1.0 if t == t_prev else (tf - t_prev) / (t - t_prev)
-            for j in range(n_field_x):
-                pc = p[NG + j * field_stride + field_stride // 2]
-                field[next_field, j] = field_prev[j] + frac * (pc - field_prev[j])
+        while sample_due(next_field, n_field_t, field_t0, field_dt, t):
+            frac = sample_fraction(next_field, field_t0, field_dt, t_prev, t)
+            field_values(field_now, p, field_stride)
+            interpolate(field[next_field], field_prev, field_now, frac)
             next_field += 1
         if t >= t_stop:
             break
         if steps >= max_steps:
             return STATUS_MAX_STEPS, steps, t, -1, chokes
-        _probe_values(prev, probe_cell, probe_weight, r, u, p, r_gas)
-        for j in range(n_field_x):
-            field_prev[j] = p[NG + j * field_stride + field_stride // 2]
+        probe_values(prev, probe_cell, probe_weight, r, u, p, r_gas)
+        field_values(field_prev, p, field_stride)
         t_prev = t
 
         if has_sources:
             _apply_sources(q0, q1, q2, tp, n_layer, pending + 0.5 * dt, eps, d, solid_capacity,
-                           drag, heat, energy, method, ergun_a, ergun_b, gamma, r_gas, k_gas, nusselt, visc)
-            bad, _ = _primitives(q0, q1, q2, r, u, p, n, n_layer, eps, gamma, 0, n_layer)
+                           drag, heat, energy, method, ergun_a, ergun_b, gamma, r_gas, k_gas,
+                           nusselt, visc)
+            bad, _ = primitives(q0, q1, q2, r, u, p, n, n_layer, eps, gamma, 0, n_layer)
             if bad >= 0:
                 return STATUS_NONPHYSICAL, steps, t, bad, chokes
-            _fill_ghosts(r, u, p, n, bc_left, bc_right, rho_res, p_res)
+            fill_ghosts(r, u, p, n, bc_left, bc_right, rho_res, p_res)
 
         c = dt / dx
         if rk:
             # stage 1: w = q + dt L(q)
-            _face_states(r, u, p, rlf, ulf, plf, rrf, urf, prf, m + 3, order, limiter, 0.0,
-                         gamma, jump_cell)
-            status, j0, j1, j2 = _fluxes(rlf, ulf, plf, rrf, urf, prf, f0, f1, f2, m + 1, n,
-                                         n_layer, eps, flux, interface, gamma)
+            face_states(r, u, p, rlf, ulf, plf, rrf, urf, prf, m + 3, order, limiter, 0.0,
+                        gamma, jump_cell)
+            status, j0, j1, j2 = face_fluxes(rlf, ulf, plf, rrf, urf, prf, f0, f1, f2, m + 1,
+                                              n, n_layer, eps, flux, interface, gamma)
             if status == 2:
                 return STATUS_JUMP_UNSUPPORTED, steps, t, n_layer, chokes
             _update(w0, w1, w2, q0, q1, q2, f0, f1, f2, j0, j1, j2, c, m, n_layer, n)
             w0[m:] = q0[m:]
             w1[m:] = q1[m:]
             w2[m:] = q2[m:]
-            bad, _ = _primitives(w0, w1, w2, r, u, p, n, n_layer, eps, gamma, 0, hi)
+            bad, _ = primitives(w0, w1, w2, r, u, p, n, n_layer, eps, gamma, 0, hi)
             if bad >= 0:
                 return STATUS_NONPHYSICAL, steps, t, bad, chokes
-            _fill_ghosts(r, u, p, n, bc_left, bc_right, rho_res, p_res)
+            fill_ghosts(r, u, p, n, bc_left, bc_right, rho_res, p_res)
             # stage 2: q = (q + w + dt L(w)) / 2
-            _face_states(r, u, p, rlf, ulf, plf, rrf, urf, prf, m + 3, order, limiter, 0.0,
-                         gamma, jump_cell)
-            status, j0, j1, j2 = _fluxes(rlf, ulf, plf, rrf, urf, prf, f0, f1, f2, m + 1, n,
-                                         n_layer, eps, flux, interface, gamma)
+            face_states(r, u, p, rlf, ulf, plf, rrf, urf, prf, m + 3, order, limiter, 0.0,
+                        gamma, jump_cell)
+            status, j0, j1, j2 = face_fluxes(rlf, ulf, plf, rrf, urf, prf, f0, f1, f2, m + 1,
+                                              n, n_layer, eps, flux, interface, gamma)
             _update(w0, w1, w2, w0, w1, w2, f0, f1, f2, j0, j1, j2, c, m, n_layer, n)
             for i in range(m):
                 q0[i] = 0.5 * (q0[i] + w0[i])
                 q1[i] = 0.5 * (q1[i] + w1[i])
                 q2[i] = 0.5 * (q2[i] + w2[i])
         else:
-            _face_states(r, u, p, rlf, ulf, plf, rrf, urf, prf, m + 3, order, limiter,
-                         0.5 * c, gamma, jump_cell)
-            status, j0, j1, j2 = _fluxes(rlf, ulf, plf, rrf, urf, prf, f0, f1, f2, m + 1, n,
-                                         n_layer, eps, flux, interface, gamma)
+            face_states(r, u, p, rlf, ulf, plf, rrf, urf, prf, m + 3, order, limiter,
+                        0.5 * c, gamma, jump_cell)
+            status, j0, j1, j2 = face_fluxes(rlf, ulf, plf, rrf, urf, prf, f0, f1, f2, m + 1,
+                                              n, n_layer, eps, flux, interface, gamma)
             _update(q0, q1, q2, q0, q1, q2, f0, f1, f2, j0, j1, j2, c, m, n_layer, n)
         if status == 2:
             return STATUS_JUMP_UNSUPPORTED, steps, t, n_layer, chokes
         chokes += status
         if skipping:
-            extent = _disturbed_extent(q0, q1, q2, m, far0, far1, far2)
+            extent = disturbed_extent(q0, q1, q2, m, far0, far1, far2)
         pending = 0.5 * dt if has_sources else 0.0
         t = t_stop if last else t + dt
         steps += 1

@@ -38,7 +38,8 @@ from ..common import (ProbeRun, covered_probes, first_sample, layer_grid, probe_
 from .solver import Porous, RunResult, run
 
 #: the level's entry points, and the solver of any 1D problem below them
-__all__ = ["LEVEL", "READS", "Setup", "build", "solve", "announce", "run_arguments", "run_attrs", "domain", "Porous", "RunResult", "run"]
+__all__ = ["LEVEL", "READS", "Setup", "build", "solve", "announce", "run_arguments", "run_attrs",
+           "domain", "Porous", "RunResult", "run"]
 
 
 # ------------------------------------------------------------------ the level

@@ -7,23 +7,21 @@ tests use it directly for Sod, closed tubes, rest states and the Darcy limit.
 
 from __future__ import annotations
 
-import time
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from ... import gas
 from ...numerics import stepper
+from ...numerics.finite_volume import (BC_CODES, STATUS_JUMP_UNSUPPORTED, STATUS_MAX_STEPS,
+                                       STATUS_NONPHYSICAL)
 from ...numerics.fluxes import FLUX_CODES
 from ...numerics.porosity_jump import INTERFACE_CODES
 from ...numerics.reconstruction import LIMITER_CODES
 from ...numerics.sources import DRAG_CODES, ENERGY_CODES, HEAT_CODES, NUSSELT_CODES, SOURCE_CODES
 from ...numerics.stepper import TIME_CODES
 from ...scene import Model, Numerics
-from ..common import SimulationError, compile_loop
-
-BCS = {"wall": stepper.BC_WALL, "transmissive": stepper.BC_TRANSMISSIVE,
-       "reservoir": stepper.BC_RESERVOIR}
+from ..common import SimulationError, run_loop, sample_grid
 
 
 @dataclass(frozen=True)
@@ -39,7 +37,8 @@ class Porous:
     d : float
         Particle diameter in m.
     solid_capacity : float
-        Solid heat capacity per mixture volume, (1 - eps) rho_p c_s, J/(m^3 K).
+        Solid heat capacity per mixture volume, (1 - eps) rho_p solid_cp, J/(m^3 K)
+        (solid_cp the solid's specific heat).
     """
 
     n_cells: int
@@ -132,68 +131,70 @@ def run(rho, u, p, dx, t_end, *, porous: Porous | None = None, solid_T=None,
     if not 0 <= porous.n_cells <= n:
         raise ValueError(f"porous.n_cells = {porous.n_cells} must be in [0, {n}]")
     for name, value in (("bc_left", bc_left), ("bc_right", bc_right)):
-        if value not in BCS or (value == "reservoir" and name == "bc_left"):
-            raise ValueError(f"{name} = {value!r}; choose one of {sorted(BCS)} (reservoir: right only)")
+        if value not in BC_CODES or (value == "reservoir" and name == "bc_left"):
+            raise ValueError(f"{name} = {value!r}; choose one of {sorted(BC_CODES)} "
+                             f"(reservoir: right only)")
     phi = np.where(np.arange(n) < porous.n_cells, porous.eps, 1.0)
     q0 = phi * rho
     q1 = q0 * u
     q2 = phi * (p / (gamma - 1.0) + 0.5 * rho * u * u)
     tp = np.array(p / (rho * r_gas) if solid_T is None else solid_T, dtype=float) * np.ones(n)
 
-    n_probes = len(probe_cells)
-    if sample_dt is None or n_probes == 0:
-        n_samples, sample_dt = 0, 1.0
-    else:
-        n_samples = int(np.floor((t_end - sample_t0) / sample_dt * (1 + 1e-12))) + 1
-    samples = np.zeros((n_probes, 3, max(n_samples, 0)))
-    if field_stride and field_dt:
-        n_fx = min(n, field_cells or n) // field_stride
-        n_ft = int(np.floor((t_end - field_t0) / field_dt * (1 + 1e-12))) + 1
-    else:
-        field_stride, field_dt, n_fx, n_ft = 1, 1.0, 0, 0
-    field_out = np.zeros((n_ft, n_fx))
+    # this loop samples the probes only: without probes there are no sample times (which
+    # also leaves the source steps merged, as a due sample needs the synchronised state)
+    grid = sample_grid(n, t_end, sample_t0=sample_t0,
+                       sample_dt=sample_dt if len(probe_cells) else None,
+                       field_stride=field_stride, field_t0=field_t0, field_dt=field_dt,
+                       field_cells=field_cells)
+    samples = grid.probe_array(len(probe_cells))
+    field_out = grid.field_array()
+    (status, steps, t, bad, chokes), compile_s, wall = run_loop(stepper.advance, dict(
+        q0=q0, q1=q1, q2=q2, tp=tp, n_layer=porous.n_cells, dx=float(dx), t_stop=float(t_end),
+        cfl=float(numerics.cfl), gamma=gamma, r_gas=r_gas, k_gas=float(transport.k),
+        visc=transport.kernel_viscosity(),
+        flux=FLUX_CODES[numerics.flux], order=int(numerics.order),
+        limiter=LIMITER_CODES[numerics.limiter], interface=INTERFACE_CODES[numerics.interface],
+        time_integration=TIME_CODES[numerics.time_integration],
+        eps=float(porous.eps), d=float(porous.d), solid_capacity=float(porous.solid_capacity),
+        drag=DRAG_CODES[model.drag], heat=HEAT_CODES[model.heat_exchange],
+        energy=ENERGY_CODES[model.energy_source], method=SOURCE_CODES[numerics.sources],
+        ergun_a=float(model.ergun_A), ergun_b=float(model.ergun_B),
+        nusselt=NUSSELT_CODES[model.nusselt_floor],
+        bc_left=BC_CODES[bc_left], bc_right=BC_CODES[bc_right],
+        rho_res=float(reservoir[0]), p_res=float(reservoir[1]),
+        probe_cell=np.asarray(probe_cells, dtype=np.int64),
+        probe_weight=np.asarray(probe_weights, dtype=float), samples=samples,
+        field=field_out, max_steps=int(max_steps), skip_uniform=bool(skip_uniform),
+        **grid.loop_args))
+    _check_status(status, t, steps, bad, dx, porous.n_cells, phi, (q0, q1, q2), gamma,
+                  max_steps, t_end)
 
-    args = [q0, q1, q2, tp, porous.n_cells, float(dx), float(t_end), float(numerics.cfl),
-        gamma, r_gas, float(transport.k), transport.kernel_viscosity(),
-        FLUX_CODES[numerics.flux], int(numerics.order), LIMITER_CODES[numerics.limiter],
-        INTERFACE_CODES[numerics.interface], TIME_CODES[numerics.time_integration],
-        float(porous.eps), float(porous.d), float(porous.solid_capacity),
-        DRAG_CODES[model.drag], HEAT_CODES[model.heat_exchange], ENERGY_CODES[model.energy_source],
-        SOURCE_CODES[numerics.sources], float(model.ergun_A), float(model.ergun_B),
-        BCS[bc_left], BCS[bc_right], float(reservoir[0]), float(reservoir[1]),
-        np.asarray(probe_cells, dtype=np.int64), np.asarray(probe_weights, dtype=float),
-        float(sample_t0), float(sample_dt), samples,
-        int(field_stride), float(field_t0), float(field_dt), field_out, int(max_steps),
-        bool(skip_uniform), NUSSELT_CODES[model.nusselt_floor]]
-    compile_s = compile_loop(stepper.advance, args)
-    start = time.perf_counter()
-    status, steps, t, bad, chokes = stepper.advance(*args)
-    wall = time.perf_counter() - start
+    rho_f = q0 / phi
+    u_f = q1 / q0
+    p_f = (gamma - 1.0) * (q2 / phi - 0.5 * rho_f * u_f ** 2)
+    return RunResult(
+        rho=rho_f, u=u_f, p=p_f, solid_T=tp, conserved=(q0, q1, q2), samples=samples,
+        sample_times=grid.sample_times(), field=field_out, field_times=grid.field_times(),
+        field_x=grid.field_x(dx, n), steps=int(steps), wall_time_s=wall, chokes=int(chokes),
+        compile_s=compile_s)
 
-    if status == stepper.STATUS_NONPHYSICAL:
+
+def _check_status(status, t, steps, bad, dx, n_layer, phi, conserved, gamma, max_steps, t_end):
+    """Raise the :class:`SimulationError` a failed run's status stands for (none if it ran)."""
+    if status == STATUS_NONPHYSICAL:
+        q0, q1, q2 = conserved
         ph = phi[bad]
         r_bad = q0[bad] / ph
         u_bad = q1[bad] / q0[bad]
         p_bad = (gamma - 1.0) * (q2[bad] / ph - 0.5 * r_bad * u_bad ** 2)
         raise SimulationError(
             f"non-physical state at t = {t:.6e} s (step {steps}) in cell {bad} "
-            f"(x = {(bad + 0.5) * dx:.6g} m, {'layer' if bad < porous.n_cells else 'gas'}): "
+            f"(x = {(bad + 0.5) * dx:.6g} m, {'layer' if bad < n_layer else 'gas'}): "
             f"rho = {r_bad:.6g} kg/m3, u = {u_bad:.6g} m/s, p = {p_bad:.6g} Pa; "
             f"try a smaller numerics.cfl, numerics.sources = exact, or a finer grid")
-    if status == stepper.STATUS_JUMP_UNSUPPORTED:
+    if status == STATUS_JUMP_UNSUPPORTED:
         raise SimulationError(
             f"supersonic flow at the porosity jump (face {bad}, x = {bad * dx:.6g} m) at "
             f"t = {t:.6e} s: the well-balanced jump solver handles subsonic and choked entry only")
-    if status == stepper.STATUS_MAX_STEPS:
+    if status == STATUS_MAX_STEPS:
         raise SimulationError(f"max_steps = {max_steps} reached at t = {t:.6e} s of {t_end:.6e} s")
-
-    rho_f = q0 / phi
-    u_f = q1 / q0
-    p_f = (gamma - 1.0) * (q2 / phi - 0.5 * rho_f * u_f ** 2)
-    centres = (np.arange(n) + 0.5) * dx
-    return RunResult(
-        rho=rho_f, u=u_f, p=p_f, solid_T=tp, conserved=(q0, q1, q2), samples=samples,
-        sample_times=sample_t0 + sample_dt * np.arange(n_samples),
-        field=field_out, field_times=field_t0 + field_dt * np.arange(n_ft),
-        field_x=centres[field_stride // 2::field_stride][:n_fx],
-        steps=int(steps), wall_time_s=wall, chokes=int(chokes), compile_s=compile_s)
