@@ -2,7 +2,9 @@
 
 The levels discretise the layer the same way (the surface on a cell face), put
 the probes at the same places and sample on the same time grid, so that runs
-of different levels compare sample by sample.
+of different levels compare sample by sample.  Their wrappers call the
+compiled loops with the arguments bound by name (:func:`kernel_args`,
+:func:`run_loop`).
 """
 
 from __future__ import annotations
