@@ -59,9 +59,12 @@ config.CACHE_DIR = _cache_dir()
 # zero gives inf or NaN, which the positivity check reports.
 FASTMATH = {"nsz", "arcp", "contract", "afn"}
 
-kernel = njit(cache=True, fastmath=FASTMATH, error_model="numpy")
+# nogil: a compiled loop releases the GIL, so that the workflow's jobs, run as threads of
+# one Snakemake process, compute side by side (it changes no arithmetic).
+kernel = njit(cache=True, nogil=True, fastmath=FASTMATH, error_model="numpy")
 
 # Per-face and per-cell functions are inlined into their loops by numba itself
 # (LLVM's own inliner leaves the larger ones as calls), so that LLVM sees the
 # whole loop body and can vectorise it.
-inline_kernel = njit(cache=True, fastmath=FASTMATH, error_model="numpy", inline="always")
+inline_kernel = njit(cache=True, nogil=True, fastmath=FASTMATH, error_model="numpy",
+                     inline="always")
