@@ -23,7 +23,7 @@ SCRIPTS = ROOT / "workflow" / "scripts"
 #: The numerics sit below the scene: the kernels know nothing of scenes, and the
 #: scene checks its options against the numerics' code tables.
 LAYERS = (
-    ("physics and kernels", ("shockbed", "shockbed.constants", "shockbed.gas", "shockbed.materials",
+    ("physics and kernels", ("shockbed", "shockbed.constants", "shockbed.gas", "shockbed.materials", "shockbed.threads",
                              "shockbed.numerics.*")),
     ("scene", ("shockbed.scene", "shockbed.exact")),
     ("models", ("shockbed.models.*",)),
