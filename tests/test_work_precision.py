@@ -14,6 +14,7 @@ import yaml
 
 from shockbed import bench, runs
 from shockbed.studies import work_precision as wp
+from shockbed.studies import work_precision_summary as wps
 
 CONFIG = Path(__file__).resolve().parents[1] / "config" / "config.yaml"
 
@@ -34,24 +35,24 @@ def test_relative_l1_is_relative_to_the_overpressure():
 
 def test_observed_order_recovers_a_power_law():
     h = np.array([0.4, 0.2, 0.1, 0.05])
-    assert wp.observed_order(h, 3.0 * h ** 1.7) == pytest.approx(1.7)
-    assert wp.pair_orders(h, 3.0 * h ** 2)[1:] == pytest.approx([2.0, 2.0, 2.0])
-    assert math.isnan(wp.pair_orders(h, h)[0])              # the coarsest has no partner
+    assert wps.observed_order(h, 3.0 * h ** 1.7) == pytest.approx(1.7)
+    assert wps.pair_orders(h, 3.0 * h ** 2)[1:] == pytest.approx([2.0, 2.0, 2.0])
+    assert math.isnan(wps.pair_orders(h, h)[0])              # the coarsest has no partner
     err = np.array([1e-2, np.nan, 2.5e-3, 0.0])             # unusable pairs are left out
-    assert wp.observed_order(h, err) == pytest.approx(1.0)
+    assert wps.observed_order(h, err) == pytest.approx(1.0)
 
 
 def test_pareto_mask_keeps_only_undominated_points():
     cost = [1.0, 2.0, 3.0, 4.0, 2.5, np.nan]
     err = [0.5, 0.2, 0.3, 0.05, 0.2, 0.001]
-    assert list(wp.pareto_mask(cost, err)) == [True, True, False, True, False, False]
+    assert list(wps.pareto_mask(cost, err)) == [True, True, False, True, False, False]
 
 
 def test_cost_at_error_interpolates_log_log():
     cost, err = [1.0, 4.0, 16.0], [1e-2, 2.5e-3, 6.25e-4]     # err ~ cost^-1
-    assert wp.cost_at_error(cost, err, 5e-3) == pytest.approx(2.0)
-    assert wp.cost_at_error(cost, err, 1e-1) == 1.0
-    assert math.isnan(wp.cost_at_error(cost, err, 1e-4))
+    assert wps.cost_at_error(cost, err, 5e-3) == pytest.approx(2.0)
+    assert wps.cost_at_error(cost, err, 1e-1) == 1.0
+    assert math.isnan(wps.cost_at_error(cost, err, 1e-4))
 
 
 def test_far_reflection_timing_and_column_check(config):
@@ -125,7 +126,7 @@ def test_sod_errors_fall_with_refinement_and_muscl_beats_first_order(config, tmp
     first, muscl = err["hllc_o1_hancock_exact_cfl0.8"], err["hllc_vanleer_hancock_exact_cfl0.8"]
     assert np.all(np.diff(first) < 0) and np.all(np.diff(muscl) < 0)
     assert np.all(muscl < 0.7 * first)
-    order = wp.observed_order(1.0 / np.array([50, 100, 200]), muscl)
+    order = wps.observed_order(1.0 / np.array([50, 100, 200]), muscl)
     assert 0.6 < order < 1.5            # a shock and a contact: order ~1 in L1
 
 
@@ -146,8 +147,8 @@ def test_tiny_study_end_to_end(config, tmp_path):
     assert Path(out["png"]).stat().st_size > 0 and Path(out["png"]).with_suffix(".pdf").exists()
     table = pd.read_csv(out["csv"])
     assert {"order_fit", "order_pair", "pareto", "compile_s"} <= set(table.columns)
-    rows = table[(table["method"] != wp.REFERENCE) & (table["case"] == "N4")]
-    assert set(rows["quantity"]) == set(wp.SCENE_QUANTITIES)
+    rows = table[(table["method"] != wps.REFERENCE) & (table["case"] == "N4")]
+    assert set(rows["quantity"]) == set(wps.SCENE_QUANTITIES)
     assert rows.groupby("quantity")["pareto"].any().all()
     assert (rows["error"].dropna() >= 0).all()
     # the summary's numbers are the table's

@@ -1,4 +1,4 @@
-"""Stability study: where the methods of shockbed fail, and how (issue 4).
+"""Stability study: where the methods of shockbed fail, and how.
 
 Four parts, each a table of runs classified ``stable``, ``oscillating`` or
 ``failed`` with a ``category`` and the measured indicator in ``reason``:
@@ -45,13 +45,21 @@ stable
 
 from __future__ import annotations
 
-import json
 import math
 from pathlib import Path
 
 import numpy as np
+import pandas as pd
 
+from .. import gas
+from ..bench import sod, sod_exact
 from ..io import write_csv
+from ..metrics import reflection_metrics
+from ..models import SimulationError
+from ..models import euler
+from ..numerics import sources
+from ..scene import Numerics, Scene, canonical_json
+from ..simulate import simulate
 from .work_precision import STUDY_NOTE
 
 PARTS = ("cfl", "sources", "interface", "mach")
@@ -149,10 +157,6 @@ def cfl_map(spec: dict) -> list[dict]:
         ``cells``, ``cfl`` (list), ``schemes`` (list of numerics dicts without
         ``cfl``) and ``limits`` (``tv_growth``, ``overshoot``).
     """
-    from ..bench import sod, sod_exact
-    from ..scene import Numerics
-    from ..models import SimulationError
-
     cells = int(spec["cells"])
     ex = sod_exact(cells)
     limits = {k: _limits(spec)[k] for k in ("tv_growth", "overshoot")}
@@ -188,10 +192,6 @@ def source_rates(scene: dict, u_ref: float) -> dict:
     ``K (1/c_g + 1/c_s)``, the relaxation rate of the gas-solid temperature
     difference (:func:`shockbed.numerics.sources.heat_conductance`).
     """
-    from .. import gas
-    from ..numerics import sources
-    from ..scene import Scene
-
     sc = Scene.from_dict(scene)
     material, d_mm, eps, solid_cp = sc.layer.props
     s2 = gas.normal_shock(sc.ms, sc.ambient.p1, sc.ambient.T1)
@@ -222,8 +222,6 @@ def trace_tv_excess(ds, ref) -> float:
     physical scales, so that a trace that hardly moves (a layer too tight to
     let gas in) neither inflates nor hides the measure.
     """
-    from .. import gas
-
     a = ref.attrs
     u2 = float(gas.normal_shock(float(a["ms"]), float(a["p1"]), float(a["T1"])).u)
     scales = {"velocity": u2, "pressure": float(a["p5"]) - float(a["p1"])}
@@ -257,10 +255,6 @@ def source_stiffness(spec: dict) -> list[dict]:
     :func:`source_rates` at the exact run's largest in-layer speed, and
     ``stiffness`` is the larger of the two.
     """
-    from ..scene import Scene
-    from ..simulate import simulate
-    from ..models import SimulationError
-
     limits = {"tv_excess": _limits(spec)["tv_excess"]}
     rows = []
     for case in spec["scenes"]:
@@ -304,15 +298,12 @@ def rest_state(eps: float, cells: int, n_layer: int, length: float = 0.4,
         ``rho, u, p`` arrays, ``dx``, ``porous`` (:class:`~shockbed.models.euler.Porous`
         of an iron layer) and ``solid_T``.
     """
-    from .. import gas
-    from ..models.euler import Porous
-
     dx = length / cells
     temperature = np.where(np.arange(cells) < n_layer, t_layer, t_gas)
     pres = np.full(cells, p)
     rho = pres / (gas.R_AIR * temperature)
     return {"rho": rho, "u": np.zeros(cells), "p": pres, "dx": dx,
-            "porous": Porous(n_layer, eps, 0.45e-3, (1.0 - eps) * 7410.0 * 449.0),
+            "porous": euler.Porous(n_layer, eps, 0.45e-3, (1.0 - eps) * 7410.0 * 449.0),
             "solid_T": temperature}
 
 
@@ -332,13 +323,6 @@ def interface_study(spec: dict) -> list[dict]:
         ``shock``: list of ``{"material", "cells_per_mm", "scenes": {interface:
         scene}}``; ``interfaces``; ``limits`` (``spurious_velocity``).
     """
-    from .. import gas
-    from ..metrics import reflection_metrics
-    from ..scene import Numerics, Scene
-    from ..simulate import simulate
-    from ..models import SimulationError
-    from ..models.euler import run
-
     limits = {"spurious_velocity": _limits(spec)["spurious_velocity"]}
     rows = []
     rest = spec["rest"]
@@ -350,9 +334,10 @@ def interface_study(spec: dict) -> list[dict]:
             base = dict(part="interface", case="rest", interface=interface, eps=float(eps),
                         cells=cells)
             try:
-                r = run(st["rho"], st["u"], st["p"], st["dx"], float(rest["t_end_s"]),
-                        porous=st["porous"], solid_T=st["solid_T"],
-                        numerics=Numerics(interface=interface), bc_left="wall", bc_right="wall")
+                r = euler.run(st["rho"], st["u"], st["p"], st["dx"], float(rest["t_end_s"]),
+                              porous=st["porous"], solid_T=st["solid_T"],
+                              numerics=Numerics(interface=interface), bc_left="wall",
+                              bc_right="wall")
             except SimulationError as exc:
                 status, cat, reason = classify(str(exc), {}, limits)
                 rows.append(_row(**base, status=status, category=cat, reason=reason))
@@ -406,10 +391,6 @@ def mach_study(spec: dict) -> list[dict]:
 
     Only positivity is judged: a run is ``stable`` when it completes.
     """
-    from ..scene import Scene
-    from ..simulate import simulate
-    from ..models import SimulationError
-
     rows = []
     for case in spec["scenes"]:
         base = dict(part="mach", case="shock", material=case["material"], ms=float(case["ms"]),
@@ -445,15 +426,12 @@ def run_part(part: str, spec: dict, out_csv) -> Path:
 
 
 def _write_csv_rows(rows, path):
-    import pandas as pd
-
     return write_csv(pd.DataFrame(rows, columns=COLUMNS), path)
 
 
 def combine(part_csvs, info: dict, out_csv, out_png):
     """Concatenate the parts; write the table and the stability map (PNG + PDF)."""
-    import pandas as pd
-
+    # matplotlib only here: the rules import this module to build their specs
     from ..figures.studies import stability_figure
     from ..figures.style import save_figure
 
@@ -494,8 +472,6 @@ def _schemes(s: dict) -> list[dict]:
 
 
 def _scene(cfg: dict, overrides: dict) -> dict:
-    from ..scene import Scene
-
     return Scene.from_dict(cfg["scene"]).with_overrides(overrides).to_dict()
 
 
@@ -593,6 +569,6 @@ def task(name: str, inputs: dict, outputs: dict, spec: dict):
     return run_part(name, spec, one(outputs["csv"]))
 
 
-def spec_json(spec: dict) -> str:
-    """Canonical JSON of a spec (the ``params`` value that makes reruns exact)."""
-    return json.dumps(spec, sort_keys=True)
+#: canonical JSON of a spec, the ``params`` text that makes reruns exact (the rules of
+#: ``studies_numerics.smk`` call it by this name)
+spec_json = canonical_json

@@ -1,4 +1,4 @@
-"""Work-precision study: error against wall time for the schemes of shockbed (issue 4).
+"""Work-precision study: error against wall time for the schemes of shockbed.
 
 Every method (flux, reconstruction, time integration, source integrator) runs
 the study scenes on a ladder of grids.  Its error is measured against a
@@ -26,14 +26,17 @@ metric error (``C_R``, ``C_E``, ``T4_slope``)
 
 Layout
 ------
-Helpers on plain arrays (:func:`relative_l1`, :func:`observed_order`,
-:func:`pair_orders`, :func:`pareto_mask`, :func:`cost_at_error`,
+Helpers on plain arrays (:func:`relative_l1`, :func:`relative_error`,
 :func:`far_reflection_arrival`, :func:`first_difference_time`); the methods
 and scenes (:func:`resolve_methods`, :func:`study_scene`,
 :func:`check_column`); the runs (:func:`run_reference`, :func:`run_case`,
-:func:`run_sod`, :func:`column_check`); the tables and the summary
-(:func:`finish_table`, :func:`summary_markdown`, :func:`combine`); and the
-workflow glue (``spec_*``, :func:`targets`, :func:`task`).
+:func:`run_sod`, :func:`column_check`); the study's outputs (:func:`combine`:
+the table, its figure and the summary); and the workflow glue (``spec_*``,
+:func:`targets`, :func:`task`).  The table's vocabulary, its observed orders
+and Pareto front (:func:`~shockbed.studies.work_precision_summary.finish_table`)
+and the markdown summary
+(:func:`~shockbed.studies.work_precision_summary.summary_markdown`) follow from
+the rows alone: :mod:`shockbed.studies.work_precision_summary`.
 """
 
 from __future__ import annotations
@@ -45,18 +48,20 @@ import time
 from pathlib import Path
 
 import numpy as np
+import pandas as pd
 
+from .. import gas
+from ..bench import sod, sod_exact
+from ..io import atomic_output, read_dataset, write_csv, write_dataset
+from ..metrics import linear_section, reflection_metrics
+from ..models import SimulationError
 from ..runs import scene_for
+from ..scene import CFL_LIMITS, Numerics, Scene, canonical_json
+from ..simulate import simulate
+from .work_precision_summary import (METRIC_QUANTITIES, REFERENCE, SCENE_QUANTITIES, SOD_QUANTITY,
+                                     TRACE_QUANTITIES, finish_table, summary_markdown)
 
-#: quantities of the shock scenes, and of the Sod problem
-TRACE_QUANTITIES = ("G", "T4")
-METRIC_QUANTITIES = ("C_R", "C_E", "T4_slope")
-SCENE_QUANTITIES = TRACE_QUANTITIES + METRIC_QUANTITIES
-SOD_QUANTITY = "sod_density"
-#: the quantities a method's speed is judged by (full traces, not single numbers)
-JUDGED_QUANTITIES = TRACE_QUANTITIES + (SOD_QUANTITY,)
 SCHEME_KEYS = ("flux", "order", "limiter", "time_integration", "sources", "cfl")
-REFERENCE = "reference"
 STUDY_NOTE = "Numerical study of shockbed (not a figure of the paper)."
 #: a wave from the far boundary counts as arrived when it changes p by this fraction of p5 - p1
 ARRIVAL_TOLERANCE = 1e-3
@@ -101,117 +106,6 @@ def relative_error(value, reference) -> float:
     if not (math.isfinite(value) and math.isfinite(reference)) or reference == 0:
         return math.nan
     return abs(value - reference) / abs(reference)
-
-
-def _finite_positive(h, err):
-    h = np.asarray(h, dtype=float)
-    e = np.asarray(err, dtype=float)
-    keep = np.isfinite(h) & np.isfinite(e) & (h > 0) & (e > 0)
-    return h[keep], e[keep]
-
-
-def observed_order(h, err) -> float:
-    """Least-squares slope of log(error) against log(h): the observed order.
-
-    Parameters
-    ----------
-    h, err : array_like
-        Grid spacings and errors; pairs with a non-finite or non-positive
-        value are left out.
-
-    Returns
-    -------
-    float
-        The order, NaN with fewer than two usable pairs.
-    """
-    h, e = _finite_positive(h, err)
-    if np.unique(h).size < 2:
-        return math.nan
-    return float(np.polyfit(np.log(h), np.log(e), 1)[0])
-
-
-def pair_orders(h, err) -> np.ndarray:
-    """Order between each grid and the next coarser one, log(e_c/e_f)/log(h_c/h_f).
-
-    Parameters
-    ----------
-    h, err : array_like
-        Grid spacings and errors, in any order.
-
-    Returns
-    -------
-    ndarray
-        One value per input pair, in the input order; NaN for the coarsest
-        grid and where an error is not finite and positive.
-    """
-    h = np.asarray(h, dtype=float)
-    e = np.asarray(err, dtype=float)
-    out = np.full(h.size, math.nan)
-    order = np.argsort(-h)               # coarse to fine
-    for prev, cur in zip(order[:-1], order[1:]):
-        ok = all(np.isfinite(x) and x > 0 for x in (h[prev], h[cur], e[prev], e[cur]))
-        if ok and h[prev] != h[cur]:
-            out[cur] = math.log(e[prev] / e[cur]) / math.log(h[prev] / h[cur])
-    return out
-
-
-def pareto_mask(cost, err) -> np.ndarray:
-    """Points not dominated in (cost, error): no other point is cheaper and at least as accurate.
-
-    Parameters
-    ----------
-    cost, err : array_like
-        Cost (wall time) and error of each point; non-finite points are never
-        on the front.
-
-    Returns
-    -------
-    ndarray of bool
-    """
-    c = np.asarray(cost, dtype=float)
-    e = np.asarray(err, dtype=float)
-    ok = np.isfinite(c) & np.isfinite(e)
-    mask = np.zeros(c.size, dtype=bool)
-    best = math.inf
-    for i in sorted(np.flatnonzero(ok), key=lambda k: (c[k], e[k])):
-        if e[i] < best:
-            mask[i] = True
-            best = e[i]
-    return mask
-
-
-def cost_at_error(cost, err, target) -> float:
-    """Cost at which a refinement path first reaches ``target``, interpolated log-log.
-
-    Parameters
-    ----------
-    cost, err : array_like
-        Cost and error of one method on its grids.
-    target : float
-        The error to reach.
-
-    Returns
-    -------
-    float
-        Walking from the cheapest run, the cost where the error first falls to
-        ``target`` (log-linear interpolation between the two runs that bracket
-        it); the cheapest run's cost if it already does; NaN if no run does.
-    """
-    c = np.asarray(cost, dtype=float)
-    e = np.asarray(err, dtype=float)
-    ok = np.isfinite(c) & np.isfinite(e) & (c > 0) & (e > 0)
-    c, e = c[ok], e[ok]
-    if c.size == 0 or not (math.isfinite(target) and target > 0):
-        return math.nan
-    order = np.argsort(c)
-    c, e = c[order], e[order]
-    if e[0] <= target:
-        return float(c[0])
-    for k in range(1, c.size):
-        if e[k] <= target:
-            w = math.log(target / e[k - 1]) / math.log(e[k] / e[k - 1])
-            return float(math.exp(math.log(c[k - 1]) + w * math.log(c[k] / c[k - 1])))
-    return math.nan
 
 
 def far_reflection_arrival(column, depth, probe_x, w_reflected, a5) -> float:
@@ -281,8 +175,6 @@ def method_name(num: dict) -> str:
 
 def base_numerics(scene: dict) -> dict:
     """The scheme fields (:data:`SCHEME_KEYS`) of a validated scene dict."""
-    from ..scene import Scene
-
     num = Scene.from_dict(scene).numerics
     return {k: getattr(num, k) for k in SCHEME_KEYS}
 
@@ -308,8 +200,6 @@ def resolve_methods(entries, base: dict) -> list[Method]:
     ValueError
         On an unknown key, a value the scene refuses, or a duplicate method.
     """
-    from ..scene import CFL_LIMITS, Numerics
-
     out, seen = [], set()
     for entry in entries:
         unknown = set(entry) - set(SCHEME_KEYS)
@@ -368,8 +258,6 @@ def study_scene(cfg: dict, material: str, cells_per_mm: float, numerics: dict) -
 
 
 def _shock_speeds(scene: dict):
-    from .. import gas
-
     state5, w_reflected, _ = gas.reflected_shock(scene["ms"], scene["ambient"]["p1"],
                                                  scene["ambient"]["T1"])
     return w_reflected, float(gas.sound_speed(state5.T))
@@ -412,9 +300,6 @@ def check_column(scene: dict, t_end_s: float | None = None) -> dict:
 
 # =========================================================== runs
 def _scene_runner(scene: dict):
-    from ..scene import Scene
-    from ..simulate import simulate
-
     sc = Scene.from_dict(scene)
 
     def run():
@@ -430,13 +315,8 @@ def warm_up(kind: str = "scene") -> float:
     """
     start = time.perf_counter()
     if kind == "sod":
-        from ..bench import sod
-
         sod(16)
     else:
-        from ..scene import Scene
-        from ..simulate import simulate
-
         simulate(Scene().with_overrides({"numerics.cells_per_mm": 0.25, "output.t_end_ms": 0.01,
                                          "geometry.column_mm": 200.0}))
     return time.perf_counter() - start
@@ -485,8 +365,6 @@ def aligned_traces(ds, ref, probe: str, t0: float, t1: float):
 
 def metric_values(ds) -> dict:
     """C_R, C_E (:func:`~shockbed.metrics.reflection_metrics`) and the T4 slope of a run."""
-    from ..metrics import linear_section, reflection_metrics
-
     refl = reflection_metrics(ds)
     lin = linear_section(ds, "T4")
     return {"C_R": float(refl["C_R"]), "C_E": float(refl["C_E"]),
@@ -523,8 +401,6 @@ def _failure(exc) -> str:
 
 def run_reference(spec: dict, out_nc) -> Path:
     """Run the reference scene of one material and write its netCDF file."""
-    from ..io import write_dataset
-
     compile_s = warm_up()
     ds, wall, _ = timed(_scene_runner(spec["scene"]))
     ds.attrs["compile_s"] = compile_s
@@ -547,9 +423,6 @@ def run_case(spec: dict, reference_nc, out_csv) -> Path:
     out_csv : path-like
         Target CSV, one row per run and quantity (:data:`COLUMNS`).
     """
-    from ..io import read_dataset
-    from ..models import SimulationError
-
     ref = read_dataset(reference_nc)
     compile_s = warm_up()
     timing = spec["timing"]
@@ -594,10 +467,6 @@ def run_sod(spec: dict, out_csv) -> Path:
     out_csv : path-like
         Target CSV.
     """
-    from ..bench import sod, sod_exact
-    from ..scene import Numerics
-    from ..models import SimulationError
-
     compile_s = warm_up("sod")
     timing = spec["timing"]
     rows = []
@@ -661,227 +530,7 @@ def column_check(spec: dict, out_json) -> dict:
     return out
 
 
-# =========================================================== tables and summary
-def finish_table(parts):
-    """Concatenate case tables and add orders, Pareto flags and the default's markers.
-
-    Parameters
-    ----------
-    parts : sequence of pandas.DataFrame
-        Outputs of :func:`run_case` and :func:`run_sod`.
-
-    Returns
-    -------
-    pandas.DataFrame
-        :data:`COLUMNS` plus ``order_fit`` (observed order of the method over
-        all its grids), ``order_pair`` (against the next coarser grid) and
-        ``pareto`` (on the cost-error front of its case and quantity).
-    """
-    import pandas as pd
-
-    df = pd.concat(list(parts), ignore_index=True)
-    df["order_fit"] = math.nan
-    df["order_pair"] = math.nan
-    df["pareto"] = False
-    runs = df["method"] != REFERENCE
-    for _, idx in df[runs].groupby(["case", "method", "quantity"]).groups.items():
-        sub = df.loc[idx]
-        df.loc[idx, "order_fit"] = observed_order(sub["dx"], sub["error"])
-        df.loc[idx, "order_pair"] = pair_orders(sub["dx"], sub["error"])
-    for _, idx in df[runs].groupby(["case", "quantity"]).groups.items():
-        sub = df.loc[idx]
-        df.loc[idx, "pareto"] = pareto_mask(sub["wall_s"], sub["error"])
-    return df
-
-
-def _pct(x):
-    return f"{100.0 * x:.2g} %" if math.isfinite(x) else "n/a"
-
-
-def _num(x, fmt=".3g"):
-    return format(x, fmt) if isinstance(x, (int, float)) and math.isfinite(x) else "n/a"
-
-
-def summary_markdown(df, info: dict, column: dict) -> str:
-    """The study's summary for the README, every number taken from ``df``.
-
-    Parameters
-    ----------
-    df : pandas.DataFrame
-        :func:`finish_table`.
-    info : dict
-        :func:`spec_combine`: the default method, production and reference
-        grids, the study scene.
-    column : dict
-        :func:`column_check`.
-
-    Returns
-    -------
-    str
-        Markdown.
-    """
-    default, prod, ref_cpm = info["default_method"], info["production_cells_per_mm"], \
-        info["reference_cells_per_mm"]
-    labels = df.drop_duplicates("method").set_index("method")["label"].to_dict()
-    runs = df[df["method"] != REFERENCE]
-    lines = ["# Work-precision study (computed; do not edit by hand)", ""]
-    lines.append(
-        f"Scenes: {', '.join(info['materials'])} at L = {info['depth_mm']:g} mm, gas column "
-        f"{info['column_mm']:g} mm, t_end = {info['t_end_ms']:g} ms; grids "
-        f"{', '.join(f'{x:g}' for x in info['levels'])} cells/mm against a reference at "
-        f"{ref_cpm:g} cells/mm ({ref_cpm / prod:g}x the production grid of {prod:g} cells/mm) "
-        f"with {labels.get(default, default)}; Sod on "
-        f"{', '.join(str(c) for c in info['sod_cells'])} cells against the exact solution. "
-        f"Wall time of the compiled loop, fastest of up to {info['timing']['repeats']} runs; "
-        f"compilation / numba-cache loading took {_num(float(runs['compile_s'].median()), '.2f')} s "
-        "per process (median), not included.")
-    refs = df[df["method"] == REFERENCE].drop_duplicates("case")
-    if len(refs):
-        lines += ["", "Reference runs: " + "; ".join(
-            f"{r['case']} {int(r['cells'])} cells x {int(r['steps'])} steps in "
-            f"{r['wall_s']:.0f} s" for _, r in refs.iterrows()) + "."]
-    lines += ["", "## How far the production grid is from converged", ""]
-    at = runs[(runs["method"] == default) & (runs["cells_per_mm"] == prod)]
-    for case in info["materials"]:
-        sub = at[at["case"] == case].set_index("quantity")
-        if sub.empty:
-            continue
-        def part(q, name):
-            r = sub.loc[q]
-            if r["status"] != "ok":
-                return f"{name}: {r['status']}"
-            if q in TRACE_QUANTITIES:
-                return f"{name} trace within {_pct(r['error'])} (relative L1)"
-            return (f"{name} within {_pct(r['error'])} of the reference "
-                    f"({_num(r['value'], '.4g')} against {_num(r['reference_value'], '.4g')})")
-        text = "; ".join(part(q, n) for q, n in (("C_R", "C_R"), ("C_E", "C_E"),
-                                                  ("T4_slope", "T4 slope"), ("G", "G"),
-                                                  ("T4", "T4")))
-        lines.append(f"- {case}, {prod:g} cells/mm: {text}.")
-
-    lines += ["", "## Which default the numbers justify", ""]
-    sod_grid = _sod_target_cells(runs, default)
-    lines.append(f"Cost of each method to reach the error of the default ({labels.get(default)}) "
-                 f"on the production grid (Sod: on {sod_grid} cells), relative to the default's "
-                 "cost (log-log interpolation along each method's grids; n/a: not reached on the "
-                 "grids run):")
-    lines.append("")
-    cases = [(c, q) for c in info["materials"] for q in TRACE_QUANTITIES] + \
-        ([("sod", SOD_QUANTITY)] if (runs["case"] == "sod").any() else [])
-    header = "| method | " + " | ".join(f"{c} {q}" for c, q in cases) + " | on Pareto front |"
-    lines += [header, "|" + "---|" * (len(cases) + 2)]
-    ratios = {}
-    for m in runs["method"].unique():
-        cells, on_front = [], 0
-        for c, q in cases:
-            sub = runs[(runs["case"] == c) & (runs["quantity"] == q)]
-            target = _target_error(sub, default, prod, c)
-            mine = sub[sub["method"] == m]
-            cost = cost_at_error(mine["wall_s"], mine["error"], target)
-            own = cost_at_error(sub[sub["method"] == default]["wall_s"],
-                                sub[sub["method"] == default]["error"], target)
-            r = cost / own if math.isfinite(cost) and own > 0 else math.nan
-            ratios.setdefault(m, []).append(r)
-            cells.append(_num(r, ".2f"))
-            on_front += int(mine["pareto"].any())
-        lines.append(f"| {labels[m]} | " + " | ".join(cells) + f" | {on_front}/{len(cases)} |")
-    lines.append("")
-    cheaper = [f"{labels[m]} on {c} {q} ({_num(r[k], '.2f')})"
-               for m, r in ratios.items() if m != default
-               for k, (c, q) in enumerate(cases) if math.isfinite(r[k]) and r[k] < 1.0]
-    if cheaper:
-        lines.append("Cheaper than the default on single quantities: " + "; ".join(cheaper) + ".")
-        lines.append("")
-    med = {m: float(np.median([x if math.isfinite(x) else math.inf for x in r]))
-           for m, r in ratios.items()}
-    tol = float(info["timing"].get("tie_tolerance", 0.0))
-    lines.append(f"Verdict per alternative, from the median cost ratio over the quantities (a "
-                 f"quantity not reached counts as infinitely expensive; ratios within "
-                 f"{_pct(tol)} of 1 are ties: wall times on a shared machine vary by that much "
-                 "between runs):")
-    lines.append("")
-    verdicts = {}
-    for m, r in med.items():
-        if m == default:
-            continue
-        if r > 1.0 + tol:
-            verdicts[m] = "slower"
-            text = (f"the default is faster (median ratio {_num(r, '.2f')})" if math.isfinite(r)
-                    else "the default is faster (the alternative misses its accuracy on most "
-                    "quantities)")
-        elif r < 1.0 / (1.0 + tol):
-            verdicts[m] = "faster"
-            text = f"faster than the default (median ratio {_num(r, '.2f')})"
-        else:
-            verdicts[m] = "tie"
-            text = f"a tie within the timing noise (median ratio {_num(r, '.2f')})"
-        lines.append(f"- {labels[m]}: {text}.")
-    lines.append("")
-    faster = [labels[m] for m, v in verdicts.items() if v == "faster"]
-    ties = [labels[m] for m, v in verdicts.items() if v == "tie"]
-    if faster:
-        lines.append("The numbers do not justify the default: " + ", ".join(faster) +
-                     " reach its accuracy at clearly less wall time.")
-    elif ties:
-        lines.append("The numbers justify the default against every alternative but "
-                     + ", ".join(ties) + ", which cost the same within the timing noise.")
-    else:
-        lines.append("The numbers justify the default: every alternative needs clearly more "
-                     "wall time to reach its accuracy.")
-    lines += ["", "## Observed orders (least-squares fit over all grids)", ""]
-    qs = [(c, q) for c in info["materials"] for q in SCENE_QUANTITIES] + \
-        ([("sod", SOD_QUANTITY)] if (runs["case"] == "sod").any() else [])
-    lines += ["| method | " + " | ".join(f"{c} {q}" for c, q in qs) + " |",
-              "|" + "---|" * (len(qs) + 1)]
-    for m in runs["method"].unique():
-        vals = []
-        for c, q in qs:
-            sub = runs[(runs["case"] == c) & (runs["quantity"] == q) & (runs["method"] == m)]
-            vals.append(_num(float(sub["order_fit"].iloc[0]), ".2f") if len(sub) else "n/a")
-        lines.append(f"| {labels[m]} | " + " | ".join(vals) + " |")
-    failed = runs[runs["status"] != "ok"].drop_duplicates(["case", "method", "cells_per_mm",
-                                                           "cells"])
-    lines += ["", "## Failed runs", ""]
-    if failed.empty:
-        lines.append("None.")
-    for _, r in failed.iterrows():
-        grid = f"{r['cells_per_mm']:g} cells/mm" if math.isfinite(r["cells_per_mm"]) else \
-            f"{int(r['cells'])} cells"
-        lines.append(f"- {r['case']}, {r['label']}, {grid}: {r['status']}")
-    lines += ["", "## Gas column", ""]
-    lines.append(
-        f"The study column of {column['column_mm']:g} mm against the {column['long_column_mm']:g} mm "
-        f"one: the formula puts the far-boundary reflection at G at "
-        f"{column['arrival_G_formula_s'] * 1e3:.2f} ms; the traces first differ by more than "
-        f"{column['tolerance_fraction']:g} (p5 - p1) at "
-        f"{_when(column['first_difference_G_s'], column['t_check_s'])} at G and "
-        f"{_when(column['first_difference_T4_s'], column['t_check_s'])} at T4; within the window to "
-        f"{column['t_end_s'] * 1e3:g} ms they differ by at most "
-        f"{_num(column['max_difference_window_G'], '.2g')} (G) and "
-        f"{_num(column['max_difference_window_T4'], '.2g')} (T4) of p5 - p1.")
-    return "\n".join(lines) + "\n"
-
-
-def _when(t, t_check):
-    return f"{t * 1e3:.2f} ms" if math.isfinite(t) else f"not before {t_check * 1e3:.2f} ms"
-
-
-def _sod_target_cells(runs, default):
-    """The Sod grid whose error sets the target: the middle one of the default's grids."""
-    cells = sorted(runs[(runs["case"] == "sod") & (runs["method"] == default)]["cells"])
-    return int(cells[len(cells) // 2]) if cells else 0
-
-
-def _target_error(sub, default, prod, case):
-    """The default's error on the production grid (Sod: on its middle grid)."""
-    d = sub[sub["method"] == default]
-    if case == "sod":
-        row = d[d["cells"] == _sod_target_cells(sub, default)]
-        return float(row["error"].iloc[0]) if len(row) else math.nan
-    row = d[d["cells_per_mm"] == prod]
-    return float(row["error"].iloc[0]) if len(row) else math.nan
-
-
+# =========================================================== the outputs
 def combine(part_csvs, column_json, info: dict, out_csv, out_png, out_md):
     """Write the study table, its figure (PNG + PDF) and the summary.
 
@@ -896,8 +545,7 @@ def combine(part_csvs, column_json, info: dict, out_csv, out_png, out_md):
     out_csv, out_png, out_md : path-like
         Targets.
     """
-    import pandas as pd
-
+    # matplotlib only here: the rules import this module to build their specs
     from ..figures.studies import work_precision_figure
     from ..figures.style import save_figure
 
@@ -915,25 +563,15 @@ def combine(part_csvs, column_json, info: dict, out_csv, out_png, out_md):
 
 
 # =========================================================== files
-def _atomic(path, write):
-    from ..io import atomic_output
-
-    with atomic_output(path) as tmp:
-        write(tmp)
-    return Path(path)
-
-
 def _write_csv(rows, path) -> Path:
-    import pandas as pd
-
-    from ..io import write_csv
-
     return write_csv(rows if isinstance(rows, pd.DataFrame) else pd.DataFrame(rows, columns=COLUMNS),
                      path)
 
 
 def _write_text(text, path) -> Path:
-    return _atomic(path, lambda tmp: Path(tmp).write_text(text, encoding="utf-8"))
+    with atomic_output(path) as tmp:
+        Path(tmp).write_text(text, encoding="utf-8")
+    return Path(path)
 
 
 # =========================================================== workflow glue
@@ -1063,9 +701,9 @@ def combine_inputs(cfg: dict, root: str) -> dict:
     return {"cases": [case_path(root, c) for c in cases(cfg)], "column": column_path(root)}
 
 
-def spec_json(spec: dict) -> str:
-    """Canonical JSON of a spec (the ``params`` value that makes reruns exact)."""
-    return json.dumps(spec, sort_keys=True)
+#: canonical JSON of a spec, the ``params`` text that makes reruns exact (the rules of
+#: ``studies_numerics.smk`` call it by this name)
+spec_json = canonical_json
 
 
 def targets(cfg: dict, root: str) -> list[str]:
