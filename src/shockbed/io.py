@@ -77,8 +77,15 @@ def atomic_output(path):
 
 
 def write_dataset(ds: xr.Dataset, path) -> Path:
-    """Write ``ds`` to netCDF4 at ``path`` atomically (see :func:`atomic_output`)."""
+    """Write a run ``ds``, with its CF attributes (:func:`annotate`), to netCDF4 at ``path``
+    atomically (see :func:`atomic_output`)."""
     annotate(ds)
+    return write_netcdf(ds, path)
+
+
+def write_netcdf(ds: xr.Dataset, path) -> Path:
+    """Write any Dataset to netCDF4 at ``path`` atomically, as it is (the studies' own
+    files, whose variables are not those of a run: :func:`write_dataset` annotates runs)."""
     with atomic_output(path) as tmp:
         ds.to_netcdf(tmp, format="NETCDF4", engine="netcdf4")
     return Path(path)

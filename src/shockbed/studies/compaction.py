@@ -24,14 +24,22 @@ import time
 
 import pandas as pd
 
-from ..runs import deformable_overrides, scene_for
+from ..claims import compaction_claims
+from ..constants import DEEP_DEPTH_MM, FIG03_DEPTH_MM
+from ..io import write_csv
+from ..metrics import rate_on_reference_section, run_metrics
+from ..runs import DEFORMABLE, deformable_overrides, scene_for
+from ..scene import DEFAULT_SKELETON_WAVE_SPEED, Scene
+from ..simulate import simulate
+from .rule_files import file_list
 
+#: the ``skeleton`` column of the study's runs: the rigid model (the paper's), or the
+#: deformable level (:data:`shockbed.runs.DEFORMABLE`) at one of the study's stiffnesses
 RIGID = "rigid"
-DEFORMABLE = "deformable"
 KEYS = ("cells_per_mm", "materials", "depths_mm", "wave_speeds_m_s")
 #: the claims need these cases (C1: N2, N4 at 138 mm; C4: N2 at 37 mm)
 NEEDED_MATERIALS = ("N2", "N4")
-NEEDED_DEPTHS = (37, 138)
+NEEDED_DEPTHS = (FIG03_DEPTH_MM, DEEP_DEPTH_MM)
 #: claim C4 averages 5-6 ms: the runs must reach it
 T_END_MIN_MS = 6.0
 
@@ -109,10 +117,6 @@ def run_material(spec: dict, progress=print) -> pd.DataFrame:
         (:func:`shockbed.metrics.rate_on_reference_section`, claim C3), and the cost
         ``wall_s`` (the compiled loop), ``total_s`` (the call), ``steps``.
     """
-    from ..metrics import rate_on_reference_section, run_metrics
-    from ..scene import Scene
-    from ..simulate import simulate
-
     rows = []
     keys = [(RIGID, None)] + [(f"{c:g}", c) for c in spec["wave_speeds_m_s"]]
     for depth in spec["depths_mm"]:
@@ -141,22 +145,22 @@ def _cases(df: pd.DataFrame) -> set:
     return set(zip(df["material"], df["depth_mm"].astype(float)))
 
 
-def cost_ratio(runs: pd.DataFrame, c_s: float) -> float:
+def cost_ratio(run_table: pd.DataFrame, c_s: float) -> float:
     """Summed wall time of the deformable runs at ``c_s`` over that of the rigid runs of
-    the same cases."""
-    d = runs[(runs["skeleton"] == DEFORMABLE) & (runs["c_s_m_s"] == float(c_s))]
-    r = runs[runs["skeleton"] == RIGID]
+    the same cases (``run_table``: rows of :func:`run_material`)."""
+    d = run_table[(run_table["skeleton"] == DEFORMABLE) & (run_table["c_s_m_s"] == float(c_s))]
+    r = run_table[run_table["skeleton"] == RIGID]
     r = r[[k in _cases(d) for k in zip(r["material"], r["depth_mm"].astype(float))]]
     wall = float(r["wall_s"].sum())
     return float(d["wall_s"].sum()) / wall if wall > 0 else math.nan
 
 
-def claims_table(runs: pd.DataFrame, default_c_s: float | None = None) -> pd.DataFrame:
-    """Claims C1-C4, X1 at each stiffness of ``runs`` (the ledger's function per c_s).
+def claims_table(run_table: pd.DataFrame, default_c_s: float | None = None) -> pd.DataFrame:
+    """Claims C1-C4, X1 at each stiffness of ``run_table`` (the ledger's function per c_s).
 
     Parameters
     ----------
-    runs : pandas.DataFrame
+    run_table : pandas.DataFrame
         Rows of :func:`run_material` for all materials.
     default_c_s : float, optional
         The scene's default stiffness, flagged in column ``default``.
@@ -167,13 +171,11 @@ def claims_table(runs: pd.DataFrame, default_c_s: float | None = None) -> pd.Dat
         ``claim, c_s_m_s, default, outcome, headline, cost_ratio, simulated, test,
         notes`` (one row per claim and stiffness, claims in ledger order).
     """
-    from ..claims import compaction_claims
-
-    rigid = runs[runs["skeleton"] == RIGID]
+    rigid = run_table[run_table["skeleton"] == RIGID]
     rows = []
-    for c in sorted(runs.loc[runs["skeleton"] == DEFORMABLE, "c_s_m_s"].unique()):
-        d = runs[(runs["skeleton"] == DEFORMABLE) & (runs["c_s_m_s"] == c)]
-        cost = cost_ratio(runs, c)
+    for c in sorted(run_table.loc[run_table["skeleton"] == DEFORMABLE, "c_s_m_s"].unique()):
+        d = run_table[(run_table["skeleton"] == DEFORMABLE) & (run_table["c_s_m_s"] == c)]
+        cost = cost_ratio(run_table, c)
         for r in compaction_claims(d, rigid[[k in _cases(d) for k in
                                              zip(rigid["material"], rigid["depth_mm"])]]):
             rows.append({"claim": r["id"], "c_s_m_s": float(c),
@@ -206,39 +208,33 @@ def markdown(table: pd.DataFrame) -> str:
 def combine(case_csvs, default_c_s, out_table, out_runs, figure=None, note: str = ""):
     """Gather the per-material tables, evaluate the claims per stiffness, write the
     tables and the figure (each atomically)."""
-    from ..io import write_csv
-
-    runs = pd.concat([pd.read_csv(p) for p in case_csvs], ignore_index=True)
-    write_csv(runs, out_runs)
-    table = claims_table(runs, default_c_s)
+    run_table = pd.concat([pd.read_csv(p) for p in case_csvs], ignore_index=True)
+    write_csv(run_table, out_runs)
+    table = claims_table(run_table, default_c_s)
     write_csv(table, out_table)
     if figure:
+        # matplotlib only here: the rules import this module to build their specs
         from ..figures.compaction import compaction_figure
         from ..figures.style import save_figure
 
-        save_figure(compaction_figure(table, runs, note=note), figure)
+        save_figure(compaction_figure(table, run_table, note=note), figure)
     print(markdown(table))
     return table
 
 
 def task(name: str, inputs: dict, outputs: dict, spec: dict) -> None:
     """Entry point of the workflow's scripts (see workflow/scripts/study_model.py)."""
-    from ..io import write_csv
-
     if name == "material":
         write_csv(run_material(spec), outputs["csv"])
     elif name == "combine":
-        cases = inputs["cases"]
-        combine([cases] if isinstance(cases, str) else list(cases), spec["default_c_s"],
-                outputs["table"], outputs["runs"], outputs.get("png"), note=spec.get("note", ""))
+        combine(file_list(inputs["cases"]), spec["default_c_s"], outputs["table"],
+                outputs["runs"], outputs.get("png"), note=spec.get("note", ""))
     else:
         raise ValueError(f"unknown task {name!r} of the compaction study")
 
 
 def combine_spec(cfg: dict) -> dict:
     """What the combine step needs of a variant config: the default stiffness."""
-    from ..scene import DEFAULT_SKELETON_WAVE_SPEED
-
     model = cfg["scene"].get("model", {})
     return {"default_c_s": float(model.get("skeleton_wave_speed", DEFAULT_SKELETON_WAVE_SPEED))}
 

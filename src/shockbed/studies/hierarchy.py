@@ -1,4 +1,4 @@
-"""The model hierarchy: how far each cheaper model is from the full one, per figure, and at what cost.
+"""The model hierarchy: how far each cheaper model is from the full one, per figure, at what cost.
 
 Levels (``model_studies.levels`` of the config, each a set of scene overrides):
 ``full`` (Ergun drag, Colburn heat exchange, solid temperature: the paper's
@@ -39,15 +39,19 @@ the figure rules read.
 
 from __future__ import annotations
 
-import json
 import math
 import time
 
 import numpy as np
 import pandas as pd
 
-from ..runs import (DEFORMABLE, FIGURE_NUMBERS, at_level, beyond_overrides, figure_inputs, run_targets, scene_for,
-                    sweep_targets)
+from ..io import write_csv
+from ..metrics import linear_section, reflection_metrics
+from ..runs import (DEFORMABLE, FIGURE_NUMBERS, at_level, beyond_overrides, figure_inputs,
+                    run_targets, scene_for, sweep_targets)
+from ..scene import Scene
+from ..simulate import simulate
+from .rule_files import file_list
 
 REFERENCE = "full"
 PROBES = ("G", "T1", "T2", "T3", "T4")
@@ -119,7 +123,8 @@ def check(cfg: dict) -> None:
         level_scene(cfg, ms["materials"][0], ms["depths_mm"][0], level)
     extra = set(ms["alternative_depths_mm"]) - set(ms["depths_mm"])
     if extra:
-        raise ValueError(f"model_studies.alternative_depths_mm {sorted(extra)} are not study depths")
+        raise ValueError(f"model_studies.alternative_depths_mm {sorted(extra)} are not study "
+                         "depths")
 
 
 def levels_for(cfg: dict, material: str) -> list[str]:
@@ -165,8 +170,6 @@ def level_scene(cfg: dict, material: str, depth_mm: float, level: str) -> dict:
 # ------------------------------------------------------------------ comparison
 def scalar_observables(ds) -> dict:
     """C_R, C_E, slope (Pa/s) and origin (s) of the linear part of T4, of one run."""
-    from ..metrics import linear_section, reflection_metrics
-
     refl = reflection_metrics(ds) if "G" in [str(p) for p in ds.probe.values] else {}
     lin = linear_section(ds, "T4")
     return {"C_R": float(refl.get("C_R", math.nan)), "C_E": float(refl.get("C_E", math.nan)),
@@ -234,9 +237,6 @@ def run_material(spec: dict, progress=print) -> pd.DataFrame:
         One row per (level, depth): cost (wall_s of the compiled loop, total_s of the
         call), the observables and their differences (``d_*``) from the full model.
     """
-    from ..scene import Scene
-    from ..simulate import simulate
-
     rows = []
     for depth in spec["depths_mm"]:
         ref = None
@@ -457,7 +457,9 @@ def violations(study: pd.DataFrame, choice: pd.DataFrame, cfg: dict) -> list[str
 
 
 def _non_euler(cfg: dict) -> set:
-    return {lv for lv, ov in all_levels(cfg).items() if ov.get("model.equations", "euler") != "euler"}
+    """The studied models that do not solve the Euler equations (they draw no field)."""
+    return {lv for lv, ov in all_levels(cfg).items()
+            if ov.get("model.equations", "euler") != "euler"}
 
 
 def read_choice(path) -> dict:
@@ -511,8 +513,6 @@ def summary(study: pd.DataFrame, cfg: dict) -> pd.DataFrame:
 def combine(case_csvs, cfg: dict, out_study, out_choice, out_summary=None, figure=None,
             note: str = "") -> pd.DataFrame:
     """Gather the per-material study tables, choose the levels, write tables and figure."""
-    from ..io import write_csv
-
     study = pd.concat([pd.read_csv(p) for p in case_csvs], ignore_index=True)
     write_csv(study, out_study)
     choice = choose(study, cfg)
@@ -524,6 +524,7 @@ def combine(case_csvs, cfg: dict, out_study, out_choice, out_summary=None, figur
     if out_summary:
         write_csv(summ, out_summary)
     if figure:
+        # matplotlib only here: the rules import this module to build their specs
         from ..figures.model_studies import hierarchy_figure
         from ..figures.style import save_figure
 
@@ -535,20 +536,13 @@ def combine(case_csvs, cfg: dict, out_study, out_choice, out_summary=None, figur
 
 def task(name: str, inputs: dict, outputs: dict, spec: dict) -> None:
     """Entry point of the workflow's scripts (see workflow/scripts/study_model.py)."""
-    from ..io import write_csv
-
     if name == "material":
         write_csv(run_material(spec), outputs["csv"])
     elif name == "combine":
-        combine(_paths(inputs["cases"]), spec["cfg"], outputs["study"], outputs["choice"],
+        combine(file_list(inputs["cases"]), spec["cfg"], outputs["study"], outputs["choice"],
                 outputs.get("summary"), outputs.get("png"), note=spec.get("note", ""))
     else:
         raise ValueError(f"unknown task {name!r} of the hierarchy study")
-
-
-def spec_json(spec: dict) -> str:
-    """Canonical JSON of a spec (params of a rule)."""
-    return json.dumps(spec, sort_keys=True)
 
 
 # ------------------------------------------------------------------ the run sets
@@ -628,8 +622,3 @@ def targets(cfg: dict, root: str) -> list[str]:
     return [f"{root}/studies/model_hierarchy.csv", f"{root}/studies/model_choice.csv",
             f"{root}/studies/model_hierarchy_summary.csv",
             f"{root}/figures/model_hierarchy.png", f"{root}/figures/model_hierarchy.pdf"]
-
-
-def _paths(value) -> list:
-    """A named input as a list of paths (a single file comes as a string)."""
-    return [value] if isinstance(value, str) else list(value)

@@ -33,13 +33,19 @@ import numpy as np
 import pandas as pd
 import xarray as xr
 
+from .. import gas
+from ..constants import DEEP_DEPTH_MM, FIG03_DEPTH_MM, TEST_TIME_S
+from ..io import write_csv, write_netcdf
+from ..metrics import reflection_metrics
 from ..runs import scene_for
+from ..scene import Scene
+from ..simulate import simulate
+from .rule_files import file_list
 
 #: claim -> (probes, depth of its runs, window start: "t_R" at G or "0")
-CLAIM_WINDOWS = {"R2": (("G",), 37.0, "t_R"), "R3": (("G",), 138.0, "t_R"),
-                 "S2": (("T3", "T4"), 138.0, "0")}
-TEST_TIME_S = 3e-3
-PAPER_TEST_TIME_S = 3e-3   # "about 3 ms"
+CLAIM_WINDOWS = {"R2": (("G",), float(FIG03_DEPTH_MM), "t_R"),
+                 "R3": (("G",), float(DEEP_DEPTH_MM), "t_R"),
+                 "S2": (("T3", "T4"), float(DEEP_DEPTH_MM), "0")}
 
 
 def ideal_end_of_test_time(ms: float, depth_m: float, x_probe_m: float, channel_m: float = 1.5,
@@ -53,8 +59,6 @@ def ideal_end_of_test_time(ms: float, depth_m: float, x_probe_m: float, channel_
     An estimate: the layer's weaker reflection and the interaction's own wave speeds
     are left out.
     """
-    from .. import gas
-
     w = ms * float(gas.sound_speed(T1))
     s2 = gas.normal_shock(ms, p1, T1)
     s5, w_r, _ = gas.reflected_shock(ms, p1, T1)
@@ -103,7 +107,8 @@ def check(cfg: dict) -> None:
         scenes(cfg, m, d)
 
 
-def departure(t, short, tube, threshold: float, sustain_s: float, start: float = -math.inf) -> float:
+def departure(t, short, tube, threshold: float, sustain_s: float,
+              start: float = -math.inf) -> float:
     """First time >= ``start`` from which |tube/short - 1| > threshold for ``sustain_s``.
 
     Returns NaN if the traces never part.
@@ -128,10 +133,6 @@ def spec_case(cfg: dict, material: str, depth) -> dict:
 
 def run_case(spec: dict, out_nc, progress=print) -> xr.Dataset:
     """Run the short scene and the full tube of one case; write both traces and the result."""
-    from ..metrics import reflection_metrics
-    from ..scene import Scene
-    from ..simulate import simulate
-
     short = simulate(Scene.from_dict(spec["scenes"]["short"]))
     tube = simulate(Scene.from_dict(spec["scenes"]["tube"]))
     t = short.time.values
@@ -159,18 +160,11 @@ def run_case(spec: dict, out_nc, progress=print) -> xr.Dataset:
         "cells_short": int(short.attrs["cells"]), "cells_tube": int(tube.attrs["cells"]),
         "dx": float(short.attrs["dx"]),
     })
-    _write(out, out_nc)
+    write_netcdf(out, out_nc)
     if progress:
         progress(f"{spec['material']} L={spec['depth_mm']}: t_R {t_r * 1e3:.3f} ms, departure "
                  + ", ".join(f"{p} {out.attrs[f'departure_{p}_s'] * 1e3:.3f} ms" for p in probes))
     return out
-
-
-def _write(ds: xr.Dataset, path) -> None:
-    from ..io import atomic_output
-
-    with atomic_output(path) as tmp:
-        ds.to_netcdf(tmp)
 
 
 def case_table(datasets) -> pd.DataFrame:
@@ -231,14 +225,13 @@ def claim_windows(table: pd.DataFrame, window: float = TEST_TIME_S) -> pd.DataFr
 
 def combine(case_files, out_csv, out_claims, figure=None, note: str = "") -> pd.DataFrame:
     """Tables (cases, claim windows) and the figure of the study."""
-    from ..io import write_csv
-
     dss = [xr.load_dataset(p) for p in case_files]
     table = case_table(dss)
     write_csv(table, out_csv)
     windows = claim_windows(table)
     write_csv(windows, out_claims)
     if figure:
+        # matplotlib only here: the rules import this module to build their specs
         from ..figures.model_studies import shock_tube_figure
         from ..figures.style import save_figure
 
@@ -253,15 +246,15 @@ def task(name: str, inputs: dict, outputs: dict, spec: dict) -> None:
     if name == "case":
         run_case(spec, outputs["nc"])
     elif name == "combine":
-        cases = inputs["cases"]
-        combine([cases] if isinstance(cases, str) else list(cases), outputs["csv"],
-                outputs["claims"], outputs.get("png"), note=spec.get("note", ""))
+        combine(file_list(inputs["cases"]), outputs["csv"], outputs["claims"], outputs.get("png"),
+                note=spec.get("note", ""))
     else:
         raise ValueError(f"unknown task {name!r} of the shock-tube study")
 
 
 # ------------------------------------------------------------------ workflow paths
 def case_path(root: str, material: str, depth) -> str:
+    """The file of one case (rule shock_tube_case): both traces and the departures."""
     return f"{root}/studies/shock_tube/{case_tag(material, depth)}.nc"
 
 

@@ -60,6 +60,7 @@ from ..models import euler
 from ..numerics import sources
 from ..scene import Numerics, Scene, canonical_json
 from ..simulate import simulate
+from .rule_files import file_list, one_file
 from .work_precision import STUDY_NOTE
 
 PARTS = ("cfl", "sources", "interface", "mach")
@@ -562,11 +563,10 @@ def task(name: str, inputs: dict, outputs: dict, spec: dict):
     spec : dict
         :func:`spec_part` or :func:`spec_combine`.
     """
-    def one(x):
-        return x[0] if isinstance(x, (list, tuple)) else x
     if name == "combine":
-        return combine(list(inputs["parts"]), spec, one(outputs["csv"]), one(outputs["png"]))
-    return run_part(name, spec, one(outputs["csv"]))
+        return combine(file_list(inputs["parts"]), spec, one_file(outputs["csv"]),
+                       one_file(outputs["png"]))
+    return run_part(name, spec, one_file(outputs["csv"]))
 
 
 #: canonical JSON of a spec, the ``params`` text that makes reruns exact (the rules of

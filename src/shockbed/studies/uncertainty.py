@@ -27,7 +27,13 @@ import numpy as np
 import pandas as pd
 import xarray as xr
 
+from ..io import write_csv, write_netcdf
+from ..materials import get_material
 from ..runs import scene_for
+from ..scene import Scene
+from ..simulate import simulate
+from .hierarchy import scalar_observables
+from .rule_files import file_list
 
 METRICS = ("C_R", "C_E", "slope", "origin")
 #: how a delta is expressed: slope relative, the others absolute
@@ -51,8 +57,6 @@ def perturbations(cfg: dict, material: str) -> list[tuple[str, float, dict]]:
     ``value`` is the input's value in the run (B, eps, d in mm, p1 in Pa, T1 in K,
     the probe shift in mm).
     """
-    from ..materials import get_material
-
     uc = study_config(cfg)
     inp = uc["inputs"]
     m = get_material(material)
@@ -111,11 +115,6 @@ def spec_material(cfg: dict, material: str) -> dict:
 
 def run_material(spec: dict, out_csv, out_nc, progress=print) -> pd.DataFrame:
     """Run the OAT set of one material; write the metrics table and the trace deltas."""
-    from ..io import write_csv
-    from ..scene import Scene
-    from ..simulate import simulate
-    from .hierarchy import scalar_observables
-
     rows, traces = [], {}
     for run in spec["runs"]:
         ds = simulate(Scene.from_dict(run["scene"]))
@@ -132,7 +131,7 @@ def run_material(spec: dict, out_csv, out_nc, progress=print) -> pd.DataFrame:
                      + ", ".join(f"{k} {row[k]:.4g}" for k in METRICS))
     table = pd.DataFrame(rows)
     write_csv(table, out_csv)
-    _write(trace_bands(traces, spec), out_nc)
+    write_netcdf(trace_bands(traces, spec), out_nc)
     return table
 
 
@@ -163,13 +162,6 @@ def trace_bands(traces: dict, spec: dict) -> xr.Dataset:
             out[f"lower_{key}"] = (f"t_{key}", -np.sqrt(np.sum(np.square(downs), axis=0)))
             out[f"upper_{key}"] = (f"t_{key}", np.sqrt(np.sum(np.square(ups), axis=0)))
     return out
-
-
-def _write(ds: xr.Dataset, path) -> None:
-    from ..io import atomic_output
-
-    with atomic_output(path) as tmp:
-        ds.to_netcdf(tmp)
 
 
 def deltas(table: pd.DataFrame) -> pd.DataFrame:
@@ -252,14 +244,13 @@ def sensitivity_table(table: pd.DataFrame) -> pd.DataFrame:
 
 def combine(case_csvs, out_bands, out_sensitivity, figure=None, note: str = ""):
     """Gather the per-material tables: the bands, the sensitivity ranking and its figure."""
-    from ..io import write_csv
-
     table = pd.concat([pd.read_csv(p) for p in case_csvs], ignore_index=True)
     b = bands(table)
     write_csv(b, out_bands)
     s = sensitivity_table(table)
     write_csv(s, out_sensitivity)
     if figure:
+        # matplotlib only here: the rules import this module to build their specs
         from ..figures.model_studies import sensitivity_figure
         from ..figures.style import save_figure
 
@@ -277,8 +268,8 @@ def task(name: str, inputs: dict, outputs: dict, spec: dict) -> None:
     if name == "material":
         run_material(spec, outputs["csv"], outputs["nc"])
     elif name == "combine":
-        combine(_paths(inputs["cases"]), outputs["bands"], outputs["sensitivity"], outputs.get("png"),
-                note=spec.get("note", ""))
+        combine(file_list(inputs["cases"]), outputs["bands"], outputs["sensitivity"],
+                outputs.get("png"), note=spec.get("note", ""))
     else:
         raise ValueError(f"unknown task {name!r} of the uncertainty study")
 
@@ -288,10 +279,13 @@ BAND_FIGURES = (3, 5, 9, 10, 11, 12, 13)
 
 
 def bands_path(root: str) -> str:
+    """The bands table (:func:`bands`): an input of the figures of :data:`BAND_FIGURES`."""
     return f"{root}/studies/uncertainty_bands.csv"
 
 
 def material_paths(root: str, material: str) -> dict:
+    """The outputs of one material's runs (rule uncertainty_material): its metrics table
+    and its trace bands (:func:`trace_bands`)."""
     return {"csv": f"{root}/studies/uncertainty/{material}.csv",
             "nc": f"{root}/studies/uncertainty/{material}_traces.nc"}
 
@@ -311,8 +305,3 @@ def targets(cfg: dict, root: str) -> list[str]:
     """Outputs of the uncertainty study of a variant."""
     return [bands_path(root), f"{root}/studies/sensitivity.csv",
             f"{root}/figures/sensitivity.png", f"{root}/figures/sensitivity.pdf"]
-
-
-def _paths(value) -> list:
-    """A named input as a list of paths (a single file comes as a string)."""
-    return [value] if isinstance(value, str) else list(value)

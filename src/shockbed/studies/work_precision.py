@@ -58,6 +58,7 @@ from ..models import SimulationError
 from ..runs import scene_for
 from ..scene import CFL_LIMITS, Numerics, Scene, canonical_json
 from ..simulate import simulate
+from .rule_files import file_list, one_file
 from .work_precision_summary import (METRIC_QUANTITIES, REFERENCE, SCENE_QUANTITIES, SOD_QUANTITY,
                                      TRACE_QUANTITIES, finish_table, summary_markdown)
 
@@ -564,8 +565,9 @@ def combine(part_csvs, column_json, info: dict, out_csv, out_png, out_md):
 
 # =========================================================== files
 def _write_csv(rows, path) -> Path:
-    return write_csv(rows if isinstance(rows, pd.DataFrame) else pd.DataFrame(rows, columns=COLUMNS),
-                     path)
+    """Rows (a DataFrame, or dicts of :data:`COLUMNS`) to a CSV, atomically."""
+    table = rows if isinstance(rows, pd.DataFrame) else pd.DataFrame(rows, columns=COLUMNS)
+    return write_csv(table, path)
 
 
 def _write_text(text, path) -> Path:
@@ -723,17 +725,16 @@ def task(name: str, inputs: dict, outputs: dict, spec: dict):
     spec : dict
         The rule's ``params.spec`` (one of the ``spec_*`` functions).
     """
-    def one(x):
-        return x[0] if isinstance(x, (list, tuple)) else x
     if name == "reference":
-        return run_reference(spec, one(outputs["nc"]))
+        return run_reference(spec, one_file(outputs["nc"]))
     if name == "case":
         if spec["case"] == "sod":
-            return run_sod(spec, one(outputs["csv"]))
-        return run_case(spec, one(inputs["reference"]), one(outputs["csv"]))
+            return run_sod(spec, one_file(outputs["csv"]))
+        return run_case(spec, one_file(inputs["reference"]), one_file(outputs["csv"]))
     if name == "column":
-        return column_check(spec, one(outputs["json"]))
+        return column_check(spec, one_file(outputs["json"]))
     if name == "combine":
-        return combine(list(inputs["cases"]), one(inputs["column"]), spec, one(outputs["csv"]),
-                       one(outputs["png"]), one(outputs["md"]))
+        return combine(file_list(inputs["cases"]), one_file(inputs["column"]), spec,
+                       one_file(outputs["csv"]), one_file(outputs["png"]),
+                       one_file(outputs["md"]))
     raise ValueError(f"unknown work_precision task {name!r}")
