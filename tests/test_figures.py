@@ -433,7 +433,7 @@ def test_band_legend_entries_look_like_their_bands(runs_ds):
     bands = pd.DataFrame({"material": ["N4"], "depth_mm": [37.0], "lower_origin": [-1e-5],
                           "upper_origin": [1e-5], "lower_slope": [-0.05], "upper_slope": [0.05]})
     fig = F.fig12(runs)
-    assert add_bands(fig, 12, bands=bands, runs=runs) == 2
+    assert add_bands(fig, 12, bands=bands, metrics_table=runs) == 2
     for ax in fig.axes:     # drawn as a vertical bar of the band's colour, not a patch
         leg = ax.get_legend()
         labels = [t.get_text() for t in leg.get_texts()]
@@ -453,3 +453,31 @@ def test_fig09_to_fig13_texts_never_overlap(name, material, runs):
                           for d in (10.0, 15.0, 30.0)])
     fig = getattr(F, name)(pd.concat([rows, extra], ignore_index=True), note="a note")
     assert _overlapping_texts(fig) == []
+
+
+def test_band_entry_keeps_the_legend_place_and_columns():
+    """A legend that gains the band entry keeps its corner, its anchor and its columns."""
+    from matplotlib.patches import Patch
+
+    from shockbed.figures import model_studies
+    from shockbed.figures.style import legend, legend_place, new_figure
+
+    fig, axes = new_figure(3.5, 2.5)
+    ax = axes[0, 0]
+    for k in range(3):
+        ax.plot([0, 1], [k, k + 1], label=f"line {k}")
+    ax.fill_between([0, 1], [0, 1], [1, 2], alpha=0.25, gid="band|x|T4")
+    old = legend(ax, loc="lower right", ncols=2, fontsize=6)
+    fig.canvas.draw()
+    corner = ax.transAxes.inverted().transform(old.get_window_extent().p1)[0]
+    model_studies._legend_entry(fig, "input uncertainty")
+    new = ax.get_legend()
+    assert new is not old and legend_place(new) == ("lower right", 2)
+    assert [t.get_text() for t in new.get_texts()][-1] == "input uncertainty"
+    assert isinstance(new.legend_handles[-1], Patch)
+    fig.canvas.draw()
+    assert ax.transAxes.inverted().transform(new.get_window_extent().p1)[0] == \
+        pytest.approx(corner, abs=1e-3)        # the right edge stays put
+    ax.legend(loc="upper left")                # not drawn by style.legend: place unknown
+    with pytest.raises(KeyError, match="style.legend"):
+        model_studies._legend_entry(fig, "input uncertainty")

@@ -271,7 +271,7 @@ def test_bands_still_find_the_rigid_curves(runs_ds, dfm_ds, runs, dfm_table):
                           "upper_origin": [1e-5], "lower_slope": [-0.05],
                           "upper_slope": [0.05]})
     fig = F.fig12(runs, deformable=dfm_table)
-    assert model_studies.add_bands(fig, 12, bands=bands, runs=runs) == 2
+    assert model_studies.add_bands(fig, 12, bands=bands, metrics_table=runs) == 2
     assert any("input uncertainty" in t for t in legend_texts(fig))
 
 

@@ -87,7 +87,7 @@ def test_bands_are_drawn_on_figures_9_to_13():
                          "slope_Pa_s": [4e8, 1.7e8, 5e7], "linear_found": [True] * 3})
     bands = u.bands(_table())
     fig = fig12(runs)
-    assert add_bands(fig, 12, bands=bands, runs=runs) == 2       # origin and rate at 37 mm
+    assert add_bands(fig, 12, bands=bands, metrics_table=runs) == 2       # origin and rate at 37 mm
     gids = {c.get_gid() for ax in fig.axes for c in ax.collections}
     assert {"band|N4|slope|37", "band|N4|origin|37"} <= gids
     bars = next(c for ax in fig.axes for c in ax.collections if c.get_gid() == "band|N4|slope|37")

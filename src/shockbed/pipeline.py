@@ -288,7 +288,8 @@ def make_figure(number: int, inputs: dict, out_png, note: str = "", digitised_di
         bands_file = inputs["bands"]
         bands = pd.read_csv(bands_file[0] if isinstance(bands_file, (list, tuple)) else bands_file)
         traces = [xr.load_dataset(p) for p in inputs.get("trace_bands", []) or []]
-        n = add_bands(fig, number, bands=bands, trace_bands=traces, runs=table, runs_ds=runs_ds)
+        n = add_bands(fig, number, bands=bands, trace_bands=traces, metrics_table=table,
+                      runs_ds=runs_ds)
         print(f"figure {number}: {n} uncertainty bands")
     written = save_figure(fig, out_png)
     print(f"figure {number} -> {', '.join(map(str, written))}")

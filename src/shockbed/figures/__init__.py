@@ -14,9 +14,13 @@ or ``field_deformable`` (figure 6). Every deformable curve is labelled "beyond t
 with the assumed stiffness its run file records (``skeleton_wave_speed_m_s``); without
 those inputs a figure draws the paper's model alone.
 
-Modules: :mod:`.style` (style, palette, :func:`save_figure`), :mod:`.ahead` (figures
-2-3, gas ahead of the layer), :mod:`.inside` (figures 4-6, gas inside the layer),
-:mod:`.endwall` (figures 7-13, end-wall pressure).
+Modules: :mod:`.style` (style, palette, legends, :func:`save_figure`), :mod:`._common`
+(reading runs, metrics rows and digitised data), :mod:`.ahead` (figures 2-3, gas ahead of
+the layer), :mod:`.inside` (figures 4-6, gas inside the layer), :mod:`.endwall` (figures
+7-13, end-wall pressure); beside the paper's figures, :mod:`.model_studies` (the model
+studies' figures and the uncertainty bands drawn onto figures 3, 5 and 9-13),
+:mod:`.studies` (the numerical studies), :mod:`.compaction` (the compaction study) and
+:mod:`.experiment` (one's own measured traces over the computed ones).
 """
 
 from .ahead import fig02, fig03

@@ -12,11 +12,11 @@ import warnings
 import numpy as np
 from matplotlib.lines import Line2D
 
+from ..constants import PA_PER_BAR
 from .style import BEYOND_PAPER, MEASURED_LABEL, MEASURED_STYLE, PAPER_MODEL
 
 MATERIAL_IDS = ("N1", "N2", "N3", "N4", "N5")
 DEPTH_TOL_MM = 0.5  # layer depths are quoted to +-1 mm; 0.5 keeps neighbours apart
-PA_PER_BAR = 1.0e5
 
 
 def gid(*parts) -> str:
@@ -105,11 +105,12 @@ def probe_x_mm(ds, probe: str) -> float:
     return float(ds["x_probe"].sel(probe=probe).values) * 1e3
 
 
-def runs_row(runs, material: str, depth_mm: float, tol_mm: float = DEPTH_TOL_MM):
-    """The metrics row (a pandas Series) nearest to ``(material, depth_mm)``, or None."""
-    if runs is None or len(runs) == 0:
+def metrics_row(metrics_table, material: str, depth_mm: float, tol_mm: float = DEPTH_TOL_MM):
+    """The row of a metrics table (a pandas Series) nearest to ``(material, depth_mm)``, or
+    None."""
+    if metrics_table is None or len(metrics_table) == 0:
         return None
-    sel = runs[runs["material"].astype(str) == str(material)]
+    sel = metrics_table[metrics_table["material"].astype(str) == str(material)]
     if len(sel) == 0:
         return None
     err = (sel["depth_mm"].astype(float) - float(depth_mm)).abs()

@@ -5,11 +5,13 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import pandas as pd
 from matplotlib.lines import Line2D
 
-from ._common import PA_PER_BAR, DigitisedOverlay, get_run, gid, overpressure_bar
+from ..constants import FIG03_DEPTH_MM, PA_PER_BAR
+from ._common import DigitisedOverlay, get_run, gid, overpressure_bar
 from .style import (BAND_COLOR, DOUBLE_COLUMN_IN, OVERPRESSURE_LABEL, SINGLE_COLUMN_IN,
-                    TEXT_FACT_COLOR, TIME_LABEL, add_note, material_color, new_figure,
+                    TEXT_FACT_COLOR, TIME_LABEL, add_note, legend, material_color, new_figure,
                     styled)
 
 FIG02_CASES = (("N2", 22), ("N2", 84), ("N4", 22), ("N4", 84))
@@ -76,13 +78,13 @@ def fig02(runs_ds: dict, cases=FIG02_CASES, *, probe: str = "G", note: str = "",
 
 
 @styled
-def fig03(runs, sweep=None, *, depth_mm: float = 37.0, depth_tol_mm: float = 2.0,
-          note: str = "", digitised=None):
+def fig03(metrics_table, sweep=None, *, depth_mm: float = float(FIG03_DEPTH_MM),
+          depth_tol_mm: float = 2.0, note: str = "", digitised=None):
     """Figure 3: reflection coefficients C_R and C_E against the permeability f.
 
     Parameters
     ----------
-    runs : pandas.DataFrame
+    metrics_table : pandas.DataFrame
         Metrics rows (columns material, depth_mm, f_mm2, C_R, C_E); the rows within
         ``depth_tol_mm`` of ``depth_mm`` are drawn, the nearest one per material.
     sweep : pandas.DataFrame, optional
@@ -116,7 +118,7 @@ def fig03(runs, sweep=None, *, depth_mm: float = 37.0, depth_tol_mm: float = 2.0
             ax.plot(s["f_mm2"].to_numpy(float), s["C_E"].to_numpy(float), color="black",
                     ls="--", lw=0.8, label="computed: $C_E(f)$, sweep", gid="sweep|C_E")
             ys += list(s["C_E"].to_numpy(float))
-    rows = _rows_at_depth(runs, depth_mm, depth_tol_mm)
+    rows = _rows_at_depth(metrics_table, depth_mm, depth_tol_mm)
     f_max = float(rows["f_mm2"].astype(float).max()) if len(rows) else np.nan
     for _, row in rows.iterrows():
         mat, f = str(row["material"]), float(row["f_mm2"])
@@ -145,25 +147,24 @@ def fig03(runs, sweep=None, *, depth_mm: float = 37.0, depth_tol_mm: float = 2.0
     ax.set_ylabel("coefficient $C_R$, $C_E$ (–)")
     finite = [y for y in ys if np.isfinite(y)]
     ax.set_ylim(min(0.0, min(finite) - 0.05), max(1.12, max(finite) + 0.05))
-    ax.legend(handles=handles, loc="lower left", fontsize=6)
+    legend(ax, handles, loc="lower left", fontsize=6)
     ov.warn_unused()
     add_note(fig, note)
     return fig
 
 
-def _rows_at_depth(runs, depth_mm: float, tol_mm: float):
+def _rows_at_depth(metrics_table, depth_mm: float, tol_mm: float):
     """The row nearest ``depth_mm`` (within ``tol_mm``) of each material."""
-    if runs is None or len(runs) == 0:
-        return runs.iloc[0:0] if runs is not None else _empty()
-    err = (runs["depth_mm"].astype(float) - depth_mm).abs()
-    near = runs.assign(_err=err)[err <= tol_mm]
+    if metrics_table is None or len(metrics_table) == 0:
+        return metrics_table.iloc[0:0] if metrics_table is not None else _empty()
+    err = (metrics_table["depth_mm"].astype(float) - depth_mm).abs()
+    near = metrics_table.assign(_err=err)[err <= tol_mm]
     idx = near.groupby(near["material"].astype(str))["_err"].idxmin()
     return near.loc[idx.values].drop(columns="_err").sort_values("material")
 
 
 def _empty():
-    import pandas as pd
-
+    """A metrics table with no rows (figure 3 without runs)."""
     return pd.DataFrame(columns=["material", "depth_mm", "f_mm2", "C_R", "C_E"])
 
 

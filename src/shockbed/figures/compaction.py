@@ -13,7 +13,7 @@ import math
 import numpy as np
 from matplotlib.patches import Rectangle
 
-from ._common import PA_PER_BAR
+from ..constants import DEEP_DEPTH_MM, PA_PER_BAR
 from .style import DOUBLE_COLUMN_IN, add_note, material_color, new_figure, styled
 
 OUTCOME_STYLE = {          # outcome -> (face colour, cell text)
@@ -22,13 +22,12 @@ OUTCOME_STYLE = {          # outcome -> (face colour, cell text)
     "not evaluated (missing input)": ("#BBBBBB", "n/a"),
     "not testable with this model": ("#BBBBBB", "n/t"),
 }
-DEEP_MM = 138.0
 
 
-def _per_material(runs, column, depth=None, reduce="first"):
-    """{material: (c_s array, values)} of the deformable rows (at ``depth`` or reduced
-    over depths with ``reduce`` = "max")."""
-    d = runs[runs["skeleton"] == "deformable"]
+def _per_material(run_table, column, depth=None, reduce="first"):
+    """{material: (c_s array, values)} of the deformable rows of ``run_table`` (at
+    ``depth`` or reduced over depths with ``reduce`` = "max")."""
+    d = run_table[run_table["skeleton"] == "deformable"]
     if depth is not None:
         d = d[np.abs(d["depth_mm"].astype(float) - depth) <= 2.0]
     out = {}
@@ -48,7 +47,7 @@ def _log_x(ax, speeds):
 
 
 @styled
-def compaction_figure(table, runs, *, note: str = ""):
+def compaction_figure(table, run_table, *, note: str = ""):
     """Claims against the skeleton stiffness, the numbers behind them, and the cost.
 
     Parameters
@@ -56,7 +55,7 @@ def compaction_figure(table, runs, *, note: str = ""):
     table : pandas.DataFrame
         :func:`shockbed.studies.compaction.claims_table` (claim, c_s_m_s, default,
         outcome, cost_ratio, l_star_mm_<material>).
-    runs : pandas.DataFrame
+    run_table : pandas.DataFrame
         The study's per-run rows (skeleton, c_s_m_s, material, depth_mm, the
         run_metrics columns, wall_s).
     note : str
@@ -65,7 +64,7 @@ def compaction_figure(table, runs, *, note: str = ""):
     fig, axes = new_figure(DOUBLE_COLUMN_IN, 5.6, 2, 3)
     speeds = sorted(float(c) for c in table["c_s_m_s"].unique())
     default = {float(c) for c in table.loc[table["default"].astype(bool), "c_s_m_s"]}
-    materials = sorted(runs["material"].unique())
+    materials = sorted(run_table["material"].unique())
 
     # (a) outcome of each claim at each stiffness
     ax = axes[0, 0]
@@ -89,7 +88,7 @@ def compaction_figure(table, runs, *, note: str = ""):
 
     # (b) C1: compaction-front delay at the end-wall, 138 mm
     ax = axes[0, 1]
-    for mat, (c, v) in _per_material(runs, "compaction_delay_s", DEEP_MM).items():
+    for mat, (c, v) in _per_material(run_table, "compaction_delay_s", float(DEEP_DEPTH_MM)).items():
         ax.plot(c, v * 1e3, "o-", color=material_color(mat), label=mat,
                 lw=1.6 if mat in ("N2", "N4") else 0.8, ms=3)
     ax.axhline(0.1, color="k", ls=":", lw=0.8)
@@ -101,9 +100,9 @@ def compaction_figure(table, runs, *, note: str = ""):
 
     # (c) T5 maximum (0-3 ms) at 138 mm, against the rigid-wall P5
     ax = axes[0, 2]
-    for mat, (c, v) in _per_material(runs, "T5_max_Pa", DEEP_MM).items():
+    for mat, (c, v) in _per_material(run_table, "T5_max_Pa", float(DEEP_DEPTH_MM)).items():
         ax.plot(c, v / PA_PER_BAR, "o-", color=material_color(mat), label=mat, ms=3, lw=1)
-    p5 = float(runs["p5"].iloc[0]) if "p5" in runs and len(runs) else math.nan
+    p5 = float(run_table["p5"].iloc[0]) if "p5" in run_table and len(run_table) else math.nan
     ax.axhline(p5 / PA_PER_BAR, color="k", ls=":", lw=0.8)
     ax.text(speeds[0], p5 / PA_PER_BAR, " P5", va="bottom", fontsize=6)
     ax.set_ylabel("first maximum of T5 (bar)")
@@ -112,10 +111,10 @@ def compaction_figure(table, runs, *, note: str = ""):
 
     # (d) X1: max T4/T3 over the depths with T3 in the layer
     ax = axes[1, 0]
-    for mat, (c, v) in _per_material(runs, "T4_T3_ratio_max", reduce="max").items():
+    for mat, (c, v) in _per_material(run_table, "T4_T3_ratio_max", reduce="max").items():
         ax.plot(c, v, "o-", color=material_color(mat), label=mat, ms=3,
                 lw=1.6 if mat in ("N2", "N4") else 0.8)
-        rig = runs[(runs["skeleton"] == "rigid") & (runs["material"] == mat)]
+        rig = run_table[(run_table["skeleton"] == "rigid") & (run_table["material"] == mat)]
         if len(rig):
             ax.axhline(float(rig["T4_T3_ratio_max"].max()), color=material_color(mat), ls="--",
                        lw=0.6)
@@ -126,7 +125,7 @@ def compaction_figure(table, runs, *, note: str = ""):
 
     # (e) C3: L* per material (none: drawn at the top)
     ax = axes[1, 1]
-    depths = sorted(runs["depth_mm"].astype(float).unique())
+    depths = sorted(run_table["depth_mm"].astype(float).unique())
     top = depths[-1] + 20.0
     for mat in materials:
         col = f"l_star_mm_{mat}"
@@ -147,8 +146,9 @@ def compaction_figure(table, runs, *, note: str = ""):
     ax = axes[1, 2]
     cost = table.drop_duplicates("c_s_m_s").sort_values("c_s_m_s")
     ax.plot(cost["c_s_m_s"], cost["cost_ratio"], "ko-", ms=3, label="all cases")
-    rig = runs[runs["skeleton"] == "rigid"].groupby("material")["wall_s"].sum()
-    d = runs[runs["skeleton"] == "deformable"].groupby(["material", "c_s_m_s"])["wall_s"].sum()
+    rig = run_table[run_table["skeleton"] == "rigid"].groupby("material")["wall_s"].sum()
+    d = run_table[run_table["skeleton"] == "deformable"].groupby(
+        ["material", "c_s_m_s"])["wall_s"].sum()
     for mat in materials:
         if mat in rig and rig[mat] > 0:
             g = d.loc[mat]

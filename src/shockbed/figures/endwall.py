@@ -3,13 +3,16 @@
 from __future__ import annotations
 
 import numpy as np
+from matplotlib.cm import ScalarMappable
+from matplotlib.colors import BoundaryNorm, ListedColormap
 from matplotlib.lines import Line2D
 
-from ._common import (MATERIAL_IDS, PA_PER_BAR, DigitisedOverlay, deformable_label, depths_of,
-                      find_run, get_run, gid, has_probe, linear_found, overpressure_bar,
-                      rigid_label, runs_row, skeleton_speed, tangent_line, text_fact)
+from ..constants import PA_PER_BAR
+from ._common import (MATERIAL_IDS, DigitisedOverlay, deformable_label, depths_of, find_run,
+                      get_run, gid, has_probe, linear_found, metrics_row, overpressure_bar,
+                      rigid_label, skeleton_speed, tangent_line, text_fact)
 from .style import (DEFORMABLE_STYLE, DOUBLE_COLUMN_IN, NOTE_COLOR, OVERPRESSURE_LABEL,
-                    PAPER_MODEL, SINGLE_COLUMN_IN, TIME_LABEL, add_note, legend_below,
+                    PAPER_MODEL, SINGLE_COLUMN_IN, TIME_LABEL, add_note, legend, legend_below,
                     material_color, new_figure, shades, styled)
 
 NEEDS_DIGITISED = "measured: needs digitised data"
@@ -18,7 +21,7 @@ ORIGIN_LABEL = "origin time (ms)"
 DEPTH_LABEL = "layer depth L (mm)"
 
 
-def t4_vs_depth(runs_ds: dict, runs, materials, *, depths=None, probe: str = "T4",
+def t4_vs_depth(runs_ds: dict, metrics_table, materials, *, depths=None, probe: str = "T4",
                 figure: int = 7, deformable: dict | None = None, note: str = "",
                 digitised=None, t_lim_ms=None):
     """End-wall traces at several depths, one panel per material, with the tangents.
@@ -27,7 +30,7 @@ def t4_vs_depth(runs_ds: dict, runs, materials, *, depths=None, probe: str = "T4
     ----------
     runs_ds : dict
         ``(material, depth_mm) -> xarray.Dataset``.
-    runs : pandas.DataFrame or None
+    metrics_table : pandas.DataFrame or None
         Metrics rows (material, depth_mm, origin_s, duration_s, slope_Pa_s,
         linear_found). The dashed tangent of each linear section starts at the trace
         value at ``origin_s`` and rises with ``slope_Pa_s`` over ``duration_s``.
@@ -84,7 +87,7 @@ def t4_vs_depth(runs_ds: dict, runs, materials, *, depths=None, probe: str = "T4
                         label=deformable_label(f"{probe}, L = {depth:g} mm", c_s),
                         gid=gid("deformable", mat, depth, probe))
                 speeds += [c_s] if c_s not in speeds else []
-            row = runs_row(runs, mat, depth)
+            row = metrics_row(metrics_table, mat, depth)
             if linear_found(row):
                 tx, ty = tangent_line(row, t, dp)
                 (tline,) = ax.plot(tx, ty, color="black", ls="--", lw=0.8,
@@ -127,9 +130,6 @@ def t4_vs_depth(runs_ds: dict, runs, materials, *, depths=None, probe: str = "T4
 
 def depth_colorbar(fig, ax, depths, colors, name: str = ""):
     """A discrete colour bar beside ``ax``: one cell and one tick label per depth."""
-    from matplotlib.cm import ScalarMappable
-    from matplotlib.colors import BoundaryNorm, ListedColormap
-
     n = len(depths)
     sm = ScalarMappable(norm=BoundaryNorm(np.arange(n + 1) - 0.5, n), cmap=ListedColormap(colors))
     cb = fig.colorbar(sm, ax=ax, ticks=np.arange(n), fraction=0.08, pad=0.02, aspect=30)
@@ -141,32 +141,32 @@ def depth_colorbar(fig, ax, depths, colors, name: str = ""):
 
 
 @styled
-def fig07(runs_ds: dict, runs, materials=("N1", "N2", "N3"), depths=None, *,
+def fig07(runs_ds: dict, metrics_table, materials=("N1", "N2", "N3"), depths=None, *,
           deformable: dict | None = None, note: str = "", digitised=None, t_lim_ms=None):
     """Figure 7: end-wall T4 for N1-N3 at several depths (see :func:`t4_vs_depth`)."""
-    return t4_vs_depth(runs_ds, runs, materials, depths=depths, figure=7,
+    return t4_vs_depth(runs_ds, metrics_table, materials, depths=depths, figure=7,
                        deformable=deformable, note=note, digitised=digitised,
                        t_lim_ms=t_lim_ms)
 
 
 @styled
-def fig08(runs_ds: dict, runs, materials=("N4", "N5"), depths=None, *,
+def fig08(runs_ds: dict, metrics_table, materials=("N4", "N5"), depths=None, *,
           deformable: dict | None = None, note: str = "", digitised=None, t_lim_ms=None):
     """Figure 8: end-wall T4 for N4 and N5 at several depths (see :func:`t4_vs_depth`)."""
-    return t4_vs_depth(runs_ds, runs, materials, depths=depths, figure=8,
+    return t4_vs_depth(runs_ds, metrics_table, materials, depths=depths, figure=8,
                        deformable=deformable, note=note, digitised=digitised,
                        t_lim_ms=t_lim_ms)
 
 
 @styled
-def linear_section_vs_depth(runs, material: str, *, figure: int | None = None,
+def linear_section_vs_depth(metrics_table, material: str, *, figure: int | None = None,
                             deformable=None, deformable_origin: bool = False,
                             note: str = "", digitised=None):
     """Figures 9-13: the linear part of T4 against the layer depth, for one material.
 
     Parameters
     ----------
-    runs : pandas.DataFrame
+    metrics_table : pandas.DataFrame
         Metrics rows (material, depth_mm, origin_s, slope_Pa_s, linear_found).
     material : str
         Material id N1..N5.
@@ -196,7 +196,8 @@ def linear_section_vs_depth(runs, material: str, *, figure: int | None = None,
     """
     if figure is None:
         figure = {"N1": 9, "N2": 10, "N3": 11, "N4": 12, "N5": 13}.get(str(material), 0)
-    rows = runs[runs["material"].astype(str) == str(material)].sort_values("depth_mm")
+    rows = metrics_table[metrics_table["material"].astype(str) == str(material)].sort_values(
+        "depth_mm")
     ok = np.array([linear_found(r) for _, r in rows.iterrows()], dtype=bool)
     good = rows[ok] if len(rows) else rows
     L = good["depth_mm"].to_numpy(float)
@@ -227,8 +228,8 @@ def linear_section_vs_depth(runs, material: str, *, figure: int | None = None,
             ax.text(0.98, 0.04, NEEDS_DIGITISED, transform=ax.transAxes, ha="right",
                     va="bottom", fontsize=6, color=NOTE_COLOR, gid="needs_digitised")
         # the origin rises with L, the rate falls: each legend where its points are not
-        ax.legend(handles=[*ax.get_legend_handles_labels()[0], extra[ax]],
-                  loc="upper left" if ax is ax_a else "upper right", fontsize=6)
+        legend(ax, [*ax.get_legend_handles_labels()[0], extra[ax]],
+               loc="upper left" if ax is ax_a else "upper right", fontsize=6)
     missing = rows[~ok]["depth_mm"].to_numpy(float) if len(rows) else []
     if len(missing):
         ax_b.text(0.02, 0.04, "no linear part found\nat L = "
@@ -281,9 +282,9 @@ def _deformable_series(ax, rows, material, with_origin: bool) -> None:
 
 def _material_figure(number: int, material: str):
     """Paper figure ``number`` (9-13): :func:`linear_section_vs_depth` for ``material``."""
-    def figure(runs, *, deformable=None, note: str = "", digitised=None):
-        return linear_section_vs_depth(runs, material, figure=number, deformable=deformable,
-                                       note=note, digitised=digitised)
+    def figure(metrics_table, *, deformable=None, note: str = "", digitised=None):
+        return linear_section_vs_depth(metrics_table, material, figure=number,
+                                       deformable=deformable, note=note, digitised=digitised)
 
     figure.__name__ = figure.__qualname__ = f"fig{number:02d}"
     figure.__doc__ = (f"Figure {number}: linear part of T4 against L for {material} "

@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..constants import PA_PER_BAR
 from .style import DOUBLE_COLUMN_IN, add_note, new_figure, styled
 
-PA_PER_BAR = 1.0e5
 # a recorded trace (dense samples): a thin black line over the computed one
 MEASURED = dict(color="black", linewidth=0.7, alpha=0.85)
 

@@ -5,15 +5,16 @@ from __future__ import annotations
 import numpy as np
 from matplotlib import patheffects
 
-from ._common import (MATERIAL_IDS, PA_PER_BAR, DigitisedOverlay, deformable_label, find_run,
+from ..constants import DEEP_DEPTH_MM, PA_PER_BAR
+from ._common import (MATERIAL_IDS, DigitisedOverlay, deformable_label, find_run,
                       get_run, gid, has_probe, overpressure_bar, probe_x_mm, rigid_label,
                       skeleton_speed, text_fact)
 from .style import (BEYOND_PAPER, DEFORMABLE_STYLE, DOUBLE_COLUMN_IN, FIELD_CMAP,
                     OVERPRESSURE_LABEL, PAPER_MODEL, T5_STYLE, TEXT_FACT_COLOR, TIME_LABEL,
-                    add_note, legend_below, material_color, new_figure, styled)
+                    add_note, legend, legend_below, material_color, new_figure, styled)
 
-# Section 4.2: "P_e ~ 2.3 bar" inside N2, "only half of this value" inside long N4
-# (read as overpressures, see notes/physics.md section 1).
+# Section 4.2: "P_e ~ 2.3 bar" inside N2, "only half of this value" inside long N4; the
+# text does not say whether it reads gauge or absolute pressure (docs/model.md, Assumptions).
 #: the text's levels (bar), panel, label and reading: "gauge" (an overpressure, the
 #: equilibrium value P5) or "absolute" (drawn at level - p1); claims S2 and S2a
 FIG05_REFERENCES = ((2.3, "N2", "paper (text), gauge: $P_e$ ≈ 2.3 bar", "gauge"),
@@ -26,7 +27,7 @@ NOT_MODELLED = "compaction wave and T5 (stress) not computed\nby this rigid-skel
 
 
 @styled
-def fig04(runs_ds: dict, depth: float = 138, *, materials=MATERIAL_IDS,
+def fig04(runs_ds: dict, depth: float = DEEP_DEPTH_MM, *, materials=MATERIAL_IDS,
           probes=("T1", "T2", "T3"), note: str = "", digitised=None, t_lim_ms=None):
     """Figure 4: side-wall traces T1-T3 inside the layer for all materials at L = ``depth``.
 
@@ -84,9 +85,9 @@ def fig04(runs_ds: dict, depth: float = 138, *, materials=MATERIAL_IDS,
 
 
 @styled
-def fig05(runs_ds: dict, depth: float = 138, *, materials=("N2", "N4"), probes=("T3", "T4"),
-          references=FIG05_REFERENCES, deformable: dict | None = None, note: str = "",
-          digitised=None, t_lim_ms=None):
+def fig05(runs_ds: dict, depth: float = DEEP_DEPTH_MM, *, materials=("N2", "N4"),
+          probes=("T3", "T4"), references=FIG05_REFERENCES, deformable: dict | None = None,
+          note: str = "", digitised=None, t_lim_ms=None):
     """Figure 5: T3 (side-wall, 18 mm from the end-wall) and T4 (end-wall) for N2 and N4.
 
     Parameters
@@ -149,7 +150,7 @@ def fig05(runs_ds: dict, depth: float = 138, *, materials=("N2", "N4"), probes=(
         if beside:
             legend_below(ax, handles)
         else:
-            ax.legend(handles=handles, loc="best", fontsize=6)
+            legend(ax, handles, loc="best", fontsize=6)
         ax.set_title(f"{mat}, L = {depth:g} mm")
         ax.set_xlabel(TIME_LABEL)
         if j == 0:

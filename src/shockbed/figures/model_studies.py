@@ -1,4 +1,4 @@
-"""Figures of the model studies (issue 5), and uncertainty bands on the paper's figures.
+"""Figures of the model studies, and uncertainty bands on the paper's figures.
 
 - :func:`hierarchy_figure`: each level's worst difference from the full model per
   observable, in units of its tolerance, and its cost;
@@ -14,10 +14,13 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from matplotlib import colormaps
+from matplotlib.collections import PolyCollection
+from matplotlib.patches import Patch
 
-from ._common import PA_PER_BAR
-from .style import (DOUBLE_COLUMN_IN, OVERPRESSURE_LABEL, TIME_LABEL, add_note,
-                    material_color, new_figure, styled)
+from ..constants import PA_PER_BAR
+from .style import (DOUBLE_COLUMN_IN, OVERPRESSURE_LABEL, TIME_LABEL, add_note, legend,
+                    legend_place, material_color, new_figure, styled)
 
 OBS_LABELS = {"G": "G trace", "T1": "T1 trace", "T2": "T2 trace", "T3": "T3 trace",
               "T4": "T4 trace", "C_R": "$C_R$", "C_E": "$C_E$", "slope": "T4 slope",
@@ -45,8 +48,6 @@ def hierarchy_figure(study, summary, choice, cfg, observables, *, note: str = ""
     """
     fig, axes = new_figure(DOUBLE_COLUMN_IN, 3.0, 1, 2, gridspec_kw={"width_ratios": [3, 1]})
     ax, ax_c = axes[0, 0], axes[0, 1]
-    from matplotlib import colormaps
-
     levels = list(summary["level"])
     colors = [colormaps["tab10"](k % 10) for k in range(len(levels))]
     x = np.arange(len(observables))
@@ -212,7 +213,8 @@ def _fmt_depth(d):
     return str(int(d)) if d.is_integer() else str(d)
 
 
-def add_bands(fig, number: int, bands=None, trace_bands=None, runs=None, runs_ds=None) -> int:
+def add_bands(fig, number: int, bands=None, trace_bands=None, metrics_table=None,
+              runs_ds=None) -> int:
     """Draw uncertainty bands onto paper figure ``number`` (3, 5, 9-13); return how many.
 
     Parameters
@@ -225,13 +227,13 @@ def add_bands(fig, number: int, bands=None, trace_bands=None, runs=None, runs_ds
         :func:`shockbed.studies.uncertainty.bands` (lower/upper deltas per case).
     trace_bands : list of xarray.Dataset, optional
         :func:`shockbed.studies.uncertainty.trace_bands` of the figure-5 cases.
-    runs : pandas.DataFrame, optional
+    metrics_table : pandas.DataFrame, optional
         Production metrics rows (the values the deltas are added to).
     runs_ds : dict, optional
         ``(material, depth) -> Dataset`` of the production runs (figure 5).
     """
     drawn = 0
-    if number == 3 and bands is not None and runs is not None:
+    if number == 3 and bands is not None and metrics_table is not None:
         for _, b in bands.iterrows():
             for coef, dx in (("C_R", 0.97), ("C_E", 1.03)):
                 ax, line = _find(fig, f"computed|{b['material']}|{_fmt_depth(b['depth_mm'])}|{coef}")
@@ -292,9 +294,6 @@ def add_bands(fig, number: int, bands=None, trace_bands=None, runs=None, runs_ds
 
 def _band_handle(ax):
     """A legend handle that looks like the axes' first band: its error bar or its fill."""
-    from matplotlib.collections import PolyCollection
-    from matplotlib.patches import Patch
-
     for c in ax.containers:     # error bars (figures 3, 9-13): the bar itself is the handle
         if any(str(a.get_gid()).startswith("band|") for a in c.lines[2]):
             return c
@@ -317,8 +316,9 @@ def _legend_entry(fig, label):
         labels.append(label)
         # the same place: its corner and its anchor, in axes fractions (a legend under the
         # axes stays there; the anchor's own box would not follow the layout)
+        loc, ncols = legend_place(old)
         anchor = old.get_bbox_to_anchor().transformed(ax.transAxes.inverted()).bounds
-        ax.legend(handles, labels, loc=old._loc, bbox_to_anchor=anchor,
-                  fontsize=old.get_texts()[0].get_fontsize() if labels[:-1] else 6,
-                  ncols=old._ncols, borderaxespad=old.borderaxespad,
-                  frameon=old.get_frame_on())  # drawn outside the style's rc context
+        legend(ax, handles, labels, loc=loc, bbox_to_anchor=anchor,
+               fontsize=old.get_texts()[0].get_fontsize() if labels[:-1] else 6,
+               ncols=ncols, borderaxespad=old.borderaxespad,
+               frameon=old.get_frame_on())  # drawn outside the style's rc context

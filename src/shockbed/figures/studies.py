@@ -1,4 +1,4 @@
-"""Figures of the numerical studies (issue 4): work-precision and stability maps.
+"""Figures of the numerical studies: work-precision and stability maps.
 
 Not figures of the paper: they show how the numerical methods of shockbed
 trade accuracy for wall time (:func:`work_precision_figure`) and where they
@@ -71,7 +71,7 @@ def work_precision_figure(df, *, default: str, production_cells_per_mm=None, not
     Parameters
     ----------
     df : pandas.DataFrame
-        :func:`shockbed.studies.work_precision.finish_table`.
+        :func:`shockbed.studies.work_precision_summary.finish_table`.
     default : str
         The production method (drawn in black; its production-grid run a star).
     production_cells_per_mm : float, optional
@@ -86,19 +86,19 @@ def work_precision_figure(df, *, default: str, production_cells_per_mm=None, not
         then Sod (error against wall time and against cells) and the observed
         orders of the trace errors.
     """
-    runs = df[df["method"] != "reference"]
-    materials = [c for c in dict.fromkeys(runs["case"]) if c != "sod"]
-    has_sod = (runs["case"] == "sod").any()
+    method_rows = df[df["method"] != "reference"]
+    materials = [c for c in dict.fromkeys(method_rows["case"]) if c != "sod"]
+    has_sod = (method_rows["case"] == "sod").any()
     quantities = ("G", "T4", "C_R", "C_E", "T4_slope")
     ncols = len(materials) + 1
     fig, axes = new_figure(DOUBLE_COLUMN_IN, 9.0, len(quantities), ncols)
-    methods = list(dict.fromkeys(runs["method"]))
+    methods = list(dict.fromkeys(method_rows["method"]))
     styles = _method_styles(methods, default)
-    labels = runs.drop_duplicates("method").set_index("method")["label"].to_dict()
+    labels = method_rows.drop_duplicates("method").set_index("method")["label"].to_dict()
     for j, case in enumerate(materials):
         for i, q in enumerate(quantities):
             ax = axes[i, j]
-            sub = runs[(runs["case"] == case) & (runs["quantity"] == q)]
+            sub = method_rows[(method_rows["case"] == case) & (method_rows["quantity"] == q)]
             _draw_work_precision(ax, sub, styles, default, production_cells_per_mm)
             if i == 0:
                 ax.set_title(case)
@@ -108,7 +108,7 @@ def work_precision_figure(df, *, default: str, production_cells_per_mm=None, not
                 ax.set_xlabel("wall time (s)")
     side = axes[:, -1]
     if has_sod:
-        sod = runs[runs["case"] == "sod"]
+        sod = method_rows[method_rows["case"] == "sod"]
         _draw_work_precision(side[0], sod, styles, default, None)
         side[0].set_title("Sod (exact solution)")
         side[0].set_xlabel("wall time (s)")
@@ -135,7 +135,8 @@ def work_precision_figure(df, *, default: str, production_cells_per_mm=None, not
     for k, method in enumerate(methods):
         vals = []
         for c, q in groups:
-            sub = runs[(runs["case"] == c) & (runs["quantity"] == q) & (runs["method"] == method)]
+            sub = method_rows[(method_rows["case"] == c) & (method_rows["quantity"] == q)
+                              & (method_rows["method"] == method)]
             vals.append(float(sub["order_fit"].iloc[0]) if len(sub) else math.nan)
         ax.bar(np.arange(len(groups)) + (k - (len(methods) - 1) / 2) * width, vals, width,
                color=styles[method][0])

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import functools
 import textwrap
+import weakref
 from pathlib import Path
 
 import matplotlib
@@ -137,12 +138,63 @@ def new_figure(width_in: float, height_in: float, nrows: int = 1, ncols: int = 1
     return fig, axes
 
 
+#: (loc, ncols) of every legend drawn by :func:`legend`: matplotlib keeps both in private
+#: attributes only, and a legend that gains an entry later
+#: (:func:`shockbed.figures.model_studies.add_bands`) is drawn anew in the same place
+_LEGEND_PLACES: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
+
+def legend(ax, handles=None, labels=None, *, loc, ncols: int = 1, **kwargs):
+    """``ax.legend`` that remembers where it put the legend (:func:`legend_place`).
+
+    The figures that may gain uncertainty bands (3, 5, 9-13) draw their legends with it.
+
+    Parameters
+    ----------
+    ax : matplotlib.axes.Axes
+    handles : sequence of artists, optional
+        The entries (default: every labelled artist of ``ax``).
+    labels : sequence of str, optional
+        Their texts (default: each handle's label).
+    loc : str or int
+        As for ``Axes.legend``.
+    ncols : int
+        Number of columns.
+    **kwargs
+        Any other keyword of ``Axes.legend``.
+
+    Returns
+    -------
+    matplotlib.legend.Legend
+    """
+    entries = {key: value for key, value in (("handles", handles), ("labels", labels))
+               if value is not None}
+    drawn = ax.legend(**entries, loc=loc, ncols=ncols, **kwargs)
+    _LEGEND_PLACES[drawn] = (loc, ncols)
+    return drawn
+
+
+def legend_place(drawn) -> tuple:
+    """(loc, ncols) of a legend drawn by :func:`legend`.
+
+    Raises
+    ------
+    KeyError
+        For a legend drawn otherwise (its placement is not known).
+    """
+    try:
+        return _LEGEND_PLACES[drawn]
+    except KeyError:
+        raise KeyError("the legend was not drawn by shockbed.figures.style.legend: its "
+                       "place is not known") from None
+
+
 def legend_below(ax, handles, fontsize: float = 6.0, ncol: int = 1):
     """A legend under ``ax`` (below its x label), clear of the data: for panels whose
     curves leave no empty corner large enough (the deformable level beside the rigid one).
     The constrained layout makes room for it."""
-    return ax.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.2),
-                     fontsize=fontsize, ncol=ncol, borderaxespad=0.0)
+    return legend(ax, handles, loc="upper center", bbox_to_anchor=(0.5, -0.2),
+                  fontsize=fontsize, ncols=ncol, borderaxespad=0.0)
 
 
 def add_note(fig: Figure, note: str) -> None:

@@ -5,7 +5,7 @@ Levels (``model_studies.levels`` of the config, each a set of scene overrides):
 model), ``adiabatic`` (no heat exchange), ``isothermal`` (gas in instant
 equilibrium with the solid), ``darcy`` (no Forchheimer term) and
 ``filtration`` (:mod:`shockbed.models.filtration`).  The modelling alternatives of
-physics.md (printed energy source, B = 4.0, Nusselt floors) are studied the
+docs/model.md (printed energy source, B = 4.0, Nusselt floors) are studied the
 same way but are never chosen: they are other models, not cheaper ones.
 The models *beyond* the paper's (``model_studies.beyond``: the deformable
 skeleton, which drops the paper's rigid-layer assumptions 9 and 10) are
