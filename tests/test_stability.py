@@ -1,4 +1,4 @@
-"""Stability study (issue 4): the expected failures and survivals of the methods.
+"""Stability study: the expected failures and survivals of the methods.
 
 A regression in robustness fails here: MUSCL-Hancock above CFL 1, explicit sources
 beyond a stiffness of a few, the naive porosity jump at rest must fail or oscillate, and
@@ -122,7 +122,7 @@ def test_shock_scene_stays_positive_up_to_mach_3(cfg):
 
 
 # ------------------------------------------------------------------ config and output
-def test_production_config_spans_the_issue(cfg):
+def test_production_config_spans_the_stable_and_the_unstable_ranges(cfg):
     st.check(cfg)
     s = st.settings(cfg)
     assert min(s["cfl"]["values"]) <= 0.2 and max(s["cfl"]["values"]) >= 1.2

@@ -1,4 +1,4 @@
-"""Work-precision study (issue 4): helpers, methods, Sod, a tiny end-to-end run, bench."""
+"""Work-precision study: helpers, methods, Sod, a tiny end-to-end run, bench."""
 
 from __future__ import annotations
 
@@ -87,7 +87,7 @@ def test_methods_resolve_against_the_production_scheme(config):
         wp.default_method(wp.resolve_methods([{"order": 1}], base), base)
 
 
-def test_production_config_covers_the_issue(config):
+def test_production_config_covers_every_scheme_and_a_fine_reference(config):
     cfg = runs.variant_config(config)
     wp.check(cfg)
     s = wp.settings(cfg)

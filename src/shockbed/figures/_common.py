@@ -31,7 +31,8 @@ def _fmt(p) -> str:
 
 
 def get_run(runs_ds: dict, material: str, depth_mm: float, tol_mm: float = DEPTH_TOL_MM):
-    """The Dataset of ``runs_ds`` keyed ``(material, depth_mm)``, depth matched within ``tol_mm``."""
+    """The Dataset of ``runs_ds`` keyed ``(material, depth_mm)``, the depth matched within
+    ``tol_mm``."""
     best, best_err = None, None
     for key, ds in runs_ds.items():
         m, d = key
@@ -84,10 +85,12 @@ def depths_of(runs_ds: dict, material: str) -> list[float]:
 
 
 def has_probe(ds, probe: str) -> bool:
+    """Whether the run holds ``probe`` (a probe not covered by the layer is left out)."""
     return "probe" in ds.coords and probe in [str(p) for p in ds["probe"].values]
 
 
 def time_ms(ds) -> np.ndarray:
+    """The run's sample times in ms."""
     return np.asarray(ds["time"].values, dtype=float) * 1e3
 
 
@@ -102,6 +105,7 @@ def overpressure_bar(ds, probe: str) -> tuple[np.ndarray, np.ndarray]:
 
 
 def probe_x_mm(ds, probe: str) -> float:
+    """Distance of ``probe`` from the end-wall (mm)."""
     return float(ds["x_probe"].sel(probe=probe).values) * 1e3
 
 
@@ -218,6 +222,7 @@ class DigitisedOverlay:
         return True
 
     def warn_unused(self) -> None:
+        """Warn about the frames that matched no panel (never dropped silently)."""
         left = [_meta(df) for df, u in zip(self.frames, self.used) if not u]
         if left:
             warnings.warn(f"figure {self.figure}: {len(left)} digitised frame(s) matched no "

@@ -157,7 +157,8 @@ def shock_tube_figure(datasets, table, *, note: str = ""):
         tt = table["test_time_G_s"].to_numpy(float) * 1e3
         text = (f"Emergent test time at G (departure minus the reflected-shock passage): "
                 f"{np.nanmin(tt):.2f}-{np.nanmax(tt):.2f} ms; the paper: about 3 ms. "
-                f"Driver 0.8 m, channel 1.5 m, p4/p1 = {float(table['diaphragm_ratio'].iloc[0]):.3f} "
+                "Driver 0.8 m, channel 1.5 m, p4/p1 = "
+                f"{float(table['diaphragm_ratio'].iloc[0]):.3f} "
                 "(ideal relation for Ms = 1.3; the real 0.55 MPa driver reached 1.3 only "
                 "through losses). ")
     else:
@@ -236,7 +237,8 @@ def add_bands(fig, number: int, bands=None, trace_bands=None, metrics_table=None
     if number == 3 and bands is not None and metrics_table is not None:
         for _, b in bands.iterrows():
             for coef, dx in (("C_R", 0.97), ("C_E", 1.03)):
-                ax, line = _find(fig, f"computed|{b['material']}|{_fmt_depth(b['depth_mm'])}|{coef}")
+                depth = _fmt_depth(b["depth_mm"])
+                ax, line = _find(fig, f"computed|{b['material']}|{depth}|{coef}")
                 if line is None:
                     continue
                 x, y = line.get_xdata()[0], line.get_ydata()[0]

@@ -260,7 +260,8 @@ def stability_figure(df, *, limits: dict, note: str = ""):
     shock = itf[(itf["case"] == "shock") & (itf["interface"] != "wellbalanced")]
     for material, s in shock.groupby("material"):
         s = s.sort_values("cells_per_mm")
-        ax.plot(s["cells_per_mm"], s["dC_R"], marker="x", label=f"{material}: naive - well-balanced")
+        ax.plot(s["cells_per_mm"], s["dC_R"], marker="x",
+                label=f"{material}: naive - well-balanced")
     ax.axhline(0.0, color="0.4", lw=0.5)
     ax.set_xscale("log")
     _log_ticks(ax.xaxis)

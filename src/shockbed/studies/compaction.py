@@ -142,6 +142,7 @@ def run_material(spec: dict, progress=print) -> pd.DataFrame:
 
 # ------------------------------------------------------------------ the tables
 def _cases(df: pd.DataFrame) -> set:
+    """The (material, depth) cases of a run table."""
     return set(zip(df["material"], df["depth_mm"].astype(float)))
 
 

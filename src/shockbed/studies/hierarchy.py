@@ -177,6 +177,7 @@ def scalar_observables(ds) -> dict:
 
 
 def _has(ds, probe):
+    """Whether a run holds ``probe``."""
     return probe in [str(p) for p in ds.probe.values]
 
 

@@ -136,6 +136,7 @@ def classify(failure: str | None, indicators: dict, limits: dict):
 
 
 def _row(**kw):
+    """A row of :data:`COLUMNS`: empty text and NaN, then ``kw``."""
     row = {c: math.nan for c in COLUMNS}
     for c in ("part", "case", "material", "flux", "limiter", "time_integration", "sources",
               "interface", "status", "category", "reason"):
@@ -145,6 +146,7 @@ def _row(**kw):
 
 
 def _limits(spec):
+    """The thresholds of the criteria a part's spec carries."""
     return spec["limits"]
 
 
@@ -211,6 +213,7 @@ def source_rates(scene: dict, u_ref: float) -> dict:
 
 
 def _in_layer_probes(ds):
+    """The probes of a run inside the layer (all but G and T4)."""
     names = [str(p) for p in ds["probe"].values]
     return [p for p in names if p not in ("G", "T4")]
 
@@ -236,6 +239,7 @@ def trace_tv_excess(ds, ref) -> float:
 
 
 def _u_max(ds):
+    """Largest interstitial speed (m/s) at the in-layer probes of a run."""
     return float(np.max(np.abs(ds["velocity"].sel(probe=_in_layer_probes(ds)).values)))
 
 
@@ -427,6 +431,7 @@ def run_part(part: str, spec: dict, out_csv) -> Path:
 
 
 def _write_csv_rows(rows, path):
+    """A part's rows to its CSV (columns :data:`COLUMNS`), atomically."""
     return write_csv(pd.DataFrame(rows, columns=COLUMNS), path)
 
 
@@ -460,6 +465,7 @@ def limits(cfg: dict) -> dict:
 
 
 def _schemes(s: dict) -> list[dict]:
+    """The numerics of every scheme of the CFL part (without ``cfl``)."""
     out = []
     for ti in s["time_integrations"]:
         for flux in s["fluxes"]:
@@ -473,10 +479,12 @@ def _schemes(s: dict) -> list[dict]:
 
 
 def _scene(cfg: dict, overrides: dict) -> dict:
+    """The config's scene with ``overrides``, validated, as a dict."""
     return Scene.from_dict(cfg["scene"]).with_overrides(overrides).to_dict()
 
 
 def _shock_overrides(block: dict) -> dict:
+    """Scene overrides of the shock scene of a part (material, depth, column, end time)."""
     return {"layer.material": block["material"], "layer.depth_mm": float(block["depth_mm"]),
             "geometry.column_mm": float(block["column_mm"]),
             "output.t_end_ms": float(block["t_end_ms"])}

@@ -151,6 +151,7 @@ class Method:
     numerics: dict
 
     def to_dict(self):
+        """The method as a JSON-ready dict (the specs carry it to the jobs)."""
         return {"name": self.name, "label": self.label, "numerics": dict(self.numerics)}
 
 
@@ -259,6 +260,7 @@ def study_scene(cfg: dict, material: str, cells_per_mm: float, numerics: dict) -
 
 
 def _shock_speeds(scene: dict):
+    """Reflected-shock speed and the sound speed behind it (m/s) of a scene."""
     state5, w_reflected, _ = gas.reflected_shock(scene["ms"], scene["ambient"]["p1"],
                                                  scene["ambient"]["T1"])
     return w_reflected, float(gas.sound_speed(state5.T))
@@ -301,6 +303,7 @@ def check_column(scene: dict, t_end_s: float | None = None) -> dict:
 
 # =========================================================== runs
 def _scene_runner(scene: dict):
+    """A call that simulates ``scene`` and returns (dataset, wall time of the loop)."""
     sc = Scene.from_dict(scene)
 
     def run():
@@ -344,6 +347,7 @@ def timed(run, repeat: int = 1, repeat_below_s: float = 0.0):
 
 
 def _probe_trace(ds, probe):
+    """The pressure trace (Pa) of one probe of a run."""
     return np.asarray(ds["pressure"].sel(probe=probe).values, dtype=float)
 
 
@@ -386,6 +390,7 @@ def scene_errors(ds, ref, t_end_s: float) -> dict:
 
 
 def _row(case, method: dict, cells_per_mm, cells, dx, steps, wall, repeats, compile_s, status):
+    """The columns of :data:`COLUMNS` one run shares over its quantities."""
     num = method.get("numerics", {})
     return {"case": case, "method": method["name"], "label": method["label"],
             "flux": num.get("flux", ""), "order": num.get("order", math.nan),
@@ -397,6 +402,7 @@ def _row(case, method: dict, cells_per_mm, cells, dx, steps, wall, repeats, comp
 
 
 def _failure(exc) -> str:
+    """The status of a failed run: the first words of its error."""
     return "failed: " + str(exc).split(" at ")[0].split(";")[0][:80]
 
 
@@ -613,11 +619,13 @@ def spec_reference(cfg: dict, material: str) -> dict:
 
 
 def _timing(cfg):
+    """How often short runs are repeated (the ``timing`` of the case specs)."""
     wp = settings(cfg)
     return {"repeats": int(wp["timing_repeats"]), "repeat_below_s": float(wp["repeat_below_s"])}
 
 
 def _tolerance(cfg):
+    """The timing settings and the tie tolerance of the verdicts (the summary's)."""
     return {**_timing(cfg), "tie_tolerance": float(settings(cfg)["timing_tie_tolerance"])}
 
 
