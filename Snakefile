@@ -6,6 +6,7 @@ The one entry point. Targets:
   compaction_study  claims C1-C4, X1 against the skeleton stiffness (not in all: cost)
   fig02 .. fig13 one production figure and only what it needs
   experiment     one's own experiment: --config experiment=config/experiments/NAME.yaml
+  timing         results/benchmarks.csv: the benchmark files of all's jobs summed by rule
   any file, e.g. results/runs/N2_L037.nc (one simulation at an integer depth in mm)
 """
 
@@ -61,3 +62,19 @@ rule compaction_study:
     input:
         study_comp.targets(CONFIGS["results"], "results"),
     localrule: True
+
+
+rule timing:
+    """results/benchmarks.csv: the benchmark files of the jobs of `all` summed by rule
+    (wall and CPU seconds, peak memory); builds `all` first, if out of date."""
+    input:
+        rules.all.input,
+    output:
+        "results/benchmarks.csv",
+    log:
+        "results/logs/timing.log",
+    localrule: True
+    conda:
+        "workflow/envs/shockbed.yaml"
+    script:
+        "workflow/scripts/timing.py"

@@ -86,6 +86,9 @@ def test_compare_reports_each_file_and_ignores_only_the_cost(tmp_path, capsys):
         (root / "metrics" / "t.csv").write_text(table)
         (root / "logs").mkdir()
         (root / "logs" / "x.log").write_text(name)       # logs are not outputs
+        (root / "benchmarks" / "simulate").mkdir(parents=True)      # nor are job timings
+        (root / "benchmarks" / "simulate" / "a.tsv").write_text(f"s\n{wall}\n")
+        (root / "benchmarks.csv").write_text(f"rule,s\nsimulate,{wall}\n")
         return root
 
     old = tree("old", np.array([[1.0, np.nan]]), 1.0, "C_R,wall_s\n1.5,0.1\n")

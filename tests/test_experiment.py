@@ -1,4 +1,4 @@
-"""One's own experiment (issue 12): layers, gases, probes, trace files, scores and errors.
+"""One's own experiment: layers, gases, probes, trace files, scores and errors.
 
 The "measured" traces here are SYNTHETIC: made by this test from a computed run (labelled
 ``synthetic: true`` inside each file). No measured data exist in the repository.

@@ -9,10 +9,11 @@ importing the packages above it, as Python runs their ``__init__`` first.
 
 from __future__ import annotations
 
-import ast
 from pathlib import Path
 
 import pytest
+
+from shockbed.codegraph import import_graph, module_files
 
 ROOT = Path(__file__).resolve().parents[1]
 PACKAGE = ROOT / "src" / "shockbed"
@@ -23,6 +24,7 @@ SCRIPTS = ROOT / "workflow" / "scripts"
 #: The numerics sit below the scene: the kernels know nothing of scenes, and the
 #: scene checks its options against the numerics' code tables.
 LAYERS = (
+    ("import graph", ("shockbed.codegraph",)),
     ("physics and kernels", ("shockbed", "shockbed.constants", "shockbed.gas", "shockbed.materials",
                              "shockbed.numerics.*")),
     ("scene", ("shockbed.scene", "shockbed.exact")),
@@ -35,57 +37,6 @@ LAYERS = (
     ("pipeline", ("shockbed.pipeline", "shockbed.experiment", "shockbed.cli")),
     ("workflow", ("workflow.scripts.*",)),
 )
-
-
-def module_files(package=PACKAGE, scripts=SCRIPTS) -> dict[str, Path]:
-    """Dotted module name -> file, for the package and the workflow scripts."""
-    out = {}
-    for path in sorted(package.rglob("*.py")):
-        parts = path.relative_to(package.parent).with_suffix("").parts
-        if parts[-1] == "__init__":
-            parts = parts[:-1]
-        out[".".join(parts)] = path
-    for path in sorted(scripts.glob("*.py")):
-        out[f"workflow.scripts.{path.stem}"] = path
-    return out
-
-
-def _is_package(name: str, files: dict[str, Path]) -> bool:
-    return name in files and files[name].name == "__init__.py"
-
-
-def imports_of(name: str, files: dict[str, Path]) -> set[str]:
-    """Modules of ``files`` that module ``name`` imports, anywhere in its body."""
-    tree = ast.parse(files[name].read_text(encoding="utf-8"), filename=str(files[name]))
-    here = name if _is_package(name, files) else name.rpartition(".")[0]
-    found = set()
-    for node in ast.walk(tree):
-        if isinstance(node, ast.Import):
-            targets = [alias.name for alias in node.names]
-        elif isinstance(node, ast.ImportFrom):
-            if node.level:
-                base = here.split(".")
-                base = base[:len(base) - (node.level - 1)]
-                base = ".".join(base + ([node.module] if node.module else []))
-            else:
-                base = node.module or ""
-            # "from X import y" imports X, and X.y when y is a module
-            targets = [base] + [f"{base}.{alias.name}" for alias in node.names]
-        else:
-            continue
-        for target in targets:
-            # the packages above the target run first
-            parts = target.split(".")
-            found.update(m for m in (".".join(parts[:k]) for k in range(1, len(parts) + 1))
-                         if m in files)
-    # the packages holding the importer are running already: not an edge
-    return {m for m in found if not (name == m or name.startswith(m + "."))}
-
-
-def import_graph(files=None) -> dict[str, set[str]]:
-    """Module -> the package modules it imports."""
-    files = files or module_files()
-    return {name: imports_of(name, files) for name in files}
 
 
 def layer_of(name: str) -> int:
@@ -144,7 +95,7 @@ def cycles(graph) -> list[list[str]]:
 
 @pytest.fixture(scope="module")
 def graph():
-    return import_graph()
+    return import_graph(module_files(PACKAGE, SCRIPTS))
 
 
 def test_every_module_has_a_layer(graph):

@@ -172,7 +172,7 @@ def test_figures_request_only_what_they_show(config):
     assert {Path(p).name[:2] for p in fig07} == {"N1", "N2", "N3"}
     assert len(fig07) == 3 * len(cfg["depths_mm"])
     fig10 = runs.figure_inputs(cfg, "results", 10)
-    # figures 5-13 also read the deformable runs of their cases (issue 11)
+    # figures 5-13 also read the deformable runs of their cases, drawn beside the rigid ones
     assert set(fig10) == {"runs", "deformable"} and all("/N2_L" in p for p in fig10["runs"])
     assert set(runs.figure_inputs(cfg, "results", 6)) == {"field", "field_deformable"}
     assert "sweep" in runs.figure_inputs(cfg, "results", 3)
@@ -253,7 +253,7 @@ def test_digitised_files_reach_only_their_figure(tmp_path):
 
 
 # ------------------------------------------------------------------ snakemake
-# The model level of every figure's runs comes from the checkpoint model_choice (issue 5):
+# The model level of every figure's runs comes from the checkpoint model_choice:
 # a dry run from scratch (--forceall) shows the model-hierarchy study and the checkpoint;
 # the simulations behind it appear once the checkpoint has run. What they will be is
 # checked through the same functions the input functions call (all full: the choice of a

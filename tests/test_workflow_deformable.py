@@ -1,4 +1,4 @@
-"""The deformable level inside the workflow (issue 11): which jobs build deformable runs,
+"""The deformable level inside the workflow: which jobs build deformable runs,
 what each figure reads, the deformable metrics table and the figure notes.
 
 The model level of every figure comes from the checkpoint ``model_choice``: a dry run
@@ -176,10 +176,8 @@ def test_the_deformable_table_is_not_blanked_and_reaches_the_claims(tmp_path, cf
         seen["runs"] = runs_table
         return []
 
-    import shockbed.claims
-
-    monkeypatch.setattr(shockbed.claims, "evaluate_claims", evaluate)
-    monkeypatch.setattr(shockbed.claims, "write_ledger", lambda rows, a, b: None)
+    monkeypatch.setattr(pipeline, "evaluate_claims", evaluate)
+    monkeypatch.setattr(pipeline, "write_ledger", lambda rows, a, b: None)
     pipeline.claims_ledger([metrics / "runs.csv", metrics / "deformable.csv"], [],
                            runs.table1_path(), tmp_path, tmp_path / "c.csv", tmp_path / "c.md")
     assert sorted(seen["runs"]["study"]) == ["deformable", "production"]

@@ -26,9 +26,11 @@ needs a Fortran compiler::
 from __future__ import annotations
 
 import json
+import logging
 import math
 import os
 import shutil
+import sys
 import tempfile
 import time
 
@@ -96,7 +98,8 @@ def _sod_case():
     return result.rho.size, result.steps, result.wall_time_s, l1
 
 
-#: the ``deformable`` case: the scene of the issue's cost bound (3x the rigid run)
+#: the ``deformable`` case: the scene the deformable level's cost goal is stated for (at
+#: most 3x the rigid run at the default stiffness, docs/deformable.md)
 DEFORMABLE_SCENE = {"layer.material": "N4", "layer.depth_mm": 138.0, "output.t_end_ms": 6.0,
                     "numerics.cells_per_mm": 4.0}
 
@@ -119,11 +122,9 @@ def _import_pyclaw():
 
     Importing ``clawpack.pyclaw`` opens a log file ``pyclaw.log`` in the
     working directory; the import runs in a temporary directory, removed
-    right after, and PyClaw's loggers are limited to warnings.
+    right after, and PyClaw's loggers are limited to warnings. ``clawpack`` is an
+    optional dependency: it is imported here, only when a comparison asks for it.
     """
-    import logging
-    import sys
-
     if "clawpack.pyclaw" not in sys.modules:
         here = os.getcwd()
         scratch = tempfile.mkdtemp(prefix="shockbed-pyclaw-")

@@ -1,4 +1,9 @@
-"""Command line: ``shockbed run``, ``shockbed materials``, ``shockbed bench``, ``shockbed compare``."""
+"""Command line: ``shockbed run``, ``shockbed materials``, ``shockbed bench``, ``shockbed compare``.
+
+The modules that read or write netCDF (:mod:`shockbed.io` and what imports it) are
+imported by the commands that use them: xarray takes most of a second to import, which
+``shockbed materials`` and ``--help`` need not wait for.
+"""
 
 from __future__ import annotations
 
@@ -6,6 +11,8 @@ import argparse
 import sys
 from pathlib import Path
 
+from .materials import table_rows
+from .models import SimulationError
 from .scene import Scene
 
 
@@ -33,7 +40,7 @@ def build_scene(args) -> Scene:
 
 
 def _run(args):
-    from .io import write_dataset
+    from .io import write_dataset    # lazy: xarray (module docstring)
     from .simulate import simulate
 
     scene = build_scene(args)
@@ -49,8 +56,6 @@ def _run(args):
 
 
 def _materials(args):
-    from .materials import table_rows
-
     rows = table_rows()
     head = (f"{'id':4} {'material':9} {'d mm':>6} {'rho_p':>7} {'rho_c':>7} {'eps':>5} {'eps*':>6} "
             f"{'f mm2':>8} {'f* mm2':>8} {'tau_p* s':>8} {'c_s J/kgK':>9}")
@@ -65,13 +70,13 @@ def _materials(args):
 
 
 def _bench(args):
-    from .bench import main as bench_main
+    from .bench import main as bench_main    # lazy: xarray (module docstring)
 
     bench_main(cases=args.case, repeat=args.repeat)
 
 
 def _compare(args):
-    from .compare import compare_trees, report
+    from .compare import compare_trees, report    # lazy: xarray (module docstring)
 
     for root in (args.old, args.new):
         if not Path(root).is_dir():
@@ -117,8 +122,7 @@ def main(argv=None):
     cmp.set_defaults(func=_compare)
 
     args = parser.parse_args(argv)
-    from .io import DatasetReadError
-    from .models import SimulationError
+    from .io import DatasetReadError    # lazy: xarray (module docstring), after --help
 
     try:
         args.func(args)

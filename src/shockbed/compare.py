@@ -15,8 +15,9 @@ PDF figures
 Everything else (PNG, markdown, JSON)
     Byte for byte.
 
-The ``logs`` folders and hidden files (temporaries, Snakemake's metadata) are
-skipped.
+The ``logs`` folders, the jobs' measurements (``benchmarks`` folders and the
+``benchmarks.csv`` they are summed into: times and memory of one run) and hidden
+files (temporaries, Snakemake's metadata) are skipped.
 """
 
 from __future__ import annotations
@@ -25,6 +26,7 @@ import re
 from pathlib import Path
 
 import numpy as np
+import pandas as pd
 
 from .io import DatasetReadError, read_dataset
 
@@ -73,8 +75,6 @@ def _netcdf(a: Path, b: Path) -> tuple[str, str]:
 def _csv(a: Path, b: Path) -> tuple[str, str]:
     if a.read_bytes() == b.read_bytes():
         return IDENTICAL, ""
-    import pandas as pd
-
     ta, tb = (pd.read_csv(p, dtype=str, keep_default_na=False) for p in (a, b))
     if list(ta.columns) != list(tb.columns) or len(ta) != len(tb):
         return DIFFERENT, f"columns or rows differ ({ta.shape} vs {tb.shape})"
@@ -98,11 +98,15 @@ def compare_file(a, b) -> tuple[str, str]:
     return (IDENTICAL, "") if xa == xb else (DIFFERENT, "bytes differ")
 
 
+#: folders and files under a results tree that record how a run went, not what it computed
+NOT_OUTPUTS = ("logs", "benchmarks", "benchmarks.csv")
+
+
 def output_files(root) -> set[str]:
-    """Files under ``root`` (relative paths), without logs and hidden files."""
+    """Files under ``root`` (relative paths), without :data:`NOT_OUTPUTS` and hidden files."""
     root = Path(root)
     return {str(p.relative_to(root)) for p in root.rglob("*")
-            if p.is_file() and not any(part == "logs" or part.startswith(".")
+            if p.is_file() and not any(part in NOT_OUTPUTS or part.startswith(".")
                                        for part in p.relative_to(root).parts)}
 
 

@@ -33,14 +33,21 @@ Every problem of the file or of a trace file is an :class:`ExperimentError`
 
 from __future__ import annotations
 
-import json
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import jsonschema
 import numpy as np
+import pandas as pd
+import yaml
 
-from .traces import Trace, TraceError, read_trace
+from .constants import TEST_TIME_S
+from .io import atomic_output, read_dataset
+from .metrics import linear_section, reflection_metrics
+from .pipeline import run_one
+from .scene import Scene, canonical_json
+from .traces import Trace, TraceError, read_trace, trace_dataset
 
 __all__ = ["ExperimentError", "Experiment", "Shot", "load", "schema_path", "run_shot",
            "score_trace", "shot_metrics", "report"]
@@ -83,7 +90,7 @@ class Experiment:
 
     def scene_json(self, shot_id: str) -> str:
         """Canonical JSON of a shot's scene (the simulation rule's params)."""
-        return json.dumps(self.shot(shot_id).scene, sort_keys=True)
+        return canonical_json(self.shot(shot_id).scene)
 
     def run_path(self, shot_id: str) -> str:
         return f"{self.output_dir}/runs/{shot_id}.nc"
@@ -107,9 +114,6 @@ def schema_path() -> Path:
 
 
 def _schema_error(path, data):
-    import jsonschema
-    import yaml
-
     schema = yaml.safe_load(schema_path().read_text(encoding="utf-8"))
     errors = sorted(jsonschema.Draft202012Validator(schema).iter_errors(data),
                     key=lambda e: list(map(str, e.absolute_path)))
@@ -144,10 +148,6 @@ def load(path) -> Experiment:
     ExperimentError
         One line naming the file and the field.
     """
-    import yaml
-
-    from .scene import Scene
-
     path = Path(path)
     if not path.is_file():
         raise ExperimentError(f"{path}: experiment file does not exist")
@@ -198,14 +198,19 @@ def load(path) -> Experiment:
             traces.append(tr)
         shots.append(Shot(sid, scene.to_dict(), traces))
     return Experiment(str(path), str(data["name"]), str(data.get("description", "")), out_dir,
-                      refl, wall, float(met.get("test_time_ms", 3.0)) * 1e-3, shots)
+                      refl, wall, _test_time_s(met), shots)
+
+
+def _test_time_s(metrics: dict) -> float:
+    """The experiment's test time (s): ``metrics.test_time_ms``, default the paper's."""
+    if "test_time_ms" in metrics:
+        return float(metrics["test_time_ms"]) * 1e-3
+    return TEST_TIME_S
 
 
 # --------------------------------------------------------------------- work
 def run_shot(exp: Experiment, shot_id: str, out_path=None):
     """Simulate one shot and write its run file (default :meth:`Experiment.run_path`)."""
-    from .pipeline import run_one
-
     return run_one(exp.scene_json(shot_id), out_path or exp.run_path(shot_id))
 
 
@@ -248,8 +253,6 @@ _LIN_KEYS = ("found", "slope_Pa_s", "origin_s", "duration_s")
 
 
 def _metric_row(ds, probe, exp):
-    from .metrics import linear_section, reflection_metrics
-
     row = {k: math.nan for k in _REFL_KEYS}
     if probe == exp.reflection_probe:
         refl = reflection_metrics(ds, exp.test_time_s, probe=probe)
@@ -266,8 +269,6 @@ def shot_metrics(exp: Experiment, shot: Shot, computed) -> list[dict]:
     measured trace; the measured side goes through the same functions
     (:func:`shockbed.traces.trace_dataset` gives it the run's p1, p2, p5).
     """
-    from .traces import trace_dataset
-
     probes = [p for p in [str(x) for x in computed.probe.values]
               if p in (exp.reflection_probe, exp.endwall_probe)
               or any(t.probe == p for t in shot.traces)]
@@ -305,11 +306,10 @@ def report(exp: Experiment, run_files: dict | None = None, out: dict | None = No
     dict
         The DataFrames ``scores`` and ``metrics``.
     """
-    import pandas as pd
-
+    # lazy: matplotlib takes half a second to import, and the workflow imports this
+    # module to read the experiment file at every start
     from .figures.experiment import experiment_figure
     from .figures.style import save_figure
-    from .io import atomic_output, read_dataset
 
     out = out or exp.outputs()
     run_files = run_files or {s.id: exp.run_path(s.id) for s in exp.shots}

@@ -9,8 +9,13 @@ Functions
 ---------
 run_one, metrics_csv, claims_ledger, make_figure
     The work of the simulation, metrics, claims and figure rules.
-figure_note, caption_assumptions
+timing_csv
+    The rules' benchmark files summed by rule (target ``timing``).
+figure_note, caption_assumptions, study_note, compaction_note
     Assumption text drawn under each figure and added to its report caption.
+check_variant
+    Every check of a variant config the schema cannot express (the figures' runs and
+    every study), run by the workflow before any job.
 logged
     Send a script's output to its log file: one line for a run file that cannot be
     read, the traceback of anything else.
@@ -23,8 +28,23 @@ import json
 import traceback
 from pathlib import Path
 
-from .io import DatasetReadError, write_csv
-from .runs import DEFORMABLE, DEFORMABLE_FIGURES, level_of_path
+import pandas as pd
+import xarray as xr
+
+from .claims import apply_test_windows, evaluate_claims, load_digitised, write_ledger
+from .io import DatasetReadError, read_dataset, write_csv, write_dataset
+from .materials import MATERIALS
+from .metrics import metrics_table, rate_on_reference_section, run_metrics
+from .runs import (DEFORMABLE, DEFORMABLE_FIGURES, check_config, deformable_overrides,
+                   level_of_path, merge)
+from .scene import Scene
+from .simulate import simulate
+from .studies import compaction as study_comp
+from .studies import hierarchy as study_hier
+from .studies import shock_tube as study_tube
+from .studies import stability as study_stability
+from .studies import uncertainty as study_unc
+from .studies import work_precision as study_wp
 
 
 # ------------------------------------------------------------------ work
@@ -69,10 +89,6 @@ def run_one(scene, out_path) -> Path:
     pathlib.Path
         The file written.
     """
-    from .io import write_dataset
-    from .scene import Scene
-    from .simulate import simulate
-
     data = json.loads(scene) if isinstance(scene, str) else scene
     sc = Scene.from_dict(data)
     ds = simulate(sc, progress=lambda msg: print(msg, flush=True))
@@ -111,11 +127,6 @@ def metrics_csv(nc_paths, out_csv, study: str = "production", valid: dict | None
     -------
     pathlib.Path
     """
-    import pandas as pd
-
-    from .io import read_dataset
-    from .metrics import rate_on_reference_section, run_metrics
-
     by_name = {Path(r).name: r for r in references or ()}
     rows = []
     for p in nc_paths:
@@ -132,22 +143,16 @@ def metrics_csv(nc_paths, out_csv, study: str = "production", valid: dict | None
     if valid is None and not df.empty and (df["level"] != "full").any():
         # rows at another model level: blank what the hierarchy study did not validate
         # (the choice file is an input of the rule that builds this table)
-        from .studies.hierarchy import read_choice, validated
-
         choice = Path(out_csv).parent.parent / "studies" / "model_choice.csv"
-        valid = validated(read_choice(choice))
+        valid = study_hier.validated(study_hier.read_choice(choice))
     if valid:
-        from .studies.hierarchy import blank_unvalidated
-
-        df = blank_unvalidated(df, valid)
+        df = study_hier.blank_unvalidated(df, valid)
     print(f"{len(df)} runs ({study}) -> {out_csv}")
     return write_csv(df, out_csv)
 
 
 def read_tables(paths):
     """Concatenate metrics CSVs (each carries its ``study`` column)."""
-    import pandas as pd
-
     frames = [pd.read_csv(p) for p in paths]
     return pd.concat(frames, ignore_index=True) if frames else pd.DataFrame()
 
@@ -177,21 +182,16 @@ def claims_ledger(tables, run_files, table1, digitised_dir, out_csv, out_md) -> 
     list of dict
         The ledger rows.
     """
-    import pandas as pd
-
-    from .claims import apply_test_windows, evaluate_claims, load_digitised, write_ledger
-    from .io import read_dataset
-
     frames = [pd.read_csv(p) for p in tables]
     windows = [f for f in frames if "claim" in f.columns]     # shock-tube study
     frames = [f for f in frames if "claim" not in f.columns]
-    runs = pd.concat(frames, ignore_index=True) if frames else pd.DataFrame()
+    metric_rows = pd.concat(frames, ignore_index=True) if frames else pd.DataFrame()
     files = list(run_files)
     datasets = [read_dataset(p) for p in files]
     levels = [level_of_path(p) for p in files]
     if windows:
-        runs = apply_test_windows(runs, windows[0], datasets, levels)
-    rows = evaluate_claims(runs, datasets=datasets, materials=str(table1),
+        metric_rows = apply_test_windows(metric_rows, windows[0], datasets, levels)
+    rows = evaluate_claims(metric_rows, datasets=datasets, materials=str(table1),
                            digitised=load_digitised(digitised_dir), levels=levels)
     write_ledger(rows, out_csv, out_md)
     for r in rows:
@@ -201,10 +201,6 @@ def claims_ledger(tables, run_files, table1, digitised_dir, out_csv, out_md) -> 
 
 def digitised_frames(digitised_dir, number: int) -> list:
     """Digitised curves of one figure as the DataFrames :mod:`shockbed.figures` overlays."""
-    import pandas as pd
-
-    from .claims import load_digitised
-
     frames = []
     for s in load_digitised(digitised_dir):
         meta = {k: v for k, v in s.meta.items() if str(v).strip() != ""}
@@ -249,20 +245,19 @@ def make_figure(number: int, inputs: dict, out_png, note: str = "", digitised_di
     (pathlib.Path, pathlib.Path)
         The PNG and PDF written.
     """
+    # lazy: matplotlib takes half a second to import, and every job imports this module
     from .figures import FIGURES, save_figure
-    from .io import read_dataset
-    from .metrics import metrics_table
 
     def load(key):
         return [read_dataset(p) for p in inputs.get(key, []) or []]
 
-    runs = load("runs")
-    runs_ds = {(ds.attrs["material"], float(ds.attrs["depth_mm"])): ds for ds in runs}
+    run_list = load("runs")
+    runs_ds = {(ds.attrs["material"], float(ds.attrs["depth_mm"])): ds for ds in run_list}
     kw = {"note": note,
           "digitised": digitised_frames(digitised_dir, number) if digitised_dir else None}
 
     func = FIGURES[number]
-    table = metrics_table(runs) if number in (3, 7, 8, 9, 10, 11, 12, 13) else None
+    table = metrics_table(run_list) if number in (3, 7, 8, 9, 10, 11, 12, 13) else None
     dfm = load("deformable")
     dfm_ds = {(ds.attrs["material"], float(ds.attrs["depth_mm"])): ds for ds in dfm} or None
     if number in (2, 4):
@@ -280,10 +275,7 @@ def make_figure(number: int, inputs: dict, out_png, note: str = "", digitised_di
     else:
         fig = func(table, deformable=metrics_table(dfm) if dfm else None, **kw)
     if inputs.get("bands"):
-        import pandas as pd
-        import xarray as xr
-
-        from .figures.model_studies import add_bands
+        from .figures.model_studies import add_bands    # lazy: matplotlib, as above
 
         bands_file = inputs["bands"]
         bands = pd.read_csv(bands_file[0] if isinstance(bands_file, (list, tuple)) else bands_file)
@@ -295,7 +287,57 @@ def make_figure(number: int, inputs: dict, out_png, note: str = "", digitised_di
     return written
 
 
+#: the columns of a Snakemake benchmark file that :func:`timing_csv` sums per rule
+TIMING_COLUMNS = ("s", "cpu_time", "max_rss")
+
+
+def benchmark_rule(path, folder) -> str:
+    """The rule of a benchmark file: ``<folder>/<rule>.tsv`` or ``<folder>/<rule>/...``."""
+    parts = Path(path).relative_to(folder).parts
+    return parts[0] if len(parts) > 1 else Path(parts[0]).stem
+
+
+def timing_csv(folder, out_csv) -> Path:
+    """Sum the rules' benchmark files (``{root}/benchmarks/``) by rule into a CSV.
+
+    Parameters
+    ----------
+    folder : path-like
+        The benchmarks folder: one TSV per job (Snakemake's ``benchmark:``), under a
+        folder named after its rule, or named after its rule when the rule has one job.
+    out_csv : path-like
+        Target CSV: ``rule, jobs`` and the sums of :data:`TIMING_COLUMNS` (wall seconds,
+        CPU seconds, MB of peak resident memory), the most expensive rule first.
+
+    Returns
+    -------
+    pathlib.Path
+    """
+    folder = Path(folder)
+    rows = []
+    for path in sorted(folder.rglob("*.tsv")):
+        bench = pd.read_csv(path, sep="\t")
+        row = {"rule": benchmark_rule(path, folder), "jobs": 1}
+        row.update({c: pd.to_numeric(bench[c], errors="coerce").sum() for c in TIMING_COLUMNS})
+        rows.append(row)
+    table = pd.DataFrame(rows, columns=["rule", "jobs", *TIMING_COLUMNS])
+    table = table.groupby("rule", as_index=False).sum()
+    table = table.sort_values(["s", "rule"], ascending=[False, True], kind="stable")
+    print(f"{len(rows)} benchmark files, {len(table)} rules -> {out_csv}")
+    return write_csv(table.reset_index(drop=True), out_csv)
+
+
 # ------------------------------------------------------------------ text
+#: what a figure's runs compute, as its note names it: the paper's model, or the
+#: deformable level (beyond the paper) of the compaction study
+RIGID_LAYER = "rigid layer"
+DEFORMABLE_LEVEL = "deformable-skeleton level"
+#: the compaction study's own caveat, after its note
+NOTE_SKELETON = ("Beyond the paper: the deformable-skeleton level (moving grains, intergranular "
+                 "stress); its skeleton wave speed c_s is ASSUMED, the values on the x axes; the "
+                 "rigid model is the paper's.")
+
+
 def _assumed(cfg: dict) -> dict:
     sc = cfg["scene"]
     pr, amb = sc.get("probes", {}), sc.get("ambient", {})
@@ -312,16 +354,11 @@ def _assumed(cfg: dict) -> dict:
 
 
 def _solid_cp() -> str:
-    from .materials import MATERIALS
-
     return ", ".join(f"{m.id} {m.name} {m.solid_cp:g}" for m in MATERIALS.values())
 
 
 def _deformable_scene(cfg: dict):
     """The scene defaults under the deformable runs' overrides (stiffness and grid)."""
-    from .runs import deformable_overrides
-    from .scene import Scene
-
     return Scene.from_dict(cfg["scene"]).with_overrides(deformable_overrides(cfg))
 
 
@@ -336,7 +373,8 @@ def _deformable_sentence(cfg: dict, number) -> str:
             f"docs/deformable.md), on the study grid ({scene.numerics.cells_per_mm:g} cells/mm).")
 
 
-def figure_note(cfg: dict, variant: str = "production", number: int | None = None) -> str:
+def figure_note(cfg: dict, variant: str = "production", number: int | None = None,
+                computed: str = RIGID_LAYER) -> str:
     """Short grey text drawn under every figure: what rests on assumptions.
 
     Parameters
@@ -348,9 +386,12 @@ def figure_note(cfg: dict, variant: str = "production", number: int | None = Non
     number : int, optional
         Paper figure number: figures that draw deformable curves (5-13) add the
         assumed skeleton stiffness.
+    computed : str
+        What the figure's runs compute: :data:`RIGID_LAYER` (the paper's model) or
+        :data:`DEFORMABLE_LEVEL`.
     """
     a = _assumed(cfg)
-    text = (f"Computed (shockbed, rigid layer, no fitted parameters), {a['ms']}, {a['grid']}. "
+    text = (f"Computed (shockbed, {computed}, no fitted parameters), {a['ms']}, {a['grid']}. "
             f"Assumed: probes {a['probes']}; {a['ambient']}; solid heat capacities.")
     extra = _deformable_sentence(cfg, number)
     if extra:
@@ -379,3 +420,59 @@ def caption_assumptions(cfg: dict, variant: str = "production", number: int | No
     if variant == "smoke":
         text += " **Smoke run**: coarse grid and fewer depths, a test of the pipeline only."
     return text
+
+
+def study_note(cfg: dict, variant: str, section: str, computed: str = RIGID_LAYER) -> str:
+    """The figure note of a model or numerics study, on the study's own grid.
+
+    Parameters
+    ----------
+    cfg : dict
+        A variant config.
+    variant : str
+        As :func:`figure_note`.
+    section : str
+        The study's config section; its ``cells_per_mm`` is the grid the note states.
+    computed : str
+        As :func:`figure_note`.
+    """
+    on_grid = merge(cfg, {"scene": {"numerics": {"cells_per_mm": cfg[section]["cells_per_mm"]}}})
+    return ("Model study (not a figure of the paper). "
+            f"{figure_note(on_grid, variant, computed=computed)}")
+
+
+def compaction_note(cfg: dict, variant: str) -> str:
+    """The note of the compaction study's figure: every panel draws the deformable level
+    (the rigid model only as the reference of (d) and (f))."""
+    return (f"{study_note(cfg, variant, 'compaction_study', computed=DEFORMABLE_LEVEL)} "
+            f"{NOTE_SKELETON}")
+
+
+# ------------------------------------------------------------------ config
+#: the checks the schema cannot express, by the part of the config they read: the runs of
+#: the figures, then every study (each builds its scenes once, so a bad value fails
+#: before any job runs)
+CONFIG_CHECKS = (
+    ("", (check_config,)),
+    ("numerics_studies", (study_wp.check, study_stability.check)),
+    ("model studies", (study_hier.check, study_tube.check, study_unc.check)),
+    ("compaction study", (study_comp.check,)),
+)
+
+
+def check_variant(cfg: dict, variant: str = "production") -> None:
+    """Every check of a variant config beyond its schema (:data:`CONFIG_CHECKS`).
+
+    Raises
+    ------
+    ValueError
+        One line: ``config (<variant> variant)``, the part of the config, and what is
+        wrong with it.
+    """
+    for part, checks in CONFIG_CHECKS:
+        for check in checks:
+            try:
+                check(cfg)
+            except (KeyError, ValueError) as err:
+                where = f"config ({variant} variant)" + (f", {part}" if part else "")
+                raise ValueError(f"{where}: {err}") from None

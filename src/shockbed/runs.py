@@ -34,7 +34,10 @@ import copy
 import math
 from pathlib import Path
 
-from .scene import canonical_json
+from .constants import DEEP_DEPTH_MM, FIG03_DEPTH_MM
+from .materials import carman_kozeny_f, data_path, get_material
+from .models.deformable import LEVEL as DEFORMABLE
+from .scene import Scene, canonical_json
 
 #: output root of each variant (smoke never writes into the production tree)
 ROOTS = {"production": "results", "smoke": "results/smoke"}
@@ -43,23 +46,21 @@ FIGURE_NUMBERS = tuple(range(2, 14))
 
 # layer depths (mm) and materials the paper's figures are drawn at
 FIG02_CASES = (("N2", 22), ("N2", 84), ("N4", 22), ("N4", 84))
-FIG03_DEPTH = 37
-DEEP_DEPTH = 138
 ALL_MATERIALS = ("N1", "N2", "N3", "N4", "N5")
 FIG07_MATERIALS = ("N1", "N2", "N3")
 FIG08_MATERIALS = ("N4", "N5")
 FIG05_MATERIALS = ("N2", "N4")
 
-#: the deformable skeleton's model level (``model_studies.beyond`` of the config): more
-#: complete than the paper's model, drawn beside it, never chosen for a figure
-DEFORMABLE = "deformable"
+# DEFORMABLE (imported above): the deformable skeleton's model level
+# (``model_studies.beyond`` of the config), more complete than the paper's model, drawn
+# beside it, never chosen for a figure
 #: figures that draw the deformable level beside the rigid one (figure 6 from its field runs)
 DEFORMABLE_FIGURES = (5, 6, 7, 8, 9, 10, 11, 12, 13)
 
 #: metrics tables: file stem -> value of the ``study`` column (read by shockbed.claims);
 #: the deformable table holds every deformable production run, never blanked (the level
 #: is not an approximation of the full model)
-STUDIES = {"runs": "production", "sweep": "f_sweep", "porosity": "porosity",
+METRICS_TABLES = {"runs": "production", "sweep": "f_sweep", "porosity": "porosity",
            DEFORMABLE: DEFORMABLE}
 
 
@@ -114,7 +115,7 @@ def check_config(cfg: dict) -> None:
         a scene the config builds is invalid (:class:`shockbed.scene.Scene` says why).
     """
     depths = set(cfg["depths_mm"])
-    need = {d for _, d in FIG02_CASES} | {FIG03_DEPTH, DEEP_DEPTH}
+    need = {d for _, d in FIG02_CASES} | {FIG03_DEPTH_MM, DEEP_DEPTH_MM}
     if not need <= depths:
         raise ValueError(f"depths_mm = {sorted(depths)} lacks {sorted(need - depths)} mm, "
                          "needed by figures 2-5")
@@ -167,15 +168,11 @@ def deformable_overrides(cfg: dict) -> dict:
 
 def table1_path() -> Path:
     """The Table 1 CSV the simulations read (an input of the simulation rules)."""
-    from .materials import data_path
-
     return data_path()
 
 
 # ------------------------------------------------------------------ scenes
 def _validated(data: dict) -> dict:
-    from .scene import Scene
-
     return Scene.from_dict(data).to_dict()
 
 
@@ -199,8 +196,6 @@ def scene_for(cfg: dict, material: str, depth_mm: float, overrides: dict | None 
     dict
         The full, validated scene (:meth:`shockbed.scene.Scene.to_dict`).
     """
-    from .scene import Scene
-
     layer = {"material": str(material), "depth_mm": float(depth_mm)}
     scene = Scene.from_dict(merge(cfg["scene"], {"layer": layer}))
     return scene.with_overrides(overrides or {}).to_dict()
@@ -209,18 +204,20 @@ def scene_for(cfg: dict, material: str, depth_mm: float, overrides: dict | None 
 def sweep_diameters(cfg: dict) -> list[float]:
     """Particle diameters (mm) of the permeability sweep of figure 3.
 
-    The Carman-Kozeny permeability ``f = d^2 eps^3 / (180 (1 - eps)^2)`` is spread
-    log-uniformly from ``f_min_mm2`` to ``f_max_mm2`` at the base material's
-    porosity, and inverted for ``d``.
+    The Carman-Kozeny permeability (:func:`shockbed.materials.carman_kozeny_f`) is
+    spread log-uniformly from ``f_min_mm2`` to ``f_max_mm2`` at the base material's
+    porosity, and inverted for ``d``: ``f`` is ``d^2`` times the permeability of a bed of
+    unit grains.
     """
-    from .materials import get_material
-
     sw = cfg["permeability_sweep"]
     eps = get_material(sw["material"]).eps
     n = int(sw["points"])
     lo, hi = math.log(sw["f_min_mm2"]), math.log(sw["f_max_mm2"])
     fs = [math.exp(lo + (hi - lo) * i / (n - 1)) for i in range(n)] if n > 1 else [math.exp(lo)]
-    return [math.sqrt(f * 180.0 * (1.0 - eps) ** 2 / eps ** 3) for f in fs]
+    # multiplied by the reciprocal, not divided: this keeps the configured sweep's diameters
+    # (and so its scenes) bit-identical to the closed form d^2 = 180 f (1 - eps)^2 / eps^3
+    per_unit_d2 = 1.0 / carman_kozeny_f(1.0, eps)
+    return [math.sqrt(f * per_unit_d2) for f in fs]
 
 
 def sweep_scenes(cfg: dict) -> list[dict]:
@@ -248,8 +245,6 @@ def field_scene(cfg: dict, material: str, depth_mm: float | None = None,
     fields) set a model level, e.g. :func:`deformable_overrides`, on top of the field
     output settings.
     """
-    from .scene import Scene
-
     fr = cfg["field_runs"]
     depth = float(fr["depth_mm"] if depth_mm is None else depth_mm)
     scene = Scene.from_dict(merge(cfg["scene"], {
@@ -278,8 +273,6 @@ def porosity_scene(cfg: dict, material: str, tag: str, depth_mm: float | None = 
     depth_mm : float, optional
         Default ``porosity_study.depth_mm``.
     """
-    from .materials import get_material
-
     if len(tag) < 2 or tag[0] not in "mp" or not tag[1:].isdigit():
         raise ValueError(f"porosity tag {tag!r} is not valid; use m10 (-10 %) or p10 (+10 %)")
     change = (-1 if tag[0] == "m" else 1) * int(tag[1:]) / 100.0
@@ -406,12 +399,12 @@ def _figure_inputs(cfg: dict, root: str, number: int) -> dict:
     if number == 2:
         return {"runs": [run_path(root, m, d) for m, d in FIG02_CASES]}
     if number == 3:
-        return {"runs": run_targets(cfg, root, ALL_MATERIALS, [FIG03_DEPTH]),
+        return {"runs": run_targets(cfg, root, ALL_MATERIALS, [FIG03_DEPTH_MM]),
                 "sweep": sweep_targets(cfg, root)}
     if number == 4:
-        return {"runs": run_targets(cfg, root, ALL_MATERIALS, [DEEP_DEPTH])}
+        return {"runs": run_targets(cfg, root, ALL_MATERIALS, [DEEP_DEPTH_MM])}
     if number == 5:
-        return {"runs": run_targets(cfg, root, FIG05_MATERIALS, [DEEP_DEPTH])}
+        return {"runs": run_targets(cfg, root, FIG05_MATERIALS, [DEEP_DEPTH_MM])}
     if number == 6:
         return {"field": field_targets(cfg, root)}
     if number == 7:
@@ -426,6 +419,6 @@ def _figure_inputs(cfg: dict, root: str, number: int) -> dict:
 def all_targets(cfg: dict, root: str) -> list[str]:
     """Every output of a variant: figures (PNG and PDF), metrics tables, claims ledger."""
     out = [f"{root}/figures/fig{n:02d}.{ext}" for n in FIGURE_NUMBERS for ext in ("png", "pdf")]
-    out += [f"{root}/metrics/{stem}.csv" for stem in STUDIES]
+    out += [f"{root}/metrics/{stem}.csv" for stem in METRICS_TABLES]
     out += [f"{root}/claims.csv", f"{root}/claims.md"]
     return out

@@ -34,12 +34,16 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
+import xarray as xr
+
+from .constants import PA_PER_BAR
+from .io import atomic_output
 
 __all__ = ["TIME_UNITS", "PRESSURE_UNITS", "REQUIRED_KEYS", "Trace", "TraceError",
            "read_trace", "write_trace", "trace_dataset"]
 
 TIME_UNITS = {"s": 1.0, "ms": 1.0e-3, "us": 1.0e-6}
-PRESSURE_UNITS = {"Pa": 1.0, "kPa": 1.0e3, "MPa": 1.0e6, "bar": 1.0e5, "mbar": 1.0e2,
+PRESSURE_UNITS = {"Pa": 1.0, "kPa": 1.0e3, "MPa": 1.0e6, "bar": PA_PER_BAR, "mbar": 1.0e2,
                   "atm": 101325.0}
 REQUIRED_KEYS = ("probe", "x_quantity", "x_units", "y_quantity", "y_units",
                  "pressure_reference", "time_zero", "source")
@@ -205,8 +209,6 @@ def write_trace(path, t, p, meta: dict, x_units: str = "s", y_units: str = "Pa")
         Header keys (``probe``, ``pressure_reference``, ``time_zero``,
         ``uncertainty`` ..., ``source``); the quantities and units are added.
     """
-    from .io import atomic_output
-
     head = {"x_quantity": "time", "x_units": x_units, "y_quantity": "pressure",
             "y_units": y_units, **meta}
     lines = [f"# {k}: {v}" for k, v in head.items()]
@@ -225,8 +227,6 @@ def trace_dataset(trace: Trace, attrs: dict):
     ms), so that :func:`shockbed.metrics.reflection_metrics` and
     :func:`shockbed.metrics.linear_section` treat it like a computed trace.
     """
-    import xarray as xr
-
     p = trace.absolute(float(attrs["p1"]))
     ds = xr.Dataset({"pressure": (("probe", "time"), p[None, :])},
                     coords={"probe": [trace.probe], "time": trace.t})

@@ -1,14 +1,22 @@
 # Included first: config validation, the two output roots, code inputs, input functions.
-import json
 import os
+import re
 from functools import partial
-from pathlib import Path
+from pathlib import Path, PurePosixPath
 
 from snakemake.utils import validate
 
 try:
     import shockbed
-    from shockbed import pipeline, runs
+    from shockbed import codegraph, pipeline, runs
+    from shockbed import experiment as exp_mod
+    from shockbed.scene import Scene, canonical_json
+    from shockbed.studies import compaction as study_comp
+    from shockbed.studies import hierarchy as study_hier
+    from shockbed.studies import shock_tube as study_tube
+    from shockbed.studies import stability as study_stability
+    from shockbed.studies import uncertainty as study_unc
+    from shockbed.studies import work_precision as study_wp
 except ImportError as err:  # the rules' scripts import it too
     raise WorkflowError(
         "the shockbed package is not importable: run `pip install -e .` in the repository "
@@ -19,15 +27,16 @@ except ImportError as err:  # the rules' scripts import it too
 validate(config, "../schemas/config.schema.yaml")
 
 # One config per output root: production as written, smoke with `smoke:` merged over it.
-# Both are validated and every scene is built here, so a bad value fails before any job.
+# Both are validated and every scene (of the figures and of every study) is built here,
+# so a bad value fails before any job.
 CONFIGS = {}
 for _root, _variant in runs.VARIANTS.items():
     CONFIGS[_root] = runs.variant_config(config, _variant)
     validate(CONFIGS[_root], "../schemas/config.schema.yaml")
     try:
-        runs.check_config(CONFIGS[_root])
+        pipeline.check_variant(CONFIGS[_root], _variant)
     except ValueError as err:
-        raise WorkflowError(f"config ({_variant} variant): {err}")
+        raise WorkflowError(str(err))
 
 
 wildcard_constraints:
@@ -36,6 +45,7 @@ wildcard_constraints:
     depth=r"\d{3}",
     index=r"\d{2}",
     tag=r"[mp]\d{2}",
+    level=r"[a-z][a-z0-9]*",
 
 
 def _rel(path):
@@ -44,30 +54,66 @@ def _rel(path):
     return path if rel.startswith("..") else rel
 
 
-# The package code each kind of step runs: editing it reruns exactly those steps
-# (Snakemake does not see changes of imported modules by itself). The simulations
-# depend on every module except those that only post-process or drive the workflow
-# (their scene reaches them through params); post-processing depends on its own
-# modules and on pipeline.py, which calls them, and runs.py (run-file paths).
-PKG = Path(shockbed.__file__).resolve().parent
-_POST = {"metrics.py", "claims.py", "pipeline.py", "runs.py", "cli.py", "bench.py", "experiment.py",
-         "traces.py", "compare.py"}
-SIM_CODE = sorted(_rel(str(p)) for p in PKG.rglob("*.py")
-                  if not {"figures", "studies"} & set(p.relative_to(PKG).parts)
-                  and p.name not in _POST)
-# the study jobs also run the study modules (and the metrics they compare)
-STUDY_CODE = SIM_CODE + [_rel(str(PKG / "metrics.py"))] + \
-    sorted(_rel(str(p)) for p in (PKG / "studies").glob("*.py"))
-_PIPELINE = [_rel(str(PKG / "pipeline.py")), _rel(str(PKG / "runs.py"))]
-METRICS_CODE = [_rel(str(PKG / "metrics.py")), *_PIPELINE]
-CLAIMS_CODE = [_rel(str(PKG / "claims.py")), *_PIPELINE]
-FIGURE_CODE = sorted(_rel(str(p)) for p in (PKG / "figures").glob("*.py")) + METRICS_CODE
-MODEL_FIGURE_CODE = [_rel(str(PKG / "studies" / n)) for n in ("hierarchy.py", "uncertainty.py")]
+# ---- code inputs. Snakemake does not see edits of imported modules: the package code a
+# step runs is an input of its rules, so that editing a module reruns exactly the steps
+# that run it. Each list is read from the import graph (shockbed.codegraph, lazy imports
+# included): the modules the step calls and all they import, so that a new module, or a
+# module turned into a package, counts wherever it is imported, with no list to edit. A
+# package named as a root stands for all its modules; `skip` names what the walk does
+# not enter, the parts of a module that only another step runs.
+PKG_FILES = codegraph.module_files()
+IMPORTS = codegraph.import_graph(PKG_FILES)
+
+
+def code(*roots, skip=()):
+    """The files of the modules that run when ``roots`` are imported (less ``skip``)."""
+    return [_rel(str(p)) for p in codegraph.code_files(roots, skip, PKG_FILES, IMPORTS)]
+
+
+# The simulations: what pipeline.run_one calls (the scene, the model levels and their
+# kernels, the netCDF writer). pipeline itself, which dispatches every step, is no root:
+# its imports serve the other steps; it is an input of the post-processing, as one file.
+SIM_CODE = code("shockbed.simulate", "shockbed.io")
+PIPELINE = [_rel(str(PKG_FILES["shockbed.pipeline"]))]
+# The metrics tables read run files: they never simulate and never draw.
+_READS_RUNS = ("shockbed.simulate", "shockbed.figures")
+METRICS_CODE = PIPELINE + code("shockbed.metrics", "shockbed.io", "shockbed.runs",
+                               skip=_READS_RUNS)
+# the runs and sweep tables blank what the model choice did not validate
+MODEL_METRICS_CODE = PIPELINE + code("shockbed.metrics", "shockbed.io", "shockbed.runs",
+                                     "shockbed.studies.hierarchy", skip=_READS_RUNS)
+CLAIMS_CODE = PIPELINE + code("shockbed.claims", "shockbed.io", "shockbed.runs",
+                              skip=_READS_RUNS)
+# The figures: the figure modules, the metrics they plot, the digitised points (claims'
+# loader), and the model choice and uncertainty bands their notes and bands come from.
+FIGURE_CODE = PIPELINE + code("shockbed.figures", "shockbed.metrics", "shockbed.io",
+                              "shockbed.claims", "shockbed.studies.hierarchy",
+                              "shockbed.studies.uncertainty", skip=("shockbed.simulate",))
+
+
+def study_code(study):
+    """The code of a study's jobs that compute (shockbed.studies.<study>): all it runs but
+    the claims and figures of its combine job."""
+    return code(f"shockbed.studies.{study}", skip=("shockbed.claims", "shockbed.figures"))
+
+
+def study_combine_code(study):
+    """The code of a study's combine job: the study module and all it imports."""
+    return code(f"shockbed.studies.{study}")
+
+
 # the materials file the runs read: Table 1, or the config's scene.layer.materials_file
 TABLE1 = (config["scene"].get("layer") or {}).get("materials_file") or _rel(str(runs.table1_path()))
 DIGITISED_DIR = "data/digitised"
 DIGITISED = sorted(str(p) for p in Path(DIGITISED_DIR).glob("*.csv")) + \
     sorted(str(p) for p in Path(DIGITISED_DIR).glob("*.json"))
+
+
+def job_key(path):
+    """The wildcards of a path as a file name (the benchmark of a job of a rule that runs
+    many): runs_{level}/{material}_L{depth} -> {level}/{material}_L{depth}."""
+    path = PurePosixPath(path)
+    return str(PurePosixPath(*re.findall(r"\{\w+\}", path.parent.name), path.name))
 
 
 def cfg(wildcards):
@@ -105,16 +151,12 @@ def scene_porosity(wildcards):
         cfg(wildcards), wildcards.material, wildcards.tag, int(wildcards.depth)))
 
 
-# ---- model levels (issue 5). The hierarchy study's checkpoint `model_choice` writes
+# ---- model levels. The hierarchy study's checkpoint `model_choice` writes
 # {root}/studies/model_choice.csv (one model level per figure, chosen from the study's
 # numbers by shockbed.studies.hierarchy.choose); the figures, the metrics tables and the
 # claims take their run files from it. Run files of a level other than the full model
-# live under {root}/runs_{level}/ and {root}/sweep_{level}/ (rules in studies_model.smk).
-from shockbed.studies import hierarchy as study_hier
-from shockbed.studies import shock_tube as study_tube
-from shockbed.studies import uncertainty as study_unc
-
-
+# live under {root}/runs_{level}/, {root}/sweep_{level}/ and {root}/field_{level}/
+# (rules simulate_*level in simulate.smk).
 def model_choice_path(root):
     return f"{root}/studies/model_choice.csv"
 
@@ -134,17 +176,16 @@ def metrics_inputs(wildcards):
     """Inputs of the metrics rule (the run files of one study, the metrics code and, for
     the runs and the sweep, the model choice that picked their levels). The deformable
     table holds every deformable production run, whatever the choice."""
-    if wildcards.study == "porosity":
+    if wildcards.table == "porosity":
         return {"runs": runs.porosity_targets(cfg(wildcards), wildcards.root),
                 "code": METRICS_CODE}
-    if wildcards.study == runs.DEFORMABLE:
+    if wildcards.table == runs.DEFORMABLE:
         # the rigid runs of the same cases: the deformable T4's rate over their sections (C3)
         return {"runs": runs.deformable_targets(cfg(wildcards), wildcards.root),
                 "references": runs.run_targets(cfg(wildcards), wildcards.root),
                 "code": METRICS_CODE}
     sets, path = run_sets(wildcards)
-    return {"runs": sets[wildcards.study], "choice": path,
-            "code": METRICS_CODE + [_rel(str(PKG / "studies" / "hierarchy.py"))]}
+    return {"runs": sets[wildcards.table], "choice": path, "code": MODEL_METRICS_CODE}
 
 
 def claims_inputs(wildcards):
@@ -152,7 +193,7 @@ def claims_inputs(wildcards):
     digitised points, the shock-tube windows of claims R2, R3, S2, and the code."""
     sets, path = run_sets(wildcards)
     root = wildcards.root
-    return {"tables": [f"{root}/metrics/{s}.csv" for s in runs.STUDIES]
+    return {"tables": [f"{root}/metrics/{s}.csv" for s in runs.METRICS_TABLES]
             + [study_tube.claims_path(root)],
             "runs": sets["runs"], "table1": TABLE1, "digitised": DIGITISED,
             "choice": path, "code": CLAIMS_CODE}
@@ -162,7 +203,7 @@ def figure_job_inputs(wildcards, number):
     """Inputs of the plot_figNN rules (runs that figure reads at its model level, the
     model choice, the uncertainty bands of figures 3, 5, 9-13, code, digitised points)."""
     sets, path = run_sets(wildcards)
-    out = {**sets["figures"][number], "choice": path, "code": FIGURE_CODE + MODEL_FIGURE_CODE,
+    out = {**sets["figures"][number], "choice": path, "code": FIGURE_CODE,
            "digitised": DIGITISED}
     out.update(study_unc.band_inputs(cfg(wildcards), wildcards.root, number))
     return out
@@ -185,30 +226,28 @@ def figure_assumptions(wildcards, number):
     return pipeline.caption_assumptions(cfg(wildcards), variant(wildcards), number)
 
 
-# ---- params of the model-study rules (studies_model.smk)
-from shockbed.scene import Scene as SceneClass
-
-
+# ---- params of the study rules (studies_*.smk): specs and notes as canonical JSON
 def model_spec(func, *keys):
     """params.spec: canonical JSON of func(config of the job's root, *wildcard values)."""
-    return lambda wildcards: json.dumps(
-        func(cfg(wildcards), *(getattr(wildcards, k) for k in keys)), sort_keys=True)
-
-
-def _study_note(wildcards, section):
-    """The figure note of a model study, with the study's own grid."""
-    c = runs.merge(cfg(wildcards), {"scene": {"numerics": {
-        "cells_per_mm": cfg(wildcards)[section]["cells_per_mm"]}}})
-    return f"Model study (not a figure of the paper). {pipeline.figure_note(c, variant(wildcards))}"
+    return lambda wildcards: canonical_json(
+        func(cfg(wildcards), *(getattr(wildcards, k) for k in keys)))
 
 
 def model_combine_spec(wildcards):
-    return json.dumps({"cfg": study_hier.choice_spec(cfg(wildcards)),
-                       "note": _study_note(wildcards, "model_studies")}, sort_keys=True)
+    return canonical_json({"cfg": study_hier.choice_spec(cfg(wildcards)),
+                           "note": pipeline.study_note(cfg(wildcards), variant(wildcards),
+                                                       "model_studies")})
 
 
 def model_note_spec(wildcards, section):
-    return json.dumps({"note": _study_note(wildcards, section)}, sort_keys=True)
+    return canonical_json({"note": pipeline.study_note(cfg(wildcards), variant(wildcards),
+                                                       section)})
+
+
+def compaction_combine_spec(wildcards):
+    """params.spec of compaction_combine: the default stiffness and the figure note."""
+    return canonical_json({**study_comp.combine_spec(cfg(wildcards)),
+                           "note": pipeline.compaction_note(cfg(wildcards), variant(wildcards))})
 
 
 def level_scene_json(wildcards):
@@ -228,14 +267,12 @@ def level_sweep_json(wildcards):
     """params.scene of rule simulate_sweep_level."""
     base = runs.sweep_scene(cfg(wildcards), int(wildcards.index))
     over = study_hier.all_levels(cfg(wildcards))[wildcards.level]
-    return runs.scene_json(SceneClass.from_dict(base).with_overrides(over).to_dict())
+    return runs.scene_json(Scene.from_dict(base).with_overrides(over).to_dict())
 
 
-# ---- one's own experiment (issue 12, rules in experiment.smk): the file of
+# ---- one's own experiment (rules in experiment.smk): the file of
 # --config experiment=PATH and every trace file it names are checked here, at parse time,
 # so a bad file fails with one line before any job runs (shockbed.experiment.load).
-from shockbed import experiment as exp_mod
-
 EXPERIMENT = None
 if config.get("experiment"):
     try:
@@ -243,8 +280,8 @@ if config.get("experiment"):
     except ValueError as err:
         raise WorkflowError(str(err))
 
-EXPERIMENT_CODE = [_rel(str(PKG / n)) for n in ("experiment.py", "traces.py", "metrics.py")] + \
-    [_rel(str(PKG / "figures" / "experiment.py"))]
+# the report reads run files: it never simulates (experiment_run does)
+EXPERIMENT_CODE = code("shockbed.experiment", skip=("shockbed.simulate", "shockbed.pipeline"))
 
 
 def _experiment():

@@ -1,4 +1,4 @@
-# One's own experiment (issue 12): `snakemake -j2 experiment --config experiment=PATH`.
+# One's own experiment: `snakemake -j2 experiment --config experiment=PATH`.
 # The experiment file is loaded and checked in common.smk (EXPERIMENT), at parse time, so a
 # bad file fails with one line before any job runs (shockbed.experiment.load).
 if EXPERIMENT is not None:
@@ -13,6 +13,8 @@ if EXPERIMENT is not None:
             f"{EXPERIMENT.output_dir}/runs/{{shot}}.nc",
         log:
             f"{EXPERIMENT.output_dir}/logs/{{shot}}.log",
+        benchmark:
+            f"{EXPERIMENT.output_dir}/benchmarks/experiment_run/{{shot}}.tsv"
         params:
             scene=lambda wildcards: EXPERIMENT.scene_json(wildcards.shot),
         threads: 1
@@ -37,6 +39,8 @@ if EXPERIMENT is not None:
             figures=EXPERIMENT.outputs()["figures"],
         log:
             f"{EXPERIMENT.output_dir}/logs/report.log",
+        benchmark:
+            f"{EXPERIMENT.output_dir}/benchmarks/experiment_report.tsv"
         conda:
             "../envs/shockbed.yaml"
         script:

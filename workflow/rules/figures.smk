@@ -20,6 +20,8 @@ for _n in runs.FIGURE_NUMBERS:
             pdf=f"{{root}}/figures/fig{_n:02d}.pdf",
         log:
             f"{{root}}/logs/figures/fig{_n:02d}.log",
+        benchmark:
+            f"{{root}}/benchmarks/plot_fig{_n:02d}.tsv"
         params:
             number=_n,
             note=partial(figure_note_text, number=_n),

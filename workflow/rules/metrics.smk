@@ -1,17 +1,19 @@
 # Metrics tables (one row per run) and the claims ledger.
 
 rule metrics:
-    """{root}/metrics/{study}.csv: shockbed.metrics.run_metrics of every run of a study."""
+    """{root}/metrics/{table}.csv: shockbed.metrics.run_metrics of every run of a table."""
     input:
         unpack(metrics_inputs),
     output:
-        "{root}/metrics/{study}.csv",
+        "{root}/metrics/{table}.csv",
     log:
-        "{root}/logs/metrics/{study}.log",
+        "{root}/logs/metrics/{table}.log",
+    benchmark:
+        "{root}/benchmarks/metrics/{table}.tsv"
     wildcard_constraints:
-        study="|".join(runs.STUDIES),
+        table="|".join(runs.METRICS_TABLES),
     params:
-        study=lambda wildcards: runs.STUDIES[wildcards.study],
+        study=lambda wildcards: runs.METRICS_TABLES[wildcards.table],
     threads: 1
     localrule: True
     conda:
@@ -31,6 +33,8 @@ rule claims:
         md="{root}/claims.md",
     log:
         "{root}/logs/claims.log",
+    benchmark:
+        "{root}/benchmarks/claims.tsv"
     params:
         digitised_dir=DIGITISED_DIR,
     threads: 1
@@ -39,3 +43,4 @@ rule claims:
         "../envs/shockbed.yaml"
     script:
         "../scripts/claims.py"
+

@@ -1,37 +1,24 @@
-# Model studies of issue 5: the model hierarchy (which model each figure needs), the full
-# shock tube (where the test time ends) and the input uncertainty (bands on figures 3, 5,
-# 9-13). The logic lives in shockbed.studies.{hierarchy,shock_tube,uncertainty}; every rule
-# passes its full spec (scenes included) as params, so that a config change reruns exactly
-# the jobs it alters. The checkpoint `model_choice` decides the run files of the figures,
-# the metrics tables and the claims (input functions in common.smk).
-import json
-
-for _root, _cfg in CONFIGS.items():
-    try:
-        study_hier.check(_cfg)
-        study_tube.check(_cfg)
-        study_unc.check(_cfg)
-    except (KeyError, ValueError) as err:
-        raise WorkflowError(f"config ({runs.VARIANTS[_root]} variant), model studies: {err}")
-
-MODEL_STUDY_CODE = STUDY_CODE
-MODEL_STUDY_FIGURE = [_rel(str(PKG / "figures" / n)) for n in ("model_studies.py", "style.py")]
-
-
-wildcard_constraints:
-    level=r"[a-z][a-z0-9]*",
+# Model studies: the model hierarchy (which model each figure needs), the full shock tube
+# (where the test time ends) and the input uncertainty (bands on figures 3, 5, 9-13). The
+# logic lives in shockbed.studies.{hierarchy,shock_tube,uncertainty}; every rule passes its
+# full spec (scenes included) as params, so that a config change reruns exactly the jobs it
+# alters. The checkpoint `model_choice` decides the run files of the figures, the metrics
+# tables and the claims (input functions in common.smk); the runs at its model levels are
+# rules simulate_*level (simulate.smk). All jobs run workflow/scripts/study.py.
 
 
 # ------------------------------------------------------------------ hierarchy
 rule model_hierarchy_material:
     """Every model level of one material at the study depths, against the full model."""
     input:
-        code=MODEL_STUDY_CODE,
+        code=study_code("hierarchy"),
         table1=TABLE1,
     output:
         csv="{root}/studies/hierarchy/{material}.csv",
     log:
         "{root}/logs/studies/hierarchy/{material}.log",
+    benchmark:
+        "{root}/benchmarks/model_hierarchy_material/{material}.tsv"
     params:
         study="hierarchy",
         task="material",
@@ -43,7 +30,7 @@ rule model_hierarchy_material:
     conda:
         "../envs/shockbed.yaml"
     script:
-        "../scripts/study_model.py"
+        "../scripts/study.py"
 
 
 checkpoint model_choice:
@@ -52,7 +39,7 @@ checkpoint model_choice:
     input:
         cases=lambda wildcards: [f"{wildcards.root}/studies/hierarchy/{m}.csv"
                                  for m in study_hier.study_config(cfg(wildcards))["materials"]],
-        code=MODEL_STUDY_FIGURE + [_rel(str(PKG / "studies" / "hierarchy.py"))],
+        code=study_combine_code("hierarchy"),
     output:
         study=report("{root}/studies/model_hierarchy.csv", caption="../report/model_hierarchy.rst",
                      category="Model studies"),
@@ -63,6 +50,8 @@ checkpoint model_choice:
         pdf="{root}/figures/model_hierarchy.pdf",
     log:
         "{root}/logs/studies/model_choice.log",
+    benchmark:
+        "{root}/benchmarks/model_choice.tsv"
     params:
         study="hierarchy",
         task="combine",
@@ -72,83 +61,21 @@ checkpoint model_choice:
     conda:
         "../envs/shockbed.yaml"
     script:
-        "../scripts/study_model.py"
-
-
-rule simulate_level:
-    """A production run at a model level other than the full model: a level a figure chose,
-    or the deformable skeleton (every material and depth: figures 5, 7-13, the claims)."""
-    input:
-        code=SIM_CODE,
-        table1=TABLE1,
-    output:
-        "{root}/runs_{level}/{material}_L{depth}.nc",
-    log:
-        "{root}/logs/runs_{level}/{material}_L{depth}.log",
-    params:
-        scene=level_scene_json,
-    threads: 1
-    resources:
-        runtime=20,
-        mem_mb=1000,
-    conda:
-        "../envs/shockbed.yaml"
-    script:
-        "../scripts/simulate.py"
-
-
-rule simulate_field_level:
-    """A field run (figure 6) at a model level: the deformable skeleton's field runs."""
-    input:
-        code=SIM_CODE,
-        table1=TABLE1,
-    output:
-        "{root}/field_{level}/{material}_L{depth}.nc",
-    log:
-        "{root}/logs/field_{level}/{material}_L{depth}.log",
-    params:
-        scene=level_field_json,
-    threads: 1
-    resources:
-        runtime=30,
-        mem_mb=2000,
-    conda:
-        "../envs/shockbed.yaml"
-    script:
-        "../scripts/simulate.py"
-
-
-rule simulate_sweep_level:
-    """A permeability-sweep point at a model level other than the full model (figure 3)."""
-    input:
-        code=SIM_CODE,
-        table1=TABLE1,
-    output:
-        "{root}/sweep_{level}/f{index}.nc",
-    log:
-        "{root}/logs/sweep_{level}/f{index}.log",
-    params:
-        scene=level_sweep_json,
-    threads: 1
-    resources:
-        runtime=20,
-        mem_mb=1000,
-    conda:
-        "../envs/shockbed.yaml"
-    script:
-        "../scripts/simulate.py"
+        "../scripts/study.py"
 
 
 # ------------------------------------------------------------------ shock tube
 rule shock_tube_case:
     """The short scene and the full shock tube of one case, on one grid."""
     input:
-        code=MODEL_STUDY_CODE,
+        code=study_code("shock_tube"),
         table1=TABLE1,
     output:
         nc="{root}/studies/shock_tube/{material}_L{depth}.nc",
     log:
         "{root}/logs/studies/shock_tube/{material}_L{depth}.log",
+    benchmark:
+        "{root}/benchmarks/shock_tube_case/{material}_L{depth}.tsv"
     params:
         study="shock_tube",
         task="case",
@@ -160,7 +87,7 @@ rule shock_tube_case:
     conda:
         "../envs/shockbed.yaml"
     script:
-        "../scripts/study_model.py"
+        "../scripts/study.py"
 
 
 rule shock_tube:
@@ -169,7 +96,7 @@ rule shock_tube:
     input:
         cases=lambda wildcards: [study_tube.case_path(wildcards.root, m, d)
                                  for m, d in study_tube.cases(cfg(wildcards))],
-        code=MODEL_STUDY_FIGURE + [_rel(str(PKG / "studies" / "shock_tube.py"))],
+        code=study_combine_code("shock_tube"),
     output:
         csv=report("{root}/studies/shock_tube.csv", caption="../report/shock_tube.rst",
                    category="Model studies"),
@@ -179,6 +106,8 @@ rule shock_tube:
         pdf="{root}/figures/shock_tube.pdf",
     log:
         "{root}/logs/studies/shock_tube.log",
+    benchmark:
+        "{root}/benchmarks/shock_tube.tsv"
     params:
         study="shock_tube",
         task="combine",
@@ -188,20 +117,22 @@ rule shock_tube:
     conda:
         "../envs/shockbed.yaml"
     script:
-        "../scripts/study_model.py"
+        "../scripts/study.py"
 
 
 # ------------------------------------------------------------------ uncertainty
 rule uncertainty_material:
     """One-at-a-time input perturbations of one material at the study depths."""
     input:
-        code=MODEL_STUDY_CODE,
+        code=study_code("uncertainty"),
         table1=TABLE1,
     output:
         csv="{root}/studies/uncertainty/{material}.csv",
         nc="{root}/studies/uncertainty/{material}_traces.nc",
     log:
         "{root}/logs/studies/uncertainty/{material}.log",
+    benchmark:
+        "{root}/benchmarks/uncertainty_material/{material}.tsv"
     params:
         study="uncertainty",
         task="material",
@@ -213,7 +144,7 @@ rule uncertainty_material:
     conda:
         "../envs/shockbed.yaml"
     script:
-        "../scripts/study_model.py"
+        "../scripts/study.py"
 
 
 rule uncertainty:
@@ -221,7 +152,7 @@ rule uncertainty:
     input:
         cases=lambda wildcards: [study_unc.material_paths(wildcards.root, m)["csv"]
                                  for m in study_unc.study_config(cfg(wildcards))["materials"]],
-        code=MODEL_STUDY_FIGURE + [_rel(str(PKG / "studies" / "uncertainty.py"))],
+        code=study_combine_code("uncertainty"),
     output:
         bands="{root}/studies/uncertainty_bands.csv",
         sensitivity=report("{root}/studies/sensitivity.csv", caption="../report/uncertainty.rst",
@@ -231,6 +162,8 @@ rule uncertainty:
         pdf="{root}/figures/sensitivity.pdf",
     log:
         "{root}/logs/studies/uncertainty.log",
+    benchmark:
+        "{root}/benchmarks/uncertainty.tsv"
     params:
         study="uncertainty",
         task="combine",
@@ -240,7 +173,7 @@ rule uncertainty:
     conda:
         "../envs/shockbed.yaml"
     script:
-        "../scripts/study_model.py"
+        "../scripts/study.py"
 
 
 # ------------------------------------------------------------------ named targets

@@ -1,32 +1,21 @@
-# Numerical studies of issue 4 (not figures of the paper): work-precision and stability.
-# The logic lives in shockbed.studies (inputs, specs, targets); every rule passes its full
-# spec (scenes included) as canonical JSON params, so that a config change reruns exactly
-# the jobs it alters. Named targets `work_precision` and `stability` build the production
-# outputs. All jobs run workflow/scripts/study_numerics.py, which calls <study>.task().
-from shockbed.studies import stability as study_stability
-from shockbed.studies import work_precision as study_wp
-
-for _root, _cfg in CONFIGS.items():
-    try:
-        study_wp.check(_cfg)
-        study_stability.check(_cfg)
-    except (KeyError, ValueError) as err:
-        raise WorkflowError(f"config ({runs.VARIANTS[_root]} variant), numerics_studies: {err}")
-
-# the studies run the solver and read its metrics; their figures use the figure style
-STUDY_RUN_CODE = STUDY_CODE
-STUDY_FIGURE_CODE = [_rel(str(PKG / "figures" / n)) for n in ("studies.py", "style.py")]
+# Numerical studies (not figures of the paper): work-precision and stability. The logic
+# lives in shockbed.studies (inputs, specs, targets); every rule passes its full spec
+# (scenes included) as canonical JSON params, so that a config change reruns exactly the
+# jobs it alters. Named targets `work_precision` and `stability` build the production
+# outputs. All jobs run workflow/scripts/study.py, which calls <study>.task().
 
 
 rule wp_reference:
     """Work-precision reference of one material: the production scheme on the finest grid."""
     input:
-        code=STUDY_RUN_CODE,
+        code=study_code("work_precision"),
         table1=TABLE1,
     output:
         nc="{root}/studies/work_precision/reference_{material}.nc",
     log:
         "{root}/logs/studies/work_precision/reference_{material}.log",
+    benchmark:
+        "{root}/benchmarks/wp_reference/{material}.tsv"
     params:
         study="work_precision",
         task="reference",
@@ -38,19 +27,21 @@ rule wp_reference:
     conda:
         "../envs/shockbed.yaml"
     script:
-        "../scripts/study_numerics.py"
+        "../scripts/study.py"
 
 
 rule wp_case:
     """Every method on every grid of one case (a material, or Sod), errors and wall times."""
     input:
         unpack(lambda w: study_wp.case_inputs(w.root, w.case)),
-        code=STUDY_RUN_CODE,
+        code=study_code("work_precision"),
         table1=TABLE1,
     output:
         csv="{root}/studies/work_precision/{case}.csv",
     log:
         "{root}/logs/studies/work_precision/{case}.log",
+    benchmark:
+        "{root}/benchmarks/wp_case/{case}.tsv"
     wildcard_constraints:
         case=r"sod|N[1-5]",
     params:
@@ -64,18 +55,20 @@ rule wp_case:
     conda:
         "../envs/shockbed.yaml"
     script:
-        "../scripts/study_numerics.py"
+        "../scripts/study.py"
 
 
 rule wp_column:
     """Numerical check of the far-reflection timing: the study's column against the long one."""
     input:
-        code=STUDY_RUN_CODE,
+        code=study_code("work_precision"),
         table1=TABLE1,
     output:
         json="{root}/studies/work_precision/column_check.json",
     log:
         "{root}/logs/studies/work_precision/column_check.log",
+    benchmark:
+        "{root}/benchmarks/wp_column.tsv"
     params:
         study="work_precision",
         task="column",
@@ -87,14 +80,14 @@ rule wp_column:
     conda:
         "../envs/shockbed.yaml"
     script:
-        "../scripts/study_numerics.py"
+        "../scripts/study.py"
 
 
 rule wp_combine:
     """The work-precision table, figure (error against wall time) and summary."""
     input:
         unpack(lambda w: study_wp.combine_inputs(cfg(w), w.root)),
-        code=STUDY_RUN_CODE + STUDY_FIGURE_CODE,
+        code=study_combine_code("work_precision"),
     output:
         csv=report("{root}/studies/work_precision.csv", caption="../report/work_precision.rst",
                    category="Numerical studies", labels={"study": "work-precision table",
@@ -106,6 +99,8 @@ rule wp_combine:
         pdf="{root}/figures/work_precision.pdf",
     log:
         "{root}/logs/studies/work_precision.log",
+    benchmark:
+        "{root}/benchmarks/wp_combine.tsv"
     params:
         study="work_precision",
         task="combine",
@@ -116,18 +111,20 @@ rule wp_combine:
     conda:
         "../envs/shockbed.yaml"
     script:
-        "../scripts/study_numerics.py"
+        "../scripts/study.py"
 
 
 rule stability_part:
     """One part of the stability study (cfl, sources, interface, mach): classified runs."""
     input:
-        code=STUDY_RUN_CODE,
+        code=study_code("stability"),
         table1=TABLE1,
     output:
         csv="{root}/studies/stability/{part}.csv",
     log:
         "{root}/logs/studies/stability/{part}.log",
+    benchmark:
+        "{root}/benchmarks/stability_part/{part}.tsv"
     wildcard_constraints:
         part="|".join(study_stability.PARTS),
     params:
@@ -141,14 +138,14 @@ rule stability_part:
     conda:
         "../envs/shockbed.yaml"
     script:
-        "../scripts/study_numerics.py"
+        "../scripts/study.py"
 
 
 rule stability_combine:
     """The stability table and map (stable / oscillating / failed)."""
     input:
         parts=expand("{{root}}/studies/stability/{part}.csv", part=study_stability.PARTS),
-        code=STUDY_FIGURE_CODE,
+        code=study_combine_code("stability"),
     output:
         csv=report("{root}/studies/stability.csv", caption="../report/stability.rst",
                    category="Numerical studies", labels={"study": "stability table",
@@ -159,6 +156,8 @@ rule stability_combine:
         pdf="{root}/figures/stability.pdf",
     log:
         "{root}/logs/studies/stability.log",
+    benchmark:
+        "{root}/benchmarks/stability_combine.tsv"
     params:
         study="stability",
         task="combine",
@@ -169,7 +168,7 @@ rule stability_combine:
     conda:
         "../envs/shockbed.yaml"
     script:
-        "../scripts/study_numerics.py"
+        "../scripts/study.py"
 
 
 rule work_precision:

@@ -156,7 +156,7 @@ $defs:
         uniqueItems: true
         items: {type: number, minimum: -0.5, maximum: 0.5, not: {const: 0}}
 
-  # ---- numerics_studies (issue 4): work-precision and stability studies
+  # ---- numerics_studies: work-precision and stability studies
   scheme:
     description: a method of the work-precision study; keys left out take the scene's numerics
     type: object
@@ -285,7 +285,7 @@ $defs:
             minItems: 1
           cells_per_mm: {$ref: "#/$defs/positive"}
   numerics_studies:
-    description: issue 4, work-precision and stability studies of the numerics
+    description: work-precision and stability studies of the numerics
     type: object
     additionalProperties: false
     properties:
@@ -305,7 +305,7 @@ $defs:
     maxItems: 2
 
   model_studies:
-    description: issue 5, the model hierarchy and the per-figure model choice
+    description: the model hierarchy and the per-figure model choice
     type: object
     additionalProperties: false
     properties:
@@ -341,7 +341,7 @@ $defs:
           origin_s: {$ref: "#/$defs/positive"}
 
   shock_tube:
-    description: issue 5, the full shock tube against the short scene
+    description: the full shock tube against the short scene
     type: object
     additionalProperties: false
     properties:
@@ -359,7 +359,7 @@ $defs:
           diaphragm_ratio: {type: [number, "null"], exclusiveMinimum: 1, maximum: 1.0e+4}
 
   uncertainty:
-    description: issue 5, one-at-a-time input uncertainty and the bands
+    description: one-at-a-time input uncertainty and the bands
     type: object
     additionalProperties: false
     properties:
@@ -385,7 +385,7 @@ $defs:
           probe_shift_mm: {type: array, items: {type: number, minimum: -50, maximum: 50}}
 
   compaction_study:
-    description: issue 11, claims C1-C4 and X1 against the skeleton stiffness
+    description: claims C1-C4 and X1 against the skeleton stiffness
     type: object
     additionalProperties: false
     properties:

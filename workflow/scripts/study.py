@@ -1,4 +1,5 @@
-"""Rules of studies_numerics.smk: run the task of shockbed.studies.<study> named in params."""
+"""Rules of the studies (studies_*.smk): run the task of shockbed.studies.<study> named in
+params."""
 import importlib
 import json
 import os
