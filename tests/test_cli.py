@@ -3,8 +3,12 @@
 import subprocess
 import sys
 
+import numpy as np
 import pytest
 import xarray as xr
+
+from shockbed import cli
+from shockbed.io import read_dataset, write_dataset
 
 
 def _shockbed(*args):
@@ -57,9 +61,6 @@ def test_materials_prints_table_1():
 
 def test_an_unreadable_file_is_one_line_without_traceback(tmp_path, monkeypatch, capsys):
     # no command reads run files yet: any that does gets the one-line message of io
-    from shockbed import cli
-    from shockbed.io import read_dataset
-
     bad = tmp_path / "bad.nc"
     bad.write_bytes(b"CDF\x01 cut short")
     monkeypatch.setattr(cli, "_materials", lambda args: read_dataset(bad))
@@ -71,11 +72,6 @@ def test_an_unreadable_file_is_one_line_without_traceback(tmp_path, monkeypatch,
 
 
 def test_compare_reports_each_file_and_ignores_only_the_cost(tmp_path, capsys):
-    import numpy as np
-
-    from shockbed import cli
-    from shockbed.io import write_dataset
-
     def tree(name, pressure, wall, table):
         root = tmp_path / name
         ds = xr.Dataset({"pressure": (("probe", "time"), pressure)},
@@ -109,8 +105,6 @@ def test_compare_reports_each_file_and_ignores_only_the_cost(tmp_path, capsys):
 
 def test_compare_counts_a_stress_column_as_data_not_timing(tmp_path, capsys):
     """Only named timing columns are ignored: ``wall_stress`` (T5) is a measurement."""
-    from shockbed import cli
-
     for name, value in (("old", "1.0"), ("new", "2.0")):
         (tmp_path / name).mkdir()
         (tmp_path / name / "t.csv").write_text(f"wall_stress_max_Pa,wall_s\n{value},0.1\n")

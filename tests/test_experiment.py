@@ -10,10 +10,13 @@ import sys
 from pathlib import Path
 
 import numpy as np
+import pandas as pd
 import pytest
 import yaml
 
 from shockbed import experiment, gas
+from shockbed.io import write_dataset
+from shockbed.numerics.sources import log_viscosity_law
 from shockbed.scene import Scene
 from shockbed.simulate import simulate
 from shockbed.traces import read_trace, write_trace
@@ -109,8 +112,6 @@ def test_gas_fields_override_the_preset_and_reach_the_run():
 
 
 def test_sutherland_viscosity_in_the_kernel_matches_the_gas():
-    from shockbed.numerics.sources import log_viscosity_law
-
     for name in ("nitrogen", "co2", "air"):
         g = gas.GAS_PRESETS[name]
         for T in (250.0, 293.0, 400.0):
@@ -184,8 +185,6 @@ def test_synthetic_copy_scores_perfect(tmp_path, computed):
 
 
 def _run(tmp_path, ds):
-    from shockbed.io import write_dataset
-
     return str(write_dataset(ds, tmp_path / "run.nc"))
 
 
@@ -320,7 +319,6 @@ def test_example_experiment_runs_on_a_coarse_grid(tmp_path):
                            f"experiment={path}"], cwd=REPO, capture_output=True, text=True,
                           timeout=600)
     assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
-    import pandas as pd
 
     m = pd.read_csv(tmp_path / "out" / "metrics.csv").set_index(["probe", "side"])
     assert 0.5 < m.loc[("G", "computed"), "C_R"] < 1.0       # G above the bed sees a reflection

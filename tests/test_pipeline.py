@@ -10,16 +10,25 @@ never into the production ``results/`` tree.
 from __future__ import annotations
 
 import copy
+import re
 import subprocess
 import sys
 import time
 from pathlib import Path
 
+import numpy as np
+import pandas as pd
 import pytest
+import xarray as xr
 import yaml
+from snakemake.exceptions import WorkflowError
+from snakemake.utils import validate
 
 from shockbed import pipeline, runs
 from shockbed.claims import CLAIMS
+from shockbed.io import write_dataset
+from shockbed.materials import carman_kozeny_f, get_material
+from shockbed.studies import hierarchy
 
 REPO = Path(__file__).resolve().parents[1]
 CONFIG = REPO / "config" / "config.yaml"
@@ -55,8 +64,6 @@ def job_counts(text: str) -> dict:
 
 # ------------------------------------------------------------------ schema
 def test_schema_accepts_the_config(config):
-    from snakemake.utils import validate
-
     validate(copy.deepcopy(config), str(SCHEMA))
 
 
@@ -67,9 +74,6 @@ def test_schema_accepts_the_config(config):
     (("smoke", "scene", "output", "t_end_ms"), -1, "t_end_ms"),
 ])
 def test_schema_rejects_a_bad_value_naming_the_key(config, path, value, key):
-    from snakemake.exceptions import WorkflowError
-    from snakemake.utils import validate
-
     bad = copy.deepcopy(config)
     node = bad
     for k in path[:-1]:
@@ -80,9 +84,6 @@ def test_schema_rejects_a_bad_value_naming_the_key(config, path, value, key):
 
 
 def test_schema_rejects_an_unknown_key(config):
-    from snakemake.exceptions import WorkflowError
-    from snakemake.utils import validate
-
     bad = copy.deepcopy(config)
     bad["scene"]["numerics"]["cell_per_mm"] = 2
     with pytest.raises(WorkflowError, match="cell_per_mm"):
@@ -127,8 +128,6 @@ def test_scene_for_is_the_config_scene_with_the_layer(config):
 
 
 def test_permeability_sweep_spans_the_requested_range(config):
-    from shockbed.materials import carman_kozeny_f, get_material
-
     cfg = runs.variant_config(config)
     sw = cfg["permeability_sweep"]
     scenes = runs.sweep_scenes(cfg)
@@ -143,8 +142,6 @@ def test_permeability_sweep_spans_the_requested_range(config):
 
 
 def test_field_and_porosity_scenes(config):
-    from shockbed.materials import get_material
-
     cfg = runs.variant_config(config)
     assert runs.field_scene(cfg, "N2")["output"]["field"] is True
     scenes = runs.porosity_scenes(cfg)
@@ -189,6 +186,53 @@ def test_notes_state_the_assumptions(config):
     assert "rigid" in pipeline.caption_assumptions(cfg)
 
 
+def test_study_notes_state_the_study_grid_and_the_compaction_note_the_deformable_level(config):
+    cfg = runs.variant_config(config)
+    grid = runs.merge(cfg, {"scene": {"numerics": {
+        "cells_per_mm": cfg["model_studies"]["cells_per_mm"]}}})
+    note = pipeline.study_note(cfg, "production", "model_studies")
+    assert note == f"Model study (not a figure of the paper). {pipeline.figure_note(grid)}"
+    assert "Computed (shockbed, rigid layer, no fitted parameters)" in note
+    # every panel of the compaction figure draws the deformable level: its note says so
+    comp = pipeline.compaction_note(cfg, "production")
+    assert comp.startswith("Model study (not a figure of the paper). Computed (shockbed, "
+                           "deformable-skeleton level, no fitted parameters), Ms = 1.3, ")
+    assert "rigid layer" not in comp and comp.endswith(pipeline.NOTE_SKELETON)
+    cpm = cfg["compaction_study"]["cells_per_mm"]
+    assert f"{cpm:g} cell{'' if cpm == 1 else 's'}/mm" in comp
+    smoke = pipeline.compaction_note(runs.variant_config(config, "smoke"), "smoke")
+    assert "SMOKE TEST" in smoke and "deformable-skeleton level" in smoke
+
+
+def test_check_variant_names_the_variant_and_the_part(config):
+    pipeline.check_variant(runs.variant_config(config, "smoke"), "smoke")
+    cfg = runs.variant_config(config)
+    cfg["shock_tube"]["threshold"] = 0.5
+    with pytest.raises(ValueError, match=r"^config \(production variant\), model studies: "):
+        pipeline.check_variant(cfg)
+    cfg = runs.variant_config(config)
+    cfg["depths_mm"] = [22, 37, 84]
+    with pytest.raises(ValueError, match=r"^config \(smoke variant\): depths_mm.*138"):
+        pipeline.check_variant(cfg, "smoke")
+
+
+def test_timing_sums_the_benchmark_files_by_rule(tmp_path):
+    head = "s\th:m:s\tmax_rss\tmax_vms\tmax_uss\tmax_pss\tio_in\tio_out\tmean_load\tcpu_time\n"
+    files = {"simulate/N1_L010.tsv": (10.5, 300.0, 10.0),
+             "simulate/N2_L022.tsv": (4.5, 200.0, 4.0),
+             "simulate_level/deformable/N1_L010.tsv": (30.0, 500.0, 29.0),
+             "claims.tsv": (2.0, "NA", 1.5)}
+    bench = tmp_path / "benchmarks"
+    for rel, (sec, rss, cpu) in files.items():
+        (bench / rel).parent.mkdir(parents=True, exist_ok=True)
+        (bench / rel).write_text(head + f"{sec}\t0:00:10\t{rss}\t1\t1\t1\t0\t0\t90\t{cpu}\n")
+    table = pd.read_csv(pipeline.timing_csv(bench, tmp_path / "benchmarks.csv"))
+    assert list(table["rule"]) == ["simulate_level", "simulate", "claims"]
+    assert list(table["jobs"]) == [1, 2, 1]
+    assert list(table["s"]) == [30.0, 15.0, 2.0] and list(table["cpu_time"]) == [29.0, 14.0, 1.5]
+    assert list(table["max_rss"]) == [500.0, 500.0, 0.0]
+
+
 def test_run_metrics_and_figure_functions(tmp_path, config):
     """The scripts' functions on two tiny runs (coarse grid, short column and time)."""
     cfg = runs.variant_config(config, "smoke")
@@ -215,11 +259,6 @@ def test_run_metrics_and_figure_functions(tmp_path, config):
 ])
 def test_a_rule_on_an_unreadable_run_file_fails_with_one_line(tmp_path, call):
     """What the metrics and figure scripts do with a truncated run file: one line, no traceback."""
-    import numpy as np
-    import xarray as xr
-
-    from shockbed.io import write_dataset
-
     good = write_dataset(xr.Dataset({"pressure": (("probe", "time"), np.ones((2, 4000)))},
                                     coords={"probe": ["G", "T4"], "time": np.arange(4000.0)}),
                          tmp_path / "good.nc")
@@ -263,8 +302,6 @@ def _full_choice():
 
 
 def test_dry_run_all(config):
-    from shockbed.studies import hierarchy
-
     rc, out = snakemake("-n", "--forceall", "all")
     assert rc == 0, out
     jobs = job_counts(out)
@@ -276,8 +313,6 @@ def test_dry_run_all(config):
 
 
 def test_dry_run_smoke(config):
-    from shockbed.studies import hierarchy
-
     rc, out = snakemake("-n", "--forceall", "smoke")
     assert rc == 0, out
     jobs = job_counts(out)
@@ -290,8 +325,6 @@ def test_dry_run_smoke(config):
 
 
 def test_one_figure_builds_only_its_inputs(config):
-    from shockbed.studies import hierarchy
-
     rc, out = snakemake("-n", "--forceall", "fig07")
     assert rc == 0, out
     jobs = job_counts(out)
@@ -301,6 +334,25 @@ def test_one_figure_builds_only_its_inputs(config):
     assert len(sets["figures"][7]["runs"]) == 33
     for other in ("N4_L", "N5_L", "/sweep/", "metrics/"):
         assert other not in out
+
+
+def test_code_inputs_are_what_each_step_runs():
+    """From the import graph: a simulation reads the kernels the models import and no
+    figure, claim or study; a study's computing job reads its study but no figure or claim."""
+    rc, out = snakemake("-n", "--forceall", "results/runs/N2_L037.nc",
+                        "results/studies/hierarchy/N2.csv")
+    assert rc == 0, out
+    inputs = {m.group(1): m.group(2).split(", ")
+              for m in re.finditer(r"^rule (\w+):\n    input: (.*)$", out, re.M)}
+    for rule in ("simulate", "model_hierarchy_material"):
+        code = inputs[rule]
+        assert {"src/shockbed/models/euler/solver.py", "src/shockbed/numerics/stepper.py",
+                "src/shockbed/scene.py", "src/shockbed/io.py"} <= set(code), code
+        assert not [p for p in code if p.startswith(("src/shockbed/figures/",
+                                                     "src/shockbed/claims"))], code
+    assert "src/shockbed/studies/hierarchy.py" in inputs["model_hierarchy_material"]
+    assert not [p for p in inputs["simulate"] if "/studies/" in p or p.endswith("pipeline.py")]
+    assert "benchmark: results/benchmarks/simulate/N2_L037.tsv" in out
 
 
 def test_lint_is_clean():

@@ -10,6 +10,7 @@ there with ``-n``.
 
 from __future__ import annotations
 
+import copy
 import re
 from pathlib import Path
 
@@ -133,8 +134,6 @@ def test_smoke_builds_the_same_deformable_runs_on_its_grid(cfg):
 
 
 def test_a_config_without_the_deformable_level_is_refused(cfg):
-    import copy
-
     bad = copy.deepcopy(cfg)
     bad["model_studies"]["beyond"] = {}
     with pytest.raises(ValueError, match="model_studies.beyond.deformable"):

@@ -7,7 +7,6 @@ from pathlib import Path, PurePosixPath
 from snakemake.utils import validate
 
 try:
-    import shockbed
     from shockbed import codegraph, pipeline, runs
     from shockbed import experiment as exp_mod
     from shockbed.scene import Scene, canonical_json
