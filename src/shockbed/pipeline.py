@@ -287,6 +287,7 @@ def make_figure(number: int, inputs: dict, out_png, note: str = "", digitised_di
     return written
 
 
+# ------------------------------------------------------------------ timing
 #: the columns of a Snakemake benchmark file that :func:`timing_csv` sums per rule
 TIMING_COLUMNS = ("s", "cpu_time", "max_rss")
 
@@ -443,7 +444,7 @@ def study_note(cfg: dict, variant: str, section: str, computed: str = RIGID_LAYE
 
 def compaction_note(cfg: dict, variant: str) -> str:
     """The note of the compaction study's figure: every panel draws the deformable level
-    (the rigid model only as the reference of (d) and (f))."""
+    (the rigid model only as a reference, in panels d-f)."""
     return (f"{study_note(cfg, variant, 'compaction_study', computed=DEFORMABLE_LEVEL)} "
             f"{NOTE_SKELETON}")
 
