@@ -51,7 +51,7 @@ FIG07_MATERIALS = ("N1", "N2", "N3")
 FIG08_MATERIALS = ("N4", "N5")
 FIG05_MATERIALS = ("N2", "N4")
 
-# DEFORMABLE (imported above): the deformable skeleton's model level
+# DEFORMABLE (imported from the level itself): the deformable skeleton's model level
 # (``model_studies.beyond`` of the config), more complete than the paper's model, drawn
 # beside it, never chosen for a figure
 #: figures that draw the deformable level beside the rigid one (figure 6 from its field runs)
@@ -61,7 +61,7 @@ DEFORMABLE_FIGURES = (5, 6, 7, 8, 9, 10, 11, 12, 13)
 #: the deformable table holds every deformable production run, never blanked (the level
 #: is not an approximation of the full model)
 METRICS_TABLES = {"runs": "production", "sweep": "f_sweep", "porosity": "porosity",
-           DEFORMABLE: DEFORMABLE}
+                  DEFORMABLE: DEFORMABLE}
 
 
 # ------------------------------------------------------------------ config
