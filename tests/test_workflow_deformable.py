@@ -1,4 +1,4 @@
-"""The deformable level inside the workflow (issue 11): which jobs build deformable runs,
+"""The deformable level inside the workflow: which jobs build deformable runs,
 what each figure reads, the deformable metrics table and the figure notes.
 
 The model level of every figure comes from the checkpoint ``model_choice``: a dry run
@@ -10,6 +10,7 @@ there with ``-n``.
 
 from __future__ import annotations
 
+import copy
 import re
 from pathlib import Path
 
@@ -133,8 +134,6 @@ def test_smoke_builds_the_same_deformable_runs_on_its_grid(cfg):
 
 
 def test_a_config_without_the_deformable_level_is_refused(cfg):
-    import copy
-
     bad = copy.deepcopy(cfg)
     bad["model_studies"]["beyond"] = {}
     with pytest.raises(ValueError, match="model_studies.beyond.deformable"):
@@ -176,10 +175,8 @@ def test_the_deformable_table_is_not_blanked_and_reaches_the_claims(tmp_path, cf
         seen["runs"] = runs_table
         return []
 
-    import shockbed.claims
-
-    monkeypatch.setattr(shockbed.claims, "evaluate_claims", evaluate)
-    monkeypatch.setattr(shockbed.claims, "write_ledger", lambda rows, a, b: None)
+    monkeypatch.setattr(pipeline, "evaluate_claims", evaluate)
+    monkeypatch.setattr(pipeline, "write_ledger", lambda rows, a, b: None)
     pipeline.claims_ledger([metrics / "runs.csv", metrics / "deformable.csv"], [],
                            runs.table1_path(), tmp_path, tmp_path / "c.csv", tmp_path / "c.md")
     assert sorted(seen["runs"]["study"]) == ["deformable", "production"]
