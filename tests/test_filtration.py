@@ -129,8 +129,10 @@ def test_filtration_level_against_the_full_model_late_in_a_scene():
     own = simulate(base.with_overrides({"model.equations": "filtration"}))
     err_own = np.abs(own.pressure.sel(probe="T4").values[full.time.values >= 0] - t4_full)
     assert err_own.mean() / scale < 0.01
-    # and it is much cheaper
-    assert own.attrs["wall_time_s"] < 0.2 * full.attrs["wall_time_s"]
+    # and it does far less work (counted, not timed: its speed is a benchmark's business):
+    # every Picard sweep updates each layer cell once, every full-model step each cell
+    sweeps = own.attrs["picard_iterations"] * own.attrs["cells"]
+    assert sweeps < 0.2 * full.attrs["steps"] * full.attrs["cells"]
 
 
 def test_filtration_scene_has_the_run_file_schema():

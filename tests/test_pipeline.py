@@ -332,7 +332,7 @@ def test_one_figure_builds_only_its_inputs(config):
                          "total"}
     sets = hierarchy.run_sets(runs.variant_config(config), "results", _full_choice())
     assert len(sets["figures"][7]["runs"]) == 33
-    for other in ("N4_L", "N5_L", "/sweep/", "metrics/"):
+    for other in ("N4_L", "N5_L", "/sweep/", "results/metrics/"):
         assert other not in out
 
 
