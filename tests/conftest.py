@@ -1,6 +1,5 @@
-"""Shared helpers for the verification tests."""
+"""Shared fixtures of the verification tests (plain helpers are in ``helpers/``)."""
 
-import numpy as np
 import pytest
 
 from shockbed import gas
@@ -13,9 +12,3 @@ def air():
     s2 = gas.normal_shock(1.3, s1.p, s1.T)
     s5, w_reflected, _ = gas.reflected_shock(1.3, s1.p, s1.T)
     return {"s1": s1, "s2": s2, "s5": s5, "w_reflected": w_reflected}
-
-
-def centres(n, length):
-    """Cell size and cell-centre coordinates of a uniform grid on [0, length]."""
-    dx = length / n
-    return dx, (np.arange(n) + 0.5) * dx

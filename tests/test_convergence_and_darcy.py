@@ -7,7 +7,7 @@ from shockbed import exact, gas
 from shockbed.models import euler
 from shockbed.scene import Model, Numerics
 
-from conftest import centres
+from helpers.grids import centres
 
 
 def _entropy_wave_error(n, limiter):

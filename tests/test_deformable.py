@@ -18,6 +18,8 @@ from shockbed.numerics import skeleton as sk
 from shockbed.scene import Model, Numerics, Scene
 from shockbed.simulate import simulate
 
+from helpers.grids import centres
+
 P0, T0 = 1.0e5, 293.0
 RHO0 = P0 / (gas.R_AIR * T0)
 NO_SOURCES = Model(drag="none", heat_exchange="none")
@@ -133,8 +135,7 @@ def _coupled_speed(phi, c_s, rho=RHO0, p=P0):
 def _skeleton_wave(cells_per_m, t_end=1.2e-3, length=0.6, c_s=200.0):
     """A right-going linear skeleton pulse (eigenvector of the coupled system, drag off)."""
     n = int(round(length * cells_per_m))
-    dx = length / n
-    x = (np.arange(n) + 0.5) * dx
+    dx, x = centres(n, length)
     phi0, base = 0.54, 0.54 + 2e-5
     c_b = sk.skeleton_speed(base, phi0, PHI_MAX, c_s)
     c = _coupled_speed(base, c_b)
@@ -179,8 +180,7 @@ def _standing_mode_matrix(k, phi, c_s, K):
 def _biot_rates(mode):
     """Measured and predicted (phase speed, damping rate) of one standing mode."""
     length, n = 0.1, 800
-    dx = length / n
-    x = (np.arange(n) + 0.5) * dx
+    dx, x = centres(n, length)
     k = 2 * np.pi / length
     phi0, c_s = 0.54, 200.0
     base = phi0 + 2e-4

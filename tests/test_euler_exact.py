@@ -7,7 +7,7 @@ from shockbed import exact
 from shockbed.models import euler
 from shockbed.scene import Numerics
 
-from conftest import centres
+from helpers.grids import centres
 
 
 def _riemann_l1(n, left, right, t_end, length=1.0, r_gas=1.0, numerics=Numerics()):

@@ -5,8 +5,6 @@ The "measured" traces here are SYNTHETIC: made by this test from a computed run 
 """
 
 import math
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -21,7 +19,8 @@ from shockbed.scene import Scene
 from shockbed.simulate import simulate
 from shockbed.traces import read_trace, write_trace
 
-REPO = Path(__file__).resolve().parents[1]
+from helpers.workflow import REPO, snakemake
+
 EXAMPLE = REPO / "config" / "experiments" / "glass_nitrogen.yaml"
 PIN = Path(__file__).resolve().parent / "data" / "air_table1_pin.npz"
 
@@ -296,11 +295,8 @@ def test_snakemake_refuses_a_bad_file_in_one_line_without_output(tmp_path, compu
     f = _synthetic(tmp_path / "u.csv", computed, "E")
     f.write_text(f.read_text().replace("# x_units: s", "# x_units: fortnight"))
     path = _experiment_file(tmp_path, [f])
-    proc = subprocess.run([sys.executable, "-m", "snakemake", "-j1", "experiment", "--config",
-                           f"experiment={path}"], cwd=REPO, capture_output=True, text=True,
-                          timeout=300)
-    assert proc.returncode != 0
-    text = proc.stdout + proc.stderr
+    rc, text = snakemake("-j1", "experiment", "--config", f"experiment={path}")
+    assert rc != 0
     assert "x_units" in text and "fortnight" in text and "Traceback" not in text
     assert not (tmp_path / "out").exists()
 
@@ -315,10 +311,8 @@ def test_example_experiment_runs_on_a_coarse_grid(tmp_path):
     data["output_dir"] = str(tmp_path / "out")
     path = tmp_path / "glass_nitrogen_coarse.yaml"
     path.write_text(yaml.safe_dump(data))
-    proc = subprocess.run([sys.executable, "-m", "snakemake", "-j2", "experiment", "--config",
-                           f"experiment={path}"], cwd=REPO, capture_output=True, text=True,
-                          timeout=600)
-    assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
+    rc, text = snakemake("-j2", "experiment", "--config", f"experiment={path}", timeout=600)
+    assert rc == 0, text[-6000:]
 
     m = pd.read_csv(tmp_path / "out" / "metrics.csv").set_index(["probe", "side"])
     assert 0.5 < m.loc[("G", "computed"), "C_R"] < 1.0       # G above the bed sees a reflection

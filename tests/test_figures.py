@@ -19,7 +19,6 @@ matplotlib.use("Agg")
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 import pytest  # noqa: E402
-import xarray as xr  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
 try:
@@ -28,50 +27,8 @@ except ImportError:  # package not installed: use the source tree
     sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "src"))
     import shockbed.figures as F
 
-P1, P2, P5 = 1.0e5, 1.805e5, 3.108e5
-F_MM2 = {"N1": 0.00954, "N2": 0.00496, "N3": 0.00099, "N4": 0.00018, "N5": 0.00027}
-X_PROBE = {"G": 0.160, "T1": 0.098, "T2": 0.058, "T3": 0.018, "T4": 0.0}
-DEPTHS = (22.0, 37.0, 84.0, 138.0)
-
-
-def make_run(material: str, depth_mm: float, n_t: int = 241) -> xr.Dataset:
-    """A run in the shared schema with simple smooth-step traces."""
-    L = depth_mm / 1e3
-    t = np.linspace(-0.6e-3, 5.0e-3, n_t)
-    probes = [p for p, x in X_PROBE.items() if p in ("G", "T4") or x < L]
-    tau = 2e-4 + 2e-3 * (1 - F_MM2[material] / 0.01)
-    rows = []
-    for p in probes:
-        x = X_PROBE[p]
-        if p == "G":
-            t_inc, t_ref = -(x - L) / 446.0, (x - L) / 325.0
-            sig = np.where(t > t_inc, P2, P1) + np.where(
-                t > t_ref, (P5 - P2) * (0.6 + 0.4 * (1 - np.exp(-(t - t_ref) / tau))), 0.0)
-        else:
-            t_a = (L - x) / 300.0
-            sig = P1 + (P5 - P1) * np.clip(1 - np.exp(-(t - t_a) / tau), 0, None)
-        rows.append(sig)
-    ds = xr.Dataset(
-        data_vars=dict(
-            pressure=(("probe", "time"), np.array(rows)),
-            temperature=(("probe", "time"), np.full((len(probes), n_t), 293.0)),
-            velocity=(("probe", "time"), np.zeros((len(probes), n_t))),
-        ),
-        coords=dict(time=t, probe=probes, x_probe=("probe", [X_PROBE[p] for p in probes])),
-        attrs=dict(material=material, depth_mm=float(depth_mm), eps=0.4, d_mm=1.0,
-                   f_mm2=F_MM2[material], ms=1.3, p1=P1, T1=293.0, p2=P2, p5=P5),
-    )
-    return ds
-
-
-def add_field(ds: xr.Dataset, n_t: int = 61, n_x: int = 41) -> xr.Dataset:
-    L = ds.attrs["depth_mm"] / 1e3
-    tf = np.linspace(0.0, 4e-3, n_t)
-    x = np.linspace(0.0, 0.2, n_x)
-    t_a = np.where(x <= L, (L - x) / 200.0, -(x - L) / 446.0)
-    pf = P1 + (P5 - P1) * np.clip(1 - np.exp(-(tf[:, None] - t_a[None, :]) / 5e-4), 0, None)
-    return ds.assign(pressure_field=(("time_field", "x"), pf)).assign_coords(
-        time_field=tf, x=x)
+from helpers.figures import (DEPTHS, F_MM2, P1, P2, P5, add_field, legend_texts,  # noqa: E402
+                             line, make_run, overlapping_texts, overpressure)
 
 
 @pytest.fixture(scope="module")
@@ -113,12 +70,6 @@ def digitised_frame(**attrs) -> pd.DataFrame:
 
 
 # ------------------------------------------------------------------ helpers
-def line(fig: Figure, gid: str):
-    found = [ln for ax in fig.axes for ln in ax.get_lines() if ln.get_gid() == gid]
-    assert len(found) == 1, f"expected one line {gid!r}, found {len(found)}"
-    return found[0]
-
-
 def all_labels(fig: Figure) -> list[str]:
     labels = [str(a.get_label()) for ax in fig.axes for a in ax.get_children()]
     for ax in fig.axes:
@@ -126,11 +77,6 @@ def all_labels(fig: Figure) -> list[str]:
         if leg is not None:
             labels += [t.get_text() for t in leg.get_texts()]
     return labels
-
-
-def legend_texts(fig: Figure) -> list[str]:
-    return [t.get_text() for ax in fig.axes if ax.get_legend() is not None
-            for t in ax.get_legend().get_texts()]
 
 
 def check_common(fig: Figure, n_axes: int) -> None:
@@ -150,11 +96,6 @@ def check_common(fig: Figure, n_axes: int) -> None:
     fig.canvas.draw()  # layout and rendering must not fail
 
 
-def overpressure(ds, probe):
-    return (ds.pressure.sel(probe=probe).values - ds.attrs["p1"]) / 1e5
-
-
-# ------------------------------------------------------------------ figures
 def test_fig02_traces_are_overpressure_in_bar(runs_ds):
     fig = F.fig02(runs_ds, note="computed; probe positions assumed: G 160 mm")
     check_common(fig, 4)
@@ -372,27 +313,6 @@ def test_save_figure_atomic(tmp_path, runs):
         F.save_figure(fig, tmp_path / "fig10.pdf")
 
 
-def _overlapping_texts(fig):
-    """Pairs of visible, non-empty texts of a drawn figure whose boxes intersect."""
-    from matplotlib.text import Text
-
-    fig.canvas.draw()
-    renderer = fig.canvas.get_renderer()
-    # tick labels outside the view interval exist but are not drawn
-    hidden = set()
-    for ax in fig.axes:
-        for axis in (ax.xaxis, ax.yaxis):
-            lo, hi = sorted(axis.get_view_interval())
-            tol = 1e-9 * max(abs(lo), abs(hi), 1.0)
-            for tick in axis.get_major_ticks() + axis.get_minor_ticks():
-                if not lo - tol <= tick.get_loc() <= hi + tol:
-                    hidden.update((id(tick.label1), id(tick.label2)))
-    boxes = [(t.get_text(), t.get_window_extent(renderer)) for t in fig.findobj(Text)
-             if t.get_visible() and t.get_text().strip() and id(t) not in hidden]
-    return [(a, b) for i, (a, ba) in enumerate(boxes) for b, bb in boxes[i + 1:]
-            if ba.overlaps(bb) and ba.width > 0 and bb.width > 0]
-
-
 @pytest.mark.parametrize("func, mats", [(F.fig07, ("N1", "N2", "N3")), (F.fig08, ("N4", "N5"))])
 def test_fig07_fig08_depth_labels_never_overlap(func, mats, runs_ds, runs):
     # the 11 production depths (the traces of the 4 test depths, reused)
@@ -404,7 +324,7 @@ def test_fig07_fig08_depth_labels_never_overlap(func, mats, runs_ds, runs):
     assert len(bars) == len(mats)
     for ax in bars:     # every depth named once, in order
         assert [t.get_text() for t in ax.get_yticklabels()] == [f"{d:g}" for d in many]
-    assert _overlapping_texts(fig) == []
+    assert overlapping_texts(fig) == []
 
 
 def test_band_legend_entries_look_like_their_bands(runs_ds):
@@ -452,7 +372,7 @@ def test_fig09_to_fig13_texts_never_overlap(name, material, runs):
                                origin_s=np.nan, duration_s=np.nan, slope_Pa_s=np.nan)
                           for d in (10.0, 15.0, 30.0)])
     fig = getattr(F, name)(pd.concat([rows, extra], ignore_index=True), note="a note")
-    assert _overlapping_texts(fig) == []
+    assert overlapping_texts(fig) == []
 
 
 def test_band_entry_keeps_the_legend_place_and_columns():

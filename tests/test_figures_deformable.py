@@ -7,7 +7,6 @@ per material, so that a label carrying the right number can only come from the r
 
 from __future__ import annotations
 
-import sys
 from pathlib import Path
 
 import matplotlib
@@ -18,13 +17,12 @@ import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 import pytest  # noqa: E402
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-from test_figures import (DEPTHS, F_MM2, P1, _overlapping_texts, add_field,  # noqa: E402
-                          legend_texts, line, make_run, overpressure)
-
 import shockbed.figures as F  # noqa: E402
 from shockbed.figures import model_studies  # noqa: E402
 from shockbed.metrics import skeleton_metrics  # noqa: E402
+
+from helpers.figures import (DEPTHS, F_MM2, P1, add_field, legend_texts, line,  # noqa: E402
+                             make_run, overlapping_texts, overpressure)
 
 #: a different assumed stiffness per material (m/s): labels must read it from the run
 SPEED = {"N1": 150.0, "N2": 250.0, "N3": 350.0, "N4": 450.0, "N5": 1600.0}
@@ -164,7 +162,7 @@ def test_fig06_draws_compaction_and_transmitted_paths_and_t5(runs_ds):
     assert "the paper's model" in titles and "beyond the paper" in titles
     assert "= 250 m/s" in titles and "= 450 m/s" in titles
     check_labels(fig, material_of)
-    assert _overlapping_texts(fig) == []
+    assert overlapping_texts(fig) == []
 
 
 # ------------------------------------------------------------------ figures 9-13
@@ -187,7 +185,7 @@ def test_fig09_to_13_t5_maximum_is_skeleton_metrics(number, material, runs, dfm_
                                rows.origin_s * 1e3)
     assert not [ln for ln in deformable_lines(fig) if "|origin|" in ln.get_gid()]
     check_labels(fig, material_of)
-    assert _overlapping_texts(fig) == []
+    assert overlapping_texts(fig) == []
 
 
 def test_deformable_origin_is_marked_when_asked(runs, dfm_table):
@@ -210,7 +208,7 @@ def test_fig05_deformable_t4_beside_the_papers_model(runs_ds, dfm_ds):
         assert "the paper's model" in rigid.get_label()
     check_labels(fig, material_of)
     assert not any("not in this model" in t for t in legend_texts(fig))
-    assert _overlapping_texts(fig) == []
+    assert overlapping_texts(fig) == []
 
 
 @pytest.mark.parametrize("func, mats", [(F.fig07, ("N1", "N2", "N3")), (F.fig08, ("N4", "N5"))])
@@ -232,7 +230,7 @@ def test_fig07_fig08_deformable_dash_in_the_depth_colour(func, mats, many, runs_
     # one line-style entry per panel, not one per depth
     texts = legend_texts(fig)
     assert sum("beyond the paper" in t for t in texts) == len(mats)
-    assert _overlapping_texts(fig) == []
+    assert overlapping_texts(fig) == []
 
 
 def test_a_run_without_its_stiffness_is_refused(runs_ds, dfm_ds):
@@ -320,4 +318,4 @@ def test_band_entry_keeps_figure_5_legend_under_the_axes(runs_ds, dfm_ds):
         leg = ax.get_legend()
         assert "input uncertainty" in [t.get_text() for t in leg.get_texts()]
         assert leg.get_window_extent(renderer).y1 < ax.get_window_extent(renderer).y0
-    assert _overlapping_texts(fig) == []
+    assert overlapping_texts(fig) == []

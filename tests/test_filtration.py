@@ -10,12 +10,13 @@ from shockbed.models import filtration
 from shockbed.scene import Scene
 from shockbed.simulate import simulate
 
+from helpers.grids import centres
+
 EPS, D, P0, T0 = 0.4, 0.45e-3, 1.0e5, 293.0
 
 
 def _step_run(law, dp=200.0, t_end=2.0e-3, n=500, length=0.5, dt=5e-6, ergun_b=0.0):
-    dx = length / n
-    x = (np.arange(n) + 0.5) * dx
+    dx, x = centres(n, length)
     res = filtration.run(np.full(n, P0), dx, t_end, dt, eps=EPS, d=D, ergun_b=ergun_b,
                          T_solid=T0, law=law, drive=([0.0, 1.0], [P0 + dp, P0 + dp]))
     f = D ** 2 * EPS ** 3 / (180.0 * (1.0 - EPS) ** 2)

@@ -15,7 +15,7 @@ from shockbed.scene import Model, Scene
 from shockbed.simulate import simulate
 from shockbed.studies import hierarchy as h
 
-from conftest import centres
+from helpers.grids import centres
 
 
 @pytest.fixture(scope="module")

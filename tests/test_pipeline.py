@@ -30,36 +30,14 @@ from shockbed.io import write_dataset
 from shockbed.materials import carman_kozeny_f, get_material
 from shockbed.studies import hierarchy
 
-REPO = Path(__file__).resolve().parents[1]
-CONFIG = REPO / "config" / "config.yaml"
+from helpers.workflow import CONFIG, REPO, job_counts, snakemake
+
 SCHEMA = REPO / "workflow" / "schemas" / "config.schema.yaml"
 
 
 @pytest.fixture(scope="module")
 def config() -> dict:
     return yaml.safe_load(CONFIG.read_text())
-
-
-def snakemake(*args, timeout=300):
-    """Run snakemake in the repository; return (returncode, stdout + stderr)."""
-    proc = subprocess.run([sys.executable, "-m", "snakemake", *args], cwd=REPO,
-                          capture_output=True, text=True, timeout=timeout)
-    return proc.returncode, proc.stdout + proc.stderr
-
-
-def job_counts(text: str) -> dict:
-    """The 'Job stats' table of a snakemake (dry) run as {rule: count}."""
-    counts, inside = {}, False
-    for line in text.splitlines():
-        if line.startswith("Job stats"):
-            inside = True
-            continue
-        parts = line.split()
-        if inside and len(parts) == 2 and parts[1].isdigit():
-            counts[parts[0]] = int(parts[1])
-        elif inside and counts and not parts:
-            break
-    return counts
 
 
 # ------------------------------------------------------------------ schema

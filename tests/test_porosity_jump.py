@@ -8,7 +8,7 @@ from shockbed.models import euler
 from shockbed.numerics.porosity_jump import steady_map, well_balanced_fluxes
 from shockbed.scene import Model, Numerics
 
-from conftest import centres
+from helpers.grids import centres
 
 EPS, D = 0.4, 0.45e-3
 N, LENGTH = 400, 0.4

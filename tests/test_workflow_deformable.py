@@ -21,7 +21,7 @@ import yaml
 from shockbed import pipeline, runs
 from shockbed.studies import hierarchy as h
 
-from test_pipeline import CONFIG, REPO, job_counts, snakemake
+from helpers.workflow import CONFIG, REPO, job_counts, snakemake
 
 DEFORMABLE_JOB = re.compile(r"(runs|field)_deformable/|metrics/deformable\.csv")
 
