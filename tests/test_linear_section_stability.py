@@ -1,4 +1,4 @@
-"""The T4 linear section on real runs: stable in depth, grid and tolerance (issue 9).
+"""The T4 linear section on real runs: stable in depth, grid and tolerance.
 
 Synthetic traces (tests/test_metrics.py) show that the metric finds what it is meant
 to; these tests show that what it finds behaves like a measurement on the model's own
