@@ -24,7 +24,7 @@ import time
 
 import pandas as pd
 
-from ..claims import compaction_claims
+from ..claims import compaction_claims, compaction_ids
 from ..constants import DEEP_DEPTH_MM, FIG03_DEPTH_MM
 from ..io import write_csv
 from ..metrics import rate_on_reference_section, run_metrics
@@ -157,7 +157,8 @@ def cost_ratio(run_table: pd.DataFrame, c_s: float) -> float:
 
 
 def claims_table(run_table: pd.DataFrame, default_c_s: float | None = None) -> pd.DataFrame:
-    """Claims C1-C4, X1 at each stiffness of ``run_table`` (the ledger's function per c_s).
+    """The claims on the deformable level (:func:`~shockbed.claims.compaction_ids`: C1-C4,
+    X1) at each stiffness of ``run_table`` (the ledger's function per c_s).
 
     Parameters
     ----------
@@ -170,7 +171,8 @@ def claims_table(run_table: pd.DataFrame, default_c_s: float | None = None) -> p
     -------
     pandas.DataFrame
         ``claim, c_s_m_s, default, outcome, headline, cost_ratio, simulated, test,
-        notes`` (one row per claim and stiffness, claims in ledger order).
+        notes`` (one row per claim and stiffness, claims in the order of
+        :func:`~shockbed.claims.compaction_ids`).
     """
     rigid = run_table[run_table["skeleton"] == RIGID]
     rows = []
@@ -186,7 +188,7 @@ def claims_table(run_table: pd.DataFrame, default_c_s: float | None = None) -> p
                          "notes": r["notes"],
                          **{f"l_star_mm_{m}": v for m, v in r.get("l_star_mm", {}).items()}})
     out = pd.DataFrame(rows)
-    order = {cid: k for k, cid in enumerate(("C1", "C2", "C3", "C4", "X1"))}
+    order = {cid: k for k, cid in enumerate(compaction_ids())}
     return out.sort_values(["claim", "c_s_m_s"], key=lambda s: s.map(order) if s.name ==
                            "claim" else s, kind="stable").reset_index(drop=True)
 
@@ -224,7 +226,7 @@ def combine(case_csvs, default_c_s, out_table, out_runs, figure=None, note: str 
 
 
 def task(name: str, inputs: dict, outputs: dict, spec: dict) -> None:
-    """Entry point of the workflow's scripts (see workflow/scripts/study_model.py)."""
+    """Entry point of the study rules (workflow/rules/studies_*.smk)."""
     if name == "material":
         write_csv(run_material(spec), outputs["csv"])
     elif name == "combine":

@@ -536,7 +536,7 @@ def combine(case_csvs, cfg: dict, out_study, out_choice, out_summary=None, figur
 
 
 def task(name: str, inputs: dict, outputs: dict, spec: dict) -> None:
-    """Entry point of the workflow's scripts (see workflow/scripts/study_model.py)."""
+    """Entry point of the study rules (workflow/rules/studies_*.smk)."""
     if name == "material":
         write_csv(run_material(spec), outputs["csv"])
     elif name == "combine":
