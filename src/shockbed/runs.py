@@ -34,7 +34,7 @@ import copy
 import math
 from pathlib import Path
 
-from .constants import DEEP_DEPTH_MM, FIG03_DEPTH_MM
+from .constants import DEEP_DEPTH_MM, FIG02_CASES, FIG03_DEPTH_MM
 from .materials import carman_kozeny_f, data_path, get_material
 from .models.deformable import LEVEL as DEFORMABLE
 from .scene import Scene, canonical_json
@@ -44,8 +44,7 @@ ROOTS = {"production": "results", "smoke": "results/smoke"}
 VARIANTS = {root: variant for variant, root in ROOTS.items()}
 FIGURE_NUMBERS = tuple(range(2, 14))
 
-# layer depths (mm) and materials the paper's figures are drawn at
-FIG02_CASES = (("N2", 22), ("N2", 84), ("N4", 22), ("N4", 84))
+# materials the paper's figures are drawn at (figure 2's cases: constants.FIG02_CASES)
 ALL_MATERIALS = ("N1", "N2", "N3", "N4", "N5")
 FIG07_MATERIALS = ("N1", "N2", "N3")
 FIG08_MATERIALS = ("N4", "N5")

@@ -8,13 +8,12 @@ import numpy as np
 import pandas as pd
 from matplotlib.lines import Line2D
 
-from ..constants import FIG03_DEPTH_MM, PA_PER_BAR
+from ..constants import FIG02_CASES, FIG03_DEPTH_MM, PA_PER_BAR
 from ._common import DigitisedOverlay, get_run, gid, overpressure_bar
 from .style import (BAND_COLOR, DOUBLE_COLUMN_IN, OVERPRESSURE_LABEL, SINGLE_COLUMN_IN,
                     TEXT_FACT_COLOR, TIME_LABEL, add_note, legend, material_color, new_figure,
                     styled)
 
-FIG02_CASES = (("N2", 22), ("N2", 84), ("N4", 22), ("N4", 84))
 # Section 4.1: measured P_e within P6 +- 3 % at L = 37 +- 2 mm.
 CE_BAND = (0.97, 1.03)
 
