@@ -74,7 +74,5 @@ rule timing:
     log:
         "results/logs/timing.log",
     localrule: True
-    conda:
-        "workflow/envs/shockbed.yaml"
-    script:
-        "workflow/scripts/timing.py"
+    run:
+        jobs.timing(output, log)

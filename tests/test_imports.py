@@ -1,6 +1,6 @@
 """The package's imports point down the layers and never form a cycle.
 
-Every module of ``src/shockbed`` and every workflow script is parsed (not
+Every module of ``src/shockbed`` is parsed (not
 imported): each ``import`` and ``from ... import`` statement counts, at the top
 of a module or inside a function (lazy imports hide cycles from Python, not
 from a reader), relative or absolute.  Importing a submodule also counts as
@@ -17,7 +17,6 @@ from shockbed.codegraph import import_graph, module_files
 
 ROOT = Path(__file__).resolve().parents[1]
 PACKAGE = ROOT / "src" / "shockbed"
-SCRIPTS = ROOT / "workflow" / "scripts"
 
 #: the layers, lowest first; a module may import its own layer or a lower one.
 #: ``name.*`` stands for a package and everything in it, a plain name for one module.
@@ -36,7 +35,7 @@ LAYERS = (
     ("claims and figures", ("shockbed.claims.*", "shockbed.figures.*")),
     ("studies", ("shockbed.studies.*",)),
     ("pipeline", ("shockbed.pipeline", "shockbed.experiment", "shockbed.cli")),
-    ("workflow", ("workflow.scripts.*",)),
+    ("jobs", ("shockbed.jobs",)),
 )
 
 
@@ -96,7 +95,7 @@ def cycles(graph) -> list[list[str]]:
 
 @pytest.fixture(scope="module")
 def graph():
-    return import_graph(module_files(PACKAGE, SCRIPTS))
+    return import_graph(module_files(PACKAGE))
 
 
 def test_every_module_has_a_layer(graph):

@@ -9,6 +9,8 @@ from pathlib import Path
 
 import xarray as xr
 
+from .threads import NETCDF_LOCK
+
 CONVENTIONS = "CF-1.10"
 
 
@@ -86,7 +88,7 @@ def write_dataset(ds: xr.Dataset, path) -> Path:
 def write_netcdf(ds: xr.Dataset, path) -> Path:
     """Write any Dataset to netCDF4 at ``path`` atomically, as it is (the studies' own
     files, whose variables are not those of a run: :func:`write_dataset` annotates runs)."""
-    with atomic_output(path) as tmp:
+    with atomic_output(path) as tmp, NETCDF_LOCK:
         ds.to_netcdf(tmp, format="NETCDF4", engine="netcdf4")
     return Path(path)
 
@@ -96,6 +98,13 @@ def write_csv(df, path) -> Path:
     with atomic_output(path) as tmp:
         df.to_csv(tmp, index=False)
     return Path(path)
+
+
+def load_netcdf(path) -> xr.Dataset:
+    """Any netCDF file fully into memory, as :func:`xarray.load_dataset` decodes it (the
+    studies' own files), under the process-wide netCDF lock."""
+    with NETCDF_LOCK:
+        return xr.load_dataset(path)
 
 
 def read_dataset(path) -> xr.Dataset:
@@ -113,7 +122,7 @@ def read_dataset(path) -> xr.Dataset:
     if not Path(path).is_file():
         raise FileNotFoundError(f"{path}: no such run file")
     try:
-        with xr.open_dataset(path, decode_timedelta=False) as ds:
+        with NETCDF_LOCK, xr.open_dataset(path, decode_timedelta=False) as ds:
             return ds.load()
     except (OSError, ValueError, RuntimeError) as exc:
         raise DatasetReadError(f"{path}: cannot be read as a netCDF run file (truncated or "

@@ -2,8 +2,8 @@
 
 The workflow (``Snakefile`` and ``workflow/rules/*.smk``) only decides *which*
 files to build (the scenes and paths of :mod:`shockbed.runs`); every step is a
-function here, so that pytest can call it and the scripts under
-``workflow/scripts/`` stay a few lines long.
+function here, so that pytest can call it, and the rules' ``run:`` blocks
+(:mod:`shockbed.jobs`) stay one line long.
 
 Functions
 ---------
@@ -29,15 +29,15 @@ import traceback
 from pathlib import Path
 
 import pandas as pd
-import xarray as xr
 
 from .claims import apply_test_windows, evaluate_claims, load_digitised, write_ledger
-from .io import DatasetReadError, read_dataset, write_csv, write_dataset
+from .io import DatasetReadError, load_netcdf, read_dataset, write_csv, write_dataset
 from .materials import MATERIALS
 from .metrics import metrics_table, rate_on_reference_section, run_metrics
 from .runs import (DEFORMABLE, DEFORMABLE_FIGURES, check_config, deformable_overrides,
                    level_of_path, merge)
 from .scene import Scene
+from .threads import output_to
 from .simulate import simulate
 from .studies import compaction as study_comp
 from .studies import hierarchy as study_hier
@@ -64,7 +64,7 @@ def logged(path):
     path.parent.mkdir(parents=True, exist_ok=True)
     with open(path, "w", encoding="utf-8") as fh:
         try:
-            with contextlib.redirect_stdout(fh), contextlib.redirect_stderr(fh):
+            with output_to(fh):    # this thread's output only: jobs may run as threads
                 yield fh
         except DatasetReadError as exc:
             print(f"error: {exc}", file=fh)
@@ -279,7 +279,7 @@ def make_figure(number: int, inputs: dict, out_png, note: str = "", digitised_di
 
         bands_file = inputs["bands"]
         bands = pd.read_csv(bands_file[0] if isinstance(bands_file, (list, tuple)) else bands_file)
-        traces = [xr.load_dataset(p) for p in inputs.get("trace_bands", []) or []]
+        traces = [load_netcdf(p) for p in inputs.get("trace_bands", []) or []]
         n = add_bands(fig, number, bands=bands, trace_bands=traces, metrics_table=table,
                       runs_ds=runs_ds)
         print(f"figure {number}: {n} uncertainty bands")

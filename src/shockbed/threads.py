@@ -8,9 +8,10 @@ compute side by side.  Two things are process-wide and need care:
 - ``sys.stdout`` / ``sys.stderr``: :func:`output_to` sends one thread's prints to
   that job's log file, and leaves every other thread's output where it was.
 - matplotlib's pyplot keeps global state: jobs that draw hold :data:`PLOT_LOCK`.
-
-netCDF files are read and written through xarray, whose netCDF4 backend holds its
-own process-wide lock around the (not thread-safe) HDF5 and netCDF-C libraries.
+- the HDF5 and netCDF-C libraries are not thread-safe, and xarray's own locks do not
+  cover opening and closing a file: every netCDF file is opened, read or written and
+  closed under :data:`NETCDF_LOCK` (:mod:`shockbed.io`; without it two jobs reading
+  run files at once crashed the process).
 """
 
 from __future__ import annotations
@@ -21,6 +22,8 @@ import threading
 
 #: held by every job that draws with matplotlib (pyplot is not thread-safe)
 PLOT_LOCK = threading.RLock()
+#: held around every netCDF file's open-read/write-close (HDF5 is not thread-safe)
+NETCDF_LOCK = threading.RLock()
 
 _INSTALL_LOCK = threading.Lock()
 

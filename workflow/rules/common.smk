@@ -7,7 +7,7 @@ from pathlib import Path, PurePosixPath
 from snakemake.utils import validate
 
 try:
-    from shockbed import codegraph, pipeline, runs
+    from shockbed import codegraph, jobs, pipeline, runs
     from shockbed import experiment as exp_mod
     from shockbed.scene import Scene, canonical_json
     from shockbed.studies import compaction as study_comp
@@ -16,7 +16,7 @@ try:
     from shockbed.studies import stability as study_stability
     from shockbed.studies import uncertainty as study_unc
     from shockbed.studies import work_precision as study_wp
-except ImportError as err:  # the rules' scripts import it too
+except ImportError as err:  # the rules' run: blocks call it
     raise WorkflowError(
         "the shockbed package is not importable: run `pip install -e .` in the repository "
         f"(in the environment that runs snakemake) first ({err})"

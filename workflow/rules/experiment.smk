@@ -21,10 +21,8 @@ if EXPERIMENT is not None:
         resources:
             runtime=30,
             mem_mb=1000,
-        conda:
-            "../envs/shockbed.yaml"
-        script:
-            "../scripts/simulate.py"
+        run:
+            jobs.simulate(output, params, log)
 
     rule experiment_report:
         """Measured over computed per probe, metrics of both, the score table."""
@@ -41,10 +39,8 @@ if EXPERIMENT is not None:
             f"{EXPERIMENT.output_dir}/logs/report.log",
         benchmark:
             f"{EXPERIMENT.output_dir}/benchmarks/experiment_report.tsv"
-        conda:
-            "../envs/shockbed.yaml"
-        script:
-            "../scripts/experiment.py"
+        run:
+            jobs.experiment(input, output, log)
 
 
 rule experiment:

@@ -30,10 +30,8 @@ for _n in runs.FIGURE_NUMBERS:
             digitised_dir=DIGITISED_DIR,
         threads: 1
         localrule: True
-        conda:
-            "../envs/shockbed.yaml"
-        script:
-            "../scripts/figure.py"
+        run:
+            jobs.figure(input, output, params, log)
 
     rule:
         name:

@@ -16,10 +16,8 @@ rule metrics:
         study=lambda wildcards: runs.METRICS_TABLES[wildcards.table],
     threads: 1
     localrule: True
-    conda:
-        "../envs/shockbed.yaml"
-    script:
-        "../scripts/metrics.py"
+    run:
+        jobs.metrics(input, output, params, log)
 
 
 rule claims:
@@ -39,8 +37,6 @@ rule claims:
         digitised_dir=DIGITISED_DIR,
     threads: 1
     localrule: True
-    conda:
-        "../envs/shockbed.yaml"
-    script:
-        "../scripts/claims.py"
+    run:
+        jobs.claims(input, output, params, log)
 

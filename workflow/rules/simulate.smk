@@ -57,9 +57,7 @@ for _sim in SIMULATIONS:
         resources:
             runtime=_sim.runtime,
             mem_mb=_sim.mem_mb,
-        conda:
-            "../envs/shockbed.yaml"
-        script:
-            "../scripts/simulate.py"
+        run:
+            jobs.simulate(output, params, log)
 
     workflow.get_rule(_sim.name).docstring = _sim.doc

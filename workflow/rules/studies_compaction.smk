@@ -25,10 +25,8 @@ rule compaction_material:
     resources:
         runtime=30,
         mem_mb=2000,
-    conda:
-        "../envs/shockbed.yaml"
-    script:
-        "../scripts/study.py"
+    run:
+        jobs.study(input, output, params, log)
 
 
 rule compaction_combine:
@@ -54,7 +52,5 @@ rule compaction_combine:
         spec=compaction_combine_spec,
     threads: 1
     localrule: True
-    conda:
-        "../envs/shockbed.yaml"
-    script:
-        "../scripts/study.py"
+    run:
+        jobs.study(input, output, params, log)

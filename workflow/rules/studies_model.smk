@@ -4,7 +4,7 @@
 # full spec (scenes included) as params, so that a config change reruns exactly the jobs it
 # alters. The checkpoint `model_choice` decides the run files of the figures, the metrics
 # tables and the claims (input functions in common.smk); the runs at its model levels are
-# rules simulate_*level (simulate.smk). All jobs run workflow/scripts/study.py.
+# rules simulate_*level (simulate.smk). All jobs run shockbed.jobs.study.
 
 
 # ------------------------------------------------------------------ hierarchy
@@ -27,10 +27,8 @@ rule model_hierarchy_material:
     resources:
         runtime=30,
         mem_mb=2000,
-    conda:
-        "../envs/shockbed.yaml"
-    script:
-        "../scripts/study.py"
+    run:
+        jobs.study(input, output, params, log)
 
 
 checkpoint model_choice:
@@ -58,10 +56,8 @@ checkpoint model_choice:
         spec=model_combine_spec,
     threads: 1
     localrule: True
-    conda:
-        "../envs/shockbed.yaml"
-    script:
-        "../scripts/study.py"
+    run:
+        jobs.study(input, output, params, log)
 
 
 # ------------------------------------------------------------------ shock tube
@@ -84,10 +80,8 @@ rule shock_tube_case:
     resources:
         runtime=30,
         mem_mb=2000,
-    conda:
-        "../envs/shockbed.yaml"
-    script:
-        "../scripts/study.py"
+    run:
+        jobs.study(input, output, params, log)
 
 
 rule shock_tube:
@@ -114,10 +108,8 @@ rule shock_tube:
         spec=partial(model_note_spec, section="shock_tube"),
     threads: 1
     localrule: True
-    conda:
-        "../envs/shockbed.yaml"
-    script:
-        "../scripts/study.py"
+    run:
+        jobs.study(input, output, params, log)
 
 
 # ------------------------------------------------------------------ uncertainty
@@ -141,10 +133,8 @@ rule uncertainty_material:
     resources:
         runtime=30,
         mem_mb=2000,
-    conda:
-        "../envs/shockbed.yaml"
-    script:
-        "../scripts/study.py"
+    run:
+        jobs.study(input, output, params, log)
 
 
 rule uncertainty:
@@ -170,10 +160,8 @@ rule uncertainty:
         spec=partial(model_note_spec, section="uncertainty"),
     threads: 1
     localrule: True
-    conda:
-        "../envs/shockbed.yaml"
-    script:
-        "../scripts/study.py"
+    run:
+        jobs.study(input, output, params, log)
 
 
 # ------------------------------------------------------------------ named targets

@@ -2,7 +2,7 @@
 # lives in shockbed.studies (inputs, specs, targets); every rule passes its full spec
 # (scenes included) as canonical JSON params, so that a config change reruns exactly the
 # jobs it alters. Named targets `work_precision` and `stability` build the production
-# outputs. All jobs run workflow/scripts/study.py, which calls <study>.task().
+# outputs. All jobs run shockbed.jobs.study, which calls <study>.task().
 
 
 rule wp_reference:
@@ -24,10 +24,8 @@ rule wp_reference:
     resources:
         runtime=30,
         mem_mb=2000,
-    conda:
-        "../envs/shockbed.yaml"
-    script:
-        "../scripts/study.py"
+    run:
+        jobs.study(input, output, params, log)
 
 
 rule wp_case:
@@ -52,10 +50,8 @@ rule wp_case:
     resources:
         runtime=40,
         mem_mb=2000,
-    conda:
-        "../envs/shockbed.yaml"
-    script:
-        "../scripts/study.py"
+    run:
+        jobs.study(input, output, params, log)
 
 
 rule wp_column:
@@ -77,10 +73,8 @@ rule wp_column:
     resources:
         runtime=20,
         mem_mb=1000,
-    conda:
-        "../envs/shockbed.yaml"
-    script:
-        "../scripts/study.py"
+    run:
+        jobs.study(input, output, params, log)
 
 
 rule wp_combine:
@@ -108,10 +102,8 @@ rule wp_combine:
             cfg(w), pipeline.figure_note(cfg(w), variant(w)))),
     threads: 1
     localrule: True
-    conda:
-        "../envs/shockbed.yaml"
-    script:
-        "../scripts/study.py"
+    run:
+        jobs.study(input, output, params, log)
 
 
 rule stability_part:
@@ -135,10 +127,8 @@ rule stability_part:
     resources:
         runtime=30,
         mem_mb=1000,
-    conda:
-        "../envs/shockbed.yaml"
-    script:
-        "../scripts/study.py"
+    run:
+        jobs.study(input, output, params, log)
 
 
 rule stability_combine:
@@ -165,10 +155,8 @@ rule stability_combine:
             cfg(w), pipeline.figure_note(cfg(w), variant(w)))),
     threads: 1
     localrule: True
-    conda:
-        "../envs/shockbed.yaml"
-    script:
-        "../scripts/study.py"
+    run:
+        jobs.study(input, output, params, log)
 
 
 rule work_precision:

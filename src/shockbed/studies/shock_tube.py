@@ -35,7 +35,7 @@ import xarray as xr
 
 from .. import gas
 from ..constants import DEEP_DEPTH_MM, FIG03_DEPTH_MM, TEST_TIME_S
-from ..io import write_csv, write_netcdf
+from ..io import load_netcdf, write_csv, write_netcdf
 from ..metrics import reflection_metrics
 from ..runs import scene_for
 from ..scene import Scene
@@ -225,7 +225,7 @@ def claim_windows(table: pd.DataFrame, window: float = TEST_TIME_S) -> pd.DataFr
 
 def combine(case_files, out_csv, out_claims, figure=None, note: str = "") -> pd.DataFrame:
     """Tables (cases, claim windows) and the figure of the study."""
-    dss = [xr.load_dataset(p) for p in case_files]
+    dss = [load_netcdf(p) for p in case_files]
     table = case_table(dss)
     write_csv(table, out_csv)
     windows = claim_windows(table)

@@ -1,0 +1,94 @@
+"""The rules' ``run:`` blocks: one function a kind of job, called with the rule's named lists.
+
+Each function takes the ``input``, ``output``, ``params`` and ``log`` that Snakemake
+gives a ``run:`` block, sends the job's output to its log, and calls the
+:mod:`shockbed.pipeline` or :mod:`shockbed.studies` function that does the work.
+The workflow profile runs these jobs as threads of the one Snakemake process
+(``force-use-threads``): no interpreter start, no imports and no kernel-cache load
+per job (:mod:`shockbed.threads` says what that takes).  A job that draws holds
+:data:`shockbed.threads.PLOT_LOCK`; a simulation never does, so two of them compute
+side by side in the compiled loops, which release the GIL.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import importlib
+import json
+from pathlib import Path
+
+from . import pipeline
+from .experiment import load as load_experiment
+from .experiment import report as experiment_report
+from .threads import PLOT_LOCK
+
+
+class JobError(RuntimeError):
+    """A job's one-line failure (e.g. a run file that cannot be read), for Snakemake to
+    report; ``SystemExit`` would stall a threaded Snakemake."""
+
+
+@contextlib.contextmanager
+def _job(log, draws: bool = False):
+    """The log of a job (:func:`shockbed.pipeline.logged`), and the plot lock if it draws."""
+    try:
+        with pipeline.logged(log[0]), (PLOT_LOCK if draws else contextlib.nullcontext()):
+            yield
+    except SystemExit as exc:     # logged()'s one-line end
+        raise JobError(str(exc)) from None
+
+
+def _draws(output) -> bool:
+    """Whether a job writes a figure (then it draws with matplotlib)."""
+    return any(str(path).endswith(".png") for path in output)
+
+
+def simulate(output, params, log):
+    """Rules simulate*, experiment_run: the scene of ``params.scene`` to its run file."""
+    with _job(log):
+        pipeline.run_one(params.scene, output[0])
+
+
+def study(input, output, params, log):
+    """The study rules: the task ``params.task`` of ``shockbed.studies.<params.study>``."""
+    with _job(log, draws=_draws(output)):
+        module = importlib.import_module(f"shockbed.studies.{params.study}")
+        module.task(params.task, dict(input.items()), dict(output.items()),
+                    json.loads(params.spec))
+
+
+def metrics(input, output, params, log):
+    """Rule metrics: one row of run metrics per run file."""
+    with _job(log):
+        pipeline.metrics_csv(input.runs, output[0], study=params.study,
+                             references=input.get("references"))
+
+
+def claims(input, output, params, log):
+    """Rule claims: the claims ledger (CSV and markdown)."""
+    with _job(log):
+        pipeline.claims_ledger(input.tables, input.runs, input.table1, params.digitised_dir,
+                               output.csv, output.md)
+
+
+def figure(input, output, params, log):
+    """Rules plot_figNN: one paper figure (PNG and PDF)."""
+    with _job(log, draws=True):
+        inputs = {k: list(v) for k, v in input.items() if k not in ("code", "digitised")}
+        pipeline.make_figure(params.number, inputs, output.png, note=params.note,
+                             digitised_dir=params.digitised_dir)
+
+
+def experiment(input, output, log):
+    """Rule experiment_report: figures, metrics and scores of the configured experiment."""
+    with _job(log, draws=True):
+        exp = load_experiment(input.experiment)
+        experiment_report(exp, dict(zip([s.id for s in exp.shots], input.runs)),
+                          {"scores": output.scores, "metrics": output.metrics,
+                           "figures": list(output.figures)})
+
+
+def timing(output, log):
+    """Rule timing: the benchmark files of one output root summed by rule."""
+    with _job(log):
+        pipeline.timing_csv(Path(output[0]).parent / "benchmarks", output[0])
