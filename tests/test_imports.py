@@ -117,12 +117,11 @@ def test_the_walk_sees_lazy_and_relative_imports(tmp_path):
     # a cycle made only of imports inside functions, and an upward one, are both found
     pkg = tmp_path / "shockbed"
     (pkg / "studies").mkdir(parents=True)
-    (tmp_path / "scripts").mkdir()
     (pkg / "__init__.py").write_text("")
     (pkg / "gas.py").write_text("def f():\n    from .studies import deep\n")
     (pkg / "studies" / "__init__.py").write_text("")
     (pkg / "studies" / "deep.py").write_text("def g():\n    from .. import gas\n")
-    g = import_graph(module_files(pkg, tmp_path / "scripts"))
+    g = import_graph(module_files(pkg))
     assert g["shockbed.gas"] == {"shockbed.studies", "shockbed.studies.deep"}
     assert g["shockbed.studies.deep"] == {"shockbed.gas"}
     assert cycles(g) == [["shockbed.gas", "shockbed.studies.deep"]]

@@ -1,4 +1,4 @@
-"""Tests of the Snakemake workflow, of shockbed.pipeline (the functions its scripts call) and of
+"""Tests of the Snakemake workflow, of shockbed.pipeline (the functions its jobs call) and of
 shockbed.runs (the scenes and files of a config).
 
 The fast tests check the config and its schema, the scenes and file lists the workflow
@@ -212,7 +212,7 @@ def test_timing_sums_the_benchmark_files_by_rule(tmp_path):
 
 
 def test_run_metrics_and_figure_functions(tmp_path, config):
-    """The scripts' functions on two tiny runs (coarse grid, short column and time)."""
+    """The jobs' functions on two tiny runs (coarse grid, short column and time)."""
     cfg = runs.variant_config(config, "smoke")
     cfg["scene"]["output"]["t_end_ms"] = 2.0
     cfg["scene"]["geometry"]["column_mm"] = 300.0
@@ -236,7 +236,7 @@ def test_run_metrics_and_figure_functions(tmp_path, config):
     "pipeline.make_figure(4, {'runs': [bad]}, out / 'fig04.png')",
 ])
 def test_a_rule_on_an_unreadable_run_file_fails_with_one_line(tmp_path, call):
-    """What the metrics and figure scripts do with a truncated run file: one line, no traceback."""
+    """What the metrics and figure steps do with a truncated run file: one line, no traceback."""
     good = write_dataset(xr.Dataset({"pressure": (("probe", "time"), np.ones((2, 4000)))},
                                     coords={"probe": ["G", "T4"], "time": np.arange(4000.0)}),
                          tmp_path / "good.nc")

@@ -14,7 +14,7 @@ above it, as Python runs their ``__init__`` first.
 Functions
 ---------
 module_files
-    Dotted module name -> source file, for the package (and a folder of scripts).
+    Dotted module name -> source file, for the package.
 imports_of, import_graph
     The package modules one module imports; the whole graph.
 closure, code_files
@@ -30,15 +30,13 @@ from pathlib import Path
 PACKAGE = Path(__file__).resolve().parent
 
 
-def module_files(package: Path = PACKAGE, scripts: Path | None = None) -> dict[str, Path]:
-    """Dotted module name -> file, for the package and, optionally, the workflow scripts.
+def module_files(package: Path = PACKAGE) -> dict[str, Path]:
+    """Dotted module name -> file, for the package.
 
     Parameters
     ----------
     package : pathlib.Path
         The package folder; its name is the top of the dotted names.
-    scripts : pathlib.Path, optional
-        A folder of scripts, named ``workflow.scripts.<stem>``.
     """
     out = {}
     for path in sorted(Path(package).rglob("*.py")):
@@ -46,9 +44,6 @@ def module_files(package: Path = PACKAGE, scripts: Path | None = None) -> dict[s
         if parts[-1] == "__init__":
             parts = parts[:-1]
         out[".".join(parts)] = path
-    if scripts is not None:
-        for path in sorted(Path(scripts).glob("*.py")):
-            out[f"workflow.scripts.{path.stem}"] = path
     return out
 
 
