@@ -21,6 +21,10 @@ from shockbed.traces import read_trace, write_trace
 
 from helpers.workflow import REPO, snakemake
 
+# These tests run Snakemake in the repository (its lock, results/smoke/): under pytest-xdist
+# one worker runs them, one after another (--dist loadgroup).
+pytestmark = pytest.mark.xdist_group("snakemake_in_repo")
+
 EXAMPLE = REPO / "config" / "experiments" / "glass_nitrogen.yaml"
 PIN = Path(__file__).resolve().parent / "data" / "air_table1_pin.npz"
 

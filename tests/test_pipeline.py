@@ -32,6 +32,10 @@ from shockbed.studies import hierarchy
 
 from helpers.workflow import CONFIG, REPO, job_counts, snakemake
 
+# These tests run Snakemake in the repository (its lock, results/smoke/): under pytest-xdist
+# one worker runs them, one after another (--dist loadgroup).
+pytestmark = pytest.mark.xdist_group("snakemake_in_repo")
+
 SCHEMA = REPO / "workflow" / "schemas" / "config.schema.yaml"
 
 

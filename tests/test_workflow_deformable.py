@@ -23,6 +23,10 @@ from shockbed.studies import hierarchy as h
 
 from helpers.workflow import CONFIG, REPO, job_counts, snakemake
 
+# These tests run Snakemake in the repository (its lock, results/smoke/): under pytest-xdist
+# one worker runs them, one after another (--dist loadgroup).
+pytestmark = pytest.mark.xdist_group("snakemake_in_repo")
+
 DEFORMABLE_JOB = re.compile(r"(runs|field)_deformable/|metrics/deformable\.csv")
 
 
