@@ -1,28 +1,16 @@
 """The rules' run: blocks (shockbed.jobs), called as Snakemake calls them: named lists in."""
 
-import numpy as np
 import pytest
-import xarray as xr
+from helpers.files import truncated_run_file
 from snakemake.iocontainers import Namedlist
 
 from shockbed import jobs
-from shockbed.io import write_dataset
-
-
-def _bad_run_file(tmp_path):
-    good = write_dataset(xr.Dataset({"pressure": (("probe", "time"), np.ones((2, 4000)))},
-                                    coords={"probe": ["G", "T4"], "time": np.arange(4000.0)}),
-                         tmp_path / "good.nc")
-    bad = tmp_path / "runs" / "N1_L022.nc"
-    bad.parent.mkdir()
-    bad.write_bytes(good.read_bytes()[:1000])
-    return bad
 
 
 def test_an_unreadable_run_file_is_a_one_line_job_error(tmp_path):
     # a threaded Snakemake stalls on SystemExit: the job raises an ordinary exception whose
     # message is the one line, and the log holds that line and no traceback
-    bad = _bad_run_file(tmp_path)
+    bad = truncated_run_file(tmp_path)
     log = tmp_path / "logs" / "metrics.log"
     out = tmp_path / "metrics" / "runs.csv"
     with pytest.raises(jobs.JobError) as err:

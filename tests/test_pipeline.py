@@ -16,20 +16,18 @@ import sys
 import time
 from pathlib import Path
 
-import numpy as np
 import pandas as pd
 import pytest
-import xarray as xr
 import yaml
 from snakemake.exceptions import WorkflowError
 from snakemake.utils import validate
 
 from shockbed import pipeline, runs
 from shockbed.claims import CLAIMS
-from shockbed.io import write_dataset
 from shockbed.materials import carman_kozeny_f, get_material
 from shockbed.studies import hierarchy
 
+from helpers.files import truncated_run_file
 from helpers.workflow import CONFIG, REPO, job_counts, snakemake
 
 # These tests run Snakemake in the repository (its lock, results/smoke/): under pytest-xdist
@@ -241,12 +239,7 @@ def test_run_metrics_and_figure_functions(tmp_path, config):
 ])
 def test_a_rule_on_an_unreadable_run_file_fails_with_one_line(tmp_path, call):
     """What the metrics and figure steps do with a truncated run file: one line, no traceback."""
-    good = write_dataset(xr.Dataset({"pressure": (("probe", "time"), np.ones((2, 4000)))},
-                                    coords={"probe": ["G", "T4"], "time": np.arange(4000.0)}),
-                         tmp_path / "good.nc")
-    bad = tmp_path / "runs" / "N1_L022.nc"
-    bad.parent.mkdir()
-    bad.write_bytes(good.read_bytes()[:1000])
+    bad = truncated_run_file(tmp_path)
     log, out = tmp_path / "rule.log", tmp_path / "out"
     script = ("from pathlib import Path\nfrom shockbed import pipeline\n"
               f"bad, out = Path({str(bad)!r}), Path({str(out)!r})\n"

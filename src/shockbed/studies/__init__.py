@@ -36,6 +36,5 @@ rule_files
 
 Each study keeps its numerical helpers (plain arrays) apart from the
 orchestration (scenes, runs, files) and from the workflow glue (``spec_*``,
-``targets``, ``task``) that the rules call through
-``workflow/scripts/study_numerics.py`` and ``study_model.py``.
+``targets``, ``task``) that the rules call through :func:`shockbed.jobs.study`.
 """

@@ -1,7 +1,7 @@
 """The named inputs and outputs a workflow rule hands to a study's ``task``.
 
-The study scripts (``workflow/scripts/study_model.py``, ``study_numerics.py``) pass
-``dict(snakemake.input.items())``: a name that holds one file may come as a path or as a
+The study rules' job (:func:`shockbed.jobs.study`) passes
+``dict(input.items())``: a name that holds one file may come as a path or as a
 one-item list, a name that holds several as a list (or as a path when there is one).
 Every ``task`` of :mod:`shockbed.studies` reads its files through these two functions.
 """
