@@ -209,8 +209,9 @@ def test_timing_sums_the_benchmark_files_by_rule(tmp_path):
     table = pd.read_csv(pipeline.timing_csv(bench, tmp_path / "benchmarks.csv"))
     assert list(table["rule"]) == ["simulate_level", "simulate", "claims"]
     assert list(table["jobs"]) == [1, 2, 1]
-    assert list(table["s"]) == [30.0, 15.0, 2.0] and list(table["cpu_time"]) == [29.0, 14.0, 1.5]
-    assert list(table["max_rss"]) == [500.0, 500.0, 0.0]
+    assert list(table["s"]) == [30.0, 15.0, 2.0]
+    # threaded jobs: Snakemake's cpu_time and max_rss are the whole process's, not summed
+    assert list(table.columns) == ["rule", "jobs", "s"]
 
 
 def test_run_metrics_and_figure_functions(tmp_path, config):

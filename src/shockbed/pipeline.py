@@ -289,8 +289,10 @@ def make_figure(number: int, inputs: dict, out_png, note: str = "", digitised_di
 
 
 # ------------------------------------------------------------------ timing
-#: the columns of a Snakemake benchmark file that :func:`timing_csv` sums per rule
-TIMING_COLUMNS = ("s", "cpu_time", "max_rss")
+#: the columns of a Snakemake benchmark file that :func:`timing_csv` sums per rule: the
+#: wall seconds only. With the jobs as threads of one process (the workflow profile),
+#: Snakemake's ``cpu_time`` and ``max_rss`` are the whole process's, not the job's.
+TIMING_COLUMNS = ("s",)
 
 
 def benchmark_rule(path, folder) -> str:
@@ -308,8 +310,8 @@ def timing_csv(folder, out_csv) -> Path:
         The benchmarks folder: one TSV per job (Snakemake's ``benchmark:``), under a
         folder named after its rule, or named after its rule when the rule has one job.
     out_csv : path-like
-        Target CSV: ``rule, jobs`` and the sums of :data:`TIMING_COLUMNS` (wall seconds,
-        CPU seconds, MB of peak resident memory), the most expensive rule first.
+        Target CSV: ``rule, jobs`` and the sum of the jobs' wall seconds ``s``
+        (:data:`TIMING_COLUMNS`), the most expensive rule first.
 
     Returns
     -------
