@@ -15,7 +15,7 @@ from shockbed import gas
 from shockbed.models import SimulationError, deformable, euler
 from shockbed.models.deformable import PHI_MAX, Skeleton, initial_conserved, run
 from shockbed.numerics import skeleton as sk
-from shockbed.scene import Model, Numerics, Scene
+from shockbed.scene import Model, Scene
 from shockbed.simulate import simulate
 
 from helpers.grids import centres

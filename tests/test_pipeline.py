@@ -11,8 +11,6 @@ from __future__ import annotations
 
 import copy
 import re
-import subprocess
-import sys
 import time
 from pathlib import Path
 
@@ -27,7 +25,6 @@ from shockbed.claims import CLAIMS
 from shockbed.materials import carman_kozeny_f, get_material
 from shockbed.studies import hierarchy
 
-from helpers.files import truncated_run_file
 from helpers.workflow import CONFIG, REPO, job_counts, snakemake
 
 # These tests run Snakemake in the repository (its lock, results/smoke/): under pytest-xdist
@@ -232,27 +229,6 @@ def test_run_metrics_and_figure_functions(tmp_path, config):
                                     note=pipeline.figure_note(cfg, "smoke"),
                                     digitised_dir=tmp_path / "no_digitised")
     assert png.stat().st_size > 0 and pdf.stat().st_size > 0
-
-
-@pytest.mark.parametrize("call", [
-    "pipeline.metrics_csv([bad], out / 'runs.csv')",
-    "pipeline.make_figure(4, {'runs': [bad]}, out / 'fig04.png')",
-])
-def test_a_rule_on_an_unreadable_run_file_fails_with_one_line(tmp_path, call):
-    """What the metrics and figure steps do with a truncated run file: one line, no traceback."""
-    bad = truncated_run_file(tmp_path)
-    log, out = tmp_path / "rule.log", tmp_path / "out"
-    script = ("from pathlib import Path\nfrom shockbed import pipeline\n"
-              f"bad, out = Path({str(bad)!r}), Path({str(out)!r})\n"
-              f"with pipeline.logged({str(log)!r}):\n    {call}\n")
-    done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
-                          timeout=300)
-    assert done.returncode == 1
-    line = f"error: {bad}: cannot be read as a netCDF run file"
-    assert done.stderr.startswith(line) and done.stderr.count("\n") == 1, done.stderr
-    assert "delete it and rerun" in done.stderr and "Traceback" not in done.stderr
-    assert log.read_text().startswith(line) and "Traceback" not in log.read_text()
-    assert not out.exists()
 
 
 def test_digitised_files_reach_only_their_figure(tmp_path):

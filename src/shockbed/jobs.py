@@ -1,7 +1,7 @@
 """The rules' ``run:`` blocks: one function a kind of job, called with the rule's named lists.
 
 Each function takes the ``input``, ``output``, ``params`` and ``log`` that Snakemake
-gives a ``run:`` block, sends the job's output to its log, and calls the
+gives a ``run:`` block, sends the job's output to its log (:func:`logged`), and calls the
 :mod:`shockbed.pipeline` or :mod:`shockbed.studies` function that does the work.
 The workflow profile runs these jobs as threads of the one Snakemake process
 (``force-use-threads``): no interpreter start, no imports and no kernel-cache load
@@ -15,27 +15,53 @@ from __future__ import annotations
 import contextlib
 import importlib
 import json
+import traceback
 from pathlib import Path
 
 from . import pipeline
 from .experiment import load as load_experiment
 from .experiment import report as experiment_report
-from .threads import PLOT_LOCK
+from .io import DatasetReadError
+from .threads import PLOT_LOCK, output_to
 
 
 class JobError(RuntimeError):
-    """A job's one-line failure (e.g. a run file that cannot be read), for Snakemake to
-    report; ``SystemExit`` would stall a threaded Snakemake."""
+    """A job's one-line failure (a run file that cannot be read), for Snakemake to report
+    as it is; ``SystemExit`` would stall a threaded Snakemake."""
+
+
+@contextlib.contextmanager
+def logged(path):
+    """Send this thread's stdout and stderr to the log file ``path``; log any traceback.
+
+    A run file that cannot be read (:class:`shockbed.io.DatasetReadError`) ends the
+    job with that one line, in the log and as the :class:`JobError` Snakemake
+    reports, and no traceback.
+
+    Parameters
+    ----------
+    path : str or path-like
+        The rule's ``log:`` file (its folder is created).
+    """
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with open(path, "w", encoding="utf-8") as fh:
+        try:
+            with output_to(fh):
+                yield fh
+        except DatasetReadError as exc:
+            print(f"error: {exc}", file=fh)
+            raise JobError(f"error: {exc}") from None
+        except BaseException:
+            traceback.print_exc(file=fh)
+            raise
 
 
 @contextlib.contextmanager
 def _job(log, draws: bool = False):
-    """The log of a job (:func:`shockbed.pipeline.logged`), and the plot lock if it draws."""
-    try:
-        with pipeline.logged(log[0]), (PLOT_LOCK if draws else contextlib.nullcontext()):
-            yield
-    except SystemExit as exc:     # logged()'s one-line end
-        raise JobError(str(exc)) from None
+    """The log of a job (:func:`logged`), and the plot lock if it draws."""
+    with logged(log[0]), (PLOT_LOCK if draws else contextlib.nullcontext()):
+        yield
 
 
 def _draws(output) -> bool:

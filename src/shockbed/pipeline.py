@@ -16,28 +16,22 @@ figure_note, caption_assumptions, study_note, compaction_note
 check_variant
     Every check of a variant config the schema cannot express (the figures' runs and
     every study), run by the workflow before any job.
-logged
-    Send a script's output to its log file: one line for a run file that cannot be
-    read, the traceback of anything else.
 """
 
 from __future__ import annotations
 
-import contextlib
 import json
-import traceback
 from pathlib import Path
 
 import pandas as pd
 
 from .claims import apply_test_windows, evaluate_claims, load_digitised, write_ledger
-from .io import DatasetReadError, load_netcdf, read_dataset, write_csv, write_dataset
+from .io import load_netcdf, read_dataset, write_csv, write_dataset
 from .materials import MATERIALS
 from .metrics import metrics_table, rate_on_reference_section, run_metrics
 from .runs import (DEFORMABLE, DEFORMABLE_FIGURES, check_config, deformable_overrides,
                    level_of_path, merge)
 from .scene import Scene
-from .threads import output_to
 from .simulate import simulate
 from .studies import compaction as study_comp
 from .studies import hierarchy as study_hier
@@ -48,32 +42,6 @@ from .studies import work_precision as study_wp
 
 
 # ------------------------------------------------------------------ work
-@contextlib.contextmanager
-def logged(path):
-    """Redirect stdout and stderr to the log file ``path``; log any traceback.
-
-    A run file that cannot be read (:class:`shockbed.io.DatasetReadError`) ends
-    the script with that one line, in the log and on stderr, and no traceback.
-
-    Parameters
-    ----------
-    path : str or path-like
-        The rule's ``log:`` file (its folder is created).
-    """
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    with open(path, "w", encoding="utf-8") as fh:
-        try:
-            with output_to(fh):    # this thread's output only: jobs may run as threads
-                yield fh
-        except DatasetReadError as exc:
-            print(f"error: {exc}", file=fh)
-            raise SystemExit(f"error: {exc}") from None
-        except BaseException:
-            traceback.print_exc(file=fh)
-            raise
-
-
 def run_one(scene, out_path) -> Path:
     """Simulate one scene and write its netCDF file atomically.
 
