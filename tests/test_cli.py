@@ -113,3 +113,18 @@ def test_compare_counts_a_stress_column_as_data_not_timing(tmp_path, capsys):
     assert stop.value.code == 1
     assert capsys.readouterr().out.splitlines()[0] == \
         "DIFFERENT         t.csv: columns wall_stress_max_Pa"
+
+
+def test_compare_takes_a_scene_without_a_newer_field_at_its_default_as_the_same_scene():
+    import json
+
+    from shockbed.compare import same_scene
+    from shockbed.scene import Scene
+
+    new = Scene().to_dict()
+    old = json.loads(json.dumps(new))
+    del old["geometry"]["layer_offset_mm"]
+    assert same_scene(json.dumps(old), Scene().to_json()) == (True, ["geometry.layer_offset_mm"])
+    moved = Scene().with_overrides({"geometry.layer_offset_mm": 5.0}).to_json()
+    assert same_scene(json.dumps(old), moved) == (False, [])
+    assert same_scene(Scene().to_json(), Scene().with_overrides({"ms": 1.4}).to_json())[0] is False

@@ -159,3 +159,27 @@ def test_every_scalar_field_converts_from_its_text_form():
 def test_ms_from_text_is_a_number():
     assert Scene.from_dict({"layer": {"material": "N2", "depth_mm": 37.0}}).with_overrides(
         {"ms": "1.5"}).ms == 1.5
+
+
+def test_a_layer_off_the_end_wall_must_fit_the_test_section_and_keeps_g_ahead_of_it():
+    offset = {"geometry.layer_offset_mm": 30.0, "layer.depth_mm": 50.0}
+    scene = Scene().with_overrides(offset)
+    assert scene.far_face_mm == 80.0 and scene.geometry.support == "near face"
+    with pytest.raises(ValueError, match=r"far face .* 30.0 \+ 120.0 = 150.0 mm is beyond the "
+                                         r"test section .* allowed depth \(0, 110\] mm"):
+        Scene().with_overrides({"geometry.layer_offset_mm": 30.0, "layer.depth_mm": 120.0})
+    with pytest.raises(ValueError, match=r"probes.G_mm = 75.0 must lie above the layer \(> 80.0"):
+        scene.with_overrides({"probes.G_mm": 75.0})
+    with pytest.raises(ValueError, match="filtration.*offset 0"):
+        scene.with_overrides({"model.equations": "filtration"})
+    assert Scene().with_overrides({"geometry.gravity_m_s2": -9.81}).geometry.support == "far face"
+    assert scene.with_overrides({"geometry.gravity_m_s2": 0}).geometry.support == "none"
+
+
+def test_the_skeleton_limit_packing_is_a_field_that_lets_a_denser_layer_run():
+    dense = {"model.skeleton": "deformable", "layer.eps": 0.35}
+    with pytest.raises(ValueError, match="model.skeleton_phi_max = 0.64"):
+        Scene().with_overrides(dense)
+    assert Scene().with_overrides({**dense, "model.skeleton_phi_max": 0.7}).model.skeleton_phi_max == 0.7
+    with pytest.raises(ValueError, match=r"model.skeleton_phi_max = 0.8 is out of range"):
+        Scene().with_overrides({"model.skeleton_phi_max": 0.8})

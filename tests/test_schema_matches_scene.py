@@ -38,3 +38,15 @@ def test_schema_choices_equal_the_scene_choices(key, choices):
     if listed:                                        # and the scene accepts no other
         scene_choices = {s.strip().strip("'") for s in listed.group(1).split(",")}
         assert scene_choices == {str(c) for c in choices}
+
+
+def test_the_schema_names_every_scene_field():
+    """A field added to the scene but not to the schema would be refused in a config."""
+    scene = yaml.safe_load(SCHEMA.read_text())["$defs"]["scene"]["properties"]
+    for section, values in Scene().to_dict().items():
+        # the layer's material and depth are set per run; only its materials file is config
+        if isinstance(values, dict) and section not in ("probes", "layer"):
+            listed = set((scene[section].get("properties") or {}))
+            # the unstable-CFL switch is the stability study's own, never a config default
+            wanted = set(values) - {"allow_unstable_cfl"}
+            assert wanted <= listed, (section, sorted(wanted - listed))

@@ -7,6 +7,9 @@ netCDF run files
     (NaN equal to NaN) and equal attributes; the global attributes too, except
     those that measure time (named as :data:`TIMING_COLUMNS`) and the package
     version, which differ between any two runs (:func:`ignored_attribute`).
+    The ``scene`` attribute is compared as a scene: a field that one file
+    does not have (a field added to :class:`~shockbed.scene.Scene` since)
+    counts as equal when the other holds its default (:func:`same_scene`).
 CSV tables
     Byte for byte.  A table that differs only in :data:`TIMING_COLUMNS` (wall
     times, compile times and what is ranked by them) is reported as such.
@@ -22,6 +25,7 @@ files (temporaries, Snakemake's metadata) are skipped.
 
 from __future__ import annotations
 
+import json
 import re
 from pathlib import Path
 
@@ -29,6 +33,7 @@ import numpy as np
 import pandas as pd
 
 from .io import DatasetReadError, read_dataset
+from .scene import Scene
 
 #: CSV columns and run-file attributes that measure time (or rank by it): they differ
 #: between any two runs
@@ -43,6 +48,39 @@ TIMING_TEXT = ("wall_s, wall_time_s, wall_short_s, wall_tube_s, compile*, cost*,
 def ignored_attribute(name: str) -> bool:
     """Whether a global attribute of a run file may differ between two runs of one scene."""
     return name == "shockbed_version" or bool(TIMING_COLUMNS.match(name))
+
+def same_scene(text_a: str, text_b: str) -> tuple[bool, list[str]]:
+    """Whether two scene JSON texts describe the same scene, and the fields only one names.
+
+    A field present in one text only is the same scene when it holds the
+    default of :class:`~shockbed.scene.Scene` (a field added since the other
+    file was written, which would have computed it the same way).
+    """
+    if text_a == text_b:
+        return True, []
+    try:
+        a, b = json.loads(text_a), json.loads(text_b)
+    except (TypeError, ValueError):
+        return False, []
+    default = Scene().to_dict()
+    added = []
+    for section in set(a) | set(b):
+        sa, sb = a.get(section), b.get(section)
+        if section == "probes" or not (isinstance(sa, dict) and isinstance(sb, dict)):
+            if sa != sb:
+                return False, []
+            continue
+        for name in set(sa) | set(sb):
+            if name in sa and name in sb:
+                if sa[name] != sb[name]:
+                    return False, []
+                continue
+            value = sa.get(name, sb.get(name))
+            if default.get(section, {}).get(name, object()) != value:
+                return False, []
+            added.append(f"{section}.{name}")
+    return True, sorted(added)
+
 
 _PDF_DATES = re.compile(rb"/(CreationDate|ModDate) \(D:[^)]*\)")
 
@@ -68,8 +106,16 @@ def _netcdf(a: Path, b: Path) -> tuple[str, str]:
         elif dict(va.attrs) != dict(vb.attrs):
             bad.append(f"{name} (attributes)")
     keys = {k for k in set(da.attrs) | set(db.attrs) if not ignored_attribute(k)}
+    note = ""
+    if "scene" in da.attrs and "scene" in db.attrs:
+        keys.discard("scene")
+        same, added = same_scene(da.attrs["scene"], db.attrs["scene"])
+        if not same:
+            bad.append("attribute scene")
+        elif added:
+            note = "scene fields added at their defaults: " + ", ".join(added)
     bad += [f"attribute {k}" for k in sorted(keys) if da.attrs.get(k) != db.attrs.get(k)]
-    return (DIFFERENT, ", ".join(bad)) if bad else (IDENTICAL, "")
+    return (DIFFERENT, ", ".join(bad)) if bad else (IDENTICAL, note)
 
 
 def _csv(a: Path, b: Path) -> tuple[str, str]:

@@ -63,7 +63,7 @@ CUSTOM = "custom"
 
 @dataclass(frozen=True)
 class Layer:
-    """The granular layer on the end-wall.
+    """The granular layer (on the end-wall, or off it: ``geometry.layer_offset_mm``).
 
     ``material`` is a Table 1 code (N1-N5), a code of ``materials_file`` (a CSV
     in Table 1's format), or ``custom``: a layer by its own numbers, which
@@ -167,9 +167,10 @@ class Probes:
 
     The default is the paper's five.  ASSUMPTION: only T3 (18 mm above T4)
     is given by the paper; G, T1, T2 are assumed (physics.md section 1).
-    Any number of side-wall probes, above or inside the layer, and the
-    end-wall (0 mm) may be listed; names are letters and digits.  Two names
-    keep their paper roles: ``G`` must lie above the layer, ``T4`` within it;
+    Any number of side-wall probes, above or inside the layer, in the gap
+    below a layer off the end-wall, and the end-wall (0 mm) may be listed;
+    names are letters and digits.  Two names keep their paper roles: ``G``
+    must lie above the layer (beyond its far face), ``T4`` not beyond it;
     T1-T3 are the paper's in-layer transducers, recorded only at depths that
     cover them (the dataset lists the ones left out); a probe of any other
     name is recorded wherever it is.  In a scene dict (and the config) the
@@ -264,8 +265,15 @@ SKELETON_PHI_MAX = 0.64
 equal spheres (Scott & Kilgour 1969, J. Phys. D 2; Torquato, Truskett &
 Debenedetti 2000, PRL 84: 0.64).  The stress diverges there."""
 
+#: allowed ``model.skeleton_phi_max``: above any Table 1 packing, at most face-centred cubic
+SKELETON_PHI_MAX_RANGE = (0.5, 0.7405)
+
 #: allowed ``model.skeleton_wave_speed`` (m/s); the top stands for the rigid limit
 SKELETON_WAVE_SPEED_RANGE = (1.0, 1.0e6)
+
+STANDARD_GRAVITY = 9.80665
+"""Standard acceleration of gravity, m/s^2 (CGPM 1901): ``geometry.gravity_m_s2``'s default,
+the paper's vertical tube with the layer lying on the end-wall below."""
 
 
 @dataclass(frozen=True)
@@ -287,8 +295,10 @@ class Model:
     (:mod:`shockbed.models.deformable`, beyond the paper: the grains move and
     carry an intergranular stress when compressed, whose small-strain wave
     speed is ``skeleton_wave_speed`` in m/s; Euler equations and the
-    consistent energy source only).  :attr:`level` names the model level the
-    options select.
+    consistent energy source only); ``skeleton_phi_max`` is the limit packing
+    of its stress law (default :data:`SKELETON_PHI_MAX`; raise it for a denser
+    packing, e.g. 0.65 for well-shaken glass beads).  :attr:`level` names the
+    model level the options select.
     """
 
     drag: str = "ergun"
@@ -300,6 +310,7 @@ class Model:
     equations: str = "euler"
     skeleton: str = "rigid"
     skeleton_wave_speed: float = DEFAULT_SKELETON_WAVE_SPEED
+    skeleton_phi_max: float = SKELETON_PHI_MAX
 
     def __post_init__(self):
         _check_choice("model.drag", self.drag, DRAG_CODES)
@@ -312,6 +323,8 @@ class Model:
         _check_choice("model.skeleton", self.skeleton, SKELETONS)
         _check_range("model.skeleton_wave_speed", self.skeleton_wave_speed,
                      *SKELETON_WAVE_SPEED_RANGE, unit="m/s")
+        _check_range("model.skeleton_phi_max", self.skeleton_phi_max, *SKELETON_PHI_MAX_RANGE,
+                     lo_open=True)
         if self.skeleton == "deformable":
             if self.equations != "euler":
                 raise ValueError(f"model.equations = {self.equations!r}: model.skeleton = "
@@ -479,7 +492,17 @@ class Geometry:
     T1 and the pressure ratio ``diaphragm_ratio`` (None: the ideal shock-tube
     relation for ``ms``, :func:`shockbed.gas.diaphragm_pressure_ratio`).
     ``test_section_mm`` is the length of the test section that holds the
-    layer: the layer depth may not exceed it (the paper's: 140 mm).
+    layer, from the end-wall: the layer, offset included, may not reach
+    beyond it (the paper's: 140 mm).
+
+    ``layer_offset_mm`` is the gap between the end-wall and the layer's near
+    face (0, the default: the paper's layer on the end-wall); gas fills the
+    gap.  ``gravity_m_s2`` is the acceleration of gravity along the tube
+    axis, positive toward the end-wall (the default, the paper's vertical
+    tube with the layer lying on the end-wall); negative when the shock runs
+    upward and the end-wall is at the top.  Only grains that move feel it
+    (``model.skeleton = "deformable"``); a layer off the end-wall rests on a
+    permeable grid at the face gravity pulls it toward (:attr:`support`).
     """
 
     column_mm: float = 1200.0
@@ -489,6 +512,8 @@ class Geometry:
     driver_mm: float = 800.0
     diaphragm_ratio: float | None = None
     test_section_mm: float = MAX_DEPTH_MM
+    layer_offset_mm: float = 0.0
+    gravity_m_s2: float = STANDARD_GRAVITY
 
     def __post_init__(self):
         _check_range("geometry.column_mm", self.column_mm, 10.0, 1.0e5, unit="mm")
@@ -499,7 +524,24 @@ class Geometry:
         if self.diaphragm_ratio is not None:
             _check_range("geometry.diaphragm_ratio", self.diaphragm_ratio, 1.0, 1.0e4,
                          lo_open=True)
-        _check_range("geometry.test_section_mm", self.test_section_mm, 1.0, 1.0e4, unit="mm")
+        _check_range("geometry.test_section_mm", self.test_section_mm, 1.0, 1.0e5, unit="mm")
+        _check_range("geometry.layer_offset_mm", self.layer_offset_mm, 0.0, 1.0e5, unit="mm")
+        _check_range("geometry.gravity_m_s2", self.gravity_m_s2, -100.0, 100.0, unit="m/s2")
+
+    @property
+    def support(self) -> str:
+        """What holds the grains against gravity: ``end-wall``, ``near face``, ``far face``, ``none``.
+
+        A layer on the end-wall rests on it when gravity points toward it; a
+        layer off the end-wall rests on a grid at the face gravity pulls it
+        toward (the near face, at ``layer_offset_mm``, for positive gravity;
+        the far face for negative); without gravity nothing holds it.
+        """
+        if self.gravity_m_s2 == 0.0:
+            return "none"
+        if self.gravity_m_s2 > 0.0:
+            return "end-wall" if self.layer_offset_mm == 0.0 else "near face"
+        return "far face"
 
 
 _SECTIONS = {"layer": Layer, "ambient": Ambient, "probes": Probes, "model": Model,
@@ -526,27 +568,42 @@ class Scene:
         if self.model.skeleton == "deformable":
             check_deformable(self.model, self.numerics)
             eps = self.layer.props[2]
-            if not 1.0 - eps < SKELETON_PHI_MAX:
+            phi_max = self.model.skeleton_phi_max
+            if not 1.0 - eps < phi_max:
                 raise ValueError(f"layer.eps = {eps:.4g}: model.skeleton = 'deformable' needs a "
                                  f"packing 1 - eps below the stress law's limit "
-                                 f"{SKELETON_PHI_MAX}, so eps in ({1.0 - SKELETON_PHI_MAX:.2f}, 1)")
+                                 f"model.skeleton_phi_max = {phi_max:g}, so eps in "
+                                 f"({1.0 - phi_max:.4g}, 1)")
         geo = self.geometry
-        if depth > geo.test_section_mm:
-            raise ValueError(f"layer.depth_mm = {depth} is longer than the test section "
-                             f"(geometry.test_section_mm = {geo.test_section_mm} mm): allowed "
-                             f"(0, {geo.test_section_mm}] mm")
+        offset = geo.layer_offset_mm
+        far_face = self.far_face_mm
+        if far_face > geo.test_section_mm:
+            where = (f"layer.depth_mm = {depth}" if offset == 0.0 else
+                     f"the layer's far face at geometry.layer_offset_mm + layer.depth_mm = "
+                     f"{offset} + {depth} = {far_face} mm")
+            raise ValueError(f"{where} is beyond the test section (geometry.test_section_mm = "
+                             f"{geo.test_section_mm} mm): allowed depth (0, "
+                             f"{geo.test_section_mm - offset:g}] mm at this offset")
+        if offset > 0.0 and self.model.equations == "filtration":
+            raise ValueError(f"geometry.layer_offset_mm = {offset}: model.equations = "
+                             "'filtration' computes a layer on the end-wall only (offset 0); "
+                             "use model.equations = 'euler'")
         pos = self.probes.positions()
-        if "G" in pos and pos["G"] <= depth:
-            raise ValueError(f"probes.G_mm = {pos['G']} must lie above the layer "
-                             f"(> layer.depth_mm = {depth}); G is the side-wall probe ahead of the layer")
-        if "T4" in pos and pos["T4"] > depth:
-            raise ValueError(f"probes.T4_mm = {pos['T4']} lies deeper than the layer "
-                             f"allows: it must be within [0, {depth}] mm (T4 is the end-wall probe)")
+        if "G" in pos and pos["G"] <= far_face:
+            raise ValueError(f"probes.G_mm = {pos['G']} must lie above the layer (> {far_face} "
+                             f"mm, its far face); G is the side-wall probe ahead of the layer")
+        if "T4" in pos and pos["T4"] > far_face:
+            raise ValueError(f"probes.T4_mm = {pos['T4']} lies beyond the layer: it must be "
+                             f"within [0, {far_face}] mm (T4 is the end-wall probe)")
         if self.model.equations == "filtration" and self.gas.props != _gas.AIR:
             raise ValueError(f"model.equations = 'filtration' is written for air only "
                              f"(gas.preset = {self.gas.preset!r}): use model.equations = 'euler'")
         top_probe = self.probes.top_mm
         if geo.tube == "shock_tube":
+            if far_face >= geo.channel_mm - 5.0:
+                raise ValueError(f"the layer's far face at {far_face} mm must lie inside the "
+                                 f"channel (geometry.channel_mm = {geo.channel_mm}, domain "
+                                 f"[0, {geo.channel_mm - 5.0}] mm for the layer)")
             if top_probe >= geo.channel_mm - 5.0:
                 name = max(pos, key=pos.get)
                 raise ValueError(f"probes.{name}_mm = {top_probe} must lie inside the "
@@ -556,17 +613,27 @@ class Scene:
                 raise ValueError("geometry.tube = 'shock_tube' needs model.equations = 'euler' "
                                  "(the filtration level has no gas column)")
         else:
-            top = depth + geo.column_mm
+            top = far_face + geo.column_mm
+            sizes = (f"layer.depth_mm = {depth} + geometry.column_mm = {geo.column_mm}"
+                     if offset == 0.0 else f"geometry.layer_offset_mm = {offset} + "
+                     f"layer.depth_mm = {depth} + geometry.column_mm = {geo.column_mm}")
             for name, x in pos.items():
                 if x > top:
                     raise ValueError(f"probes.{name}_mm = {x} lies outside the domain [0, {top}] "
-                                     f"mm (layer.depth_mm = {depth} + geometry.column_mm = "
-                                     f"{geo.column_mm})")
-            start = max(top_probe, depth) + geo.shock_offset_mm
+                                     f"mm ({sizes})")
+            start = max(top_probe, far_face) + geo.shock_offset_mm
             if start >= top - 5.0:
                 raise ValueError(f"the incident shock starts at {start} mm, beyond the domain "
                                  f"(0, {top}] mm: raise geometry.column_mm above "
-                                 f"{start - depth + 5.0}")
+                                 f"{start - far_face + 5.0}")
+
+    @property
+    def far_face_mm(self) -> float:
+        """Distance of the layer's far face from the end-wall (offset + depth), mm.
+
+        The incident shock reaches this face first: t = 0 of every trace.
+        """
+        return self.geometry.layer_offset_mm + self.layer.depth_mm
 
     # -- construction -------------------------------------------------------
     @classmethod

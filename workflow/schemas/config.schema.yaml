@@ -82,6 +82,7 @@ $defs:
           equations: {type: string, enum: [euler, filtration]}
           skeleton: {type: string, enum: [rigid, deformable]}
           skeleton_wave_speed: {type: number, minimum: 1, maximum: 1.0e+6}
+          skeleton_phi_max: {type: number, exclusiveMinimum: 0.5, maximum: 0.7405}
       numerics:
         type: object
         additionalProperties: false
@@ -115,7 +116,9 @@ $defs:
           channel_mm: {type: number, minimum: 10, maximum: 1.0e+5}
           driver_mm: {type: number, minimum: 10, maximum: 1.0e+5}
           diaphragm_ratio: {type: [number, "null"], exclusiveMinimum: 1, maximum: 1.0e+4}
-          test_section_mm: {type: number, minimum: 1, maximum: 1.0e+4, description: "mm, bounds the layer depth"}
+          test_section_mm: {type: number, minimum: 1, maximum: 1.0e+5, description: "mm from the end-wall, bounds the layer (offset included)"}
+          layer_offset_mm: {type: number, minimum: 0, maximum: 1.0e+5, description: "mm, gap between the end-wall and the layer's near face"}
+          gravity_m_s2: {type: number, minimum: -100, maximum: 100, description: "m/s2 along the tube axis, positive toward the end-wall"}
 
   permeability_sweep:
     description: figure 3 / claim R1, log-spaced Carman-Kozeny f of synthetic layers

@@ -72,8 +72,8 @@ def layer_grid(scene: Scene) -> tuple[float, int]:
 
 def shock_start_mm(scene: Scene) -> float:
     """Where the incident shock starts: ``shock_offset_mm`` above the highest probe (G in
-    the paper's layout) or the layer surface, whichever is higher."""
-    return max(scene.probes.top_mm, scene.layer.depth_mm) + scene.geometry.shock_offset_mm
+    the paper's layout) or the layer's far face, whichever is higher."""
+    return max(scene.probes.top_mm, scene.far_face_mm) + scene.geometry.shock_offset_mm
 
 
 def shock_face(scene: Scene, dx: float) -> int:
