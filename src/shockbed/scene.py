@@ -271,9 +271,10 @@ SKELETON_PHI_MAX_RANGE = (0.5, 0.7405)
 #: allowed ``model.skeleton_wave_speed`` (m/s); the top stands for the rigid limit
 SKELETON_WAVE_SPEED_RANGE = (1.0, 1.0e6)
 
-STANDARD_GRAVITY = 9.80665
-"""Standard acceleration of gravity, m/s^2 (CGPM 1901): ``geometry.gravity_m_s2``'s default,
-the paper's vertical tube with the layer lying on the end-wall below."""
+GRAVITY = 9.81
+"""Acceleration of gravity, m/s^2, to three digits (standard gravity is 9.80665):
+``geometry.gravity_m_s2``'s default, the paper's vertical tube with the layer lying on the
+end-wall below."""
 
 
 @dataclass(frozen=True)
@@ -513,7 +514,7 @@ class Geometry:
     diaphragm_ratio: float | None = None
     test_section_mm: float = MAX_DEPTH_MM
     layer_offset_mm: float = 0.0
-    gravity_m_s2: float = STANDARD_GRAVITY
+    gravity_m_s2: float = GRAVITY
 
     def __post_init__(self):
         _check_range("geometry.column_mm", self.column_mm, 10.0, 1.0e5, unit="mm")
