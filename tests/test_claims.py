@@ -82,7 +82,7 @@ def test_claims_csv_matches_module():
     assert [r["id"] for r in rows] == list(C.CLAIMS)
     assert [r["id"] for r in rows] == ["T1", "T2", "G1", "G2", "R1", "R2", "R3", "S1", "S2",
                                        "S2a", "S2t", "E1", "E2", "M1", "M2", "X1",
-                                       "C1", "C2", "C3", "C4"]
+                                       "C1", "C2", "C3", "C4", "C5", "C6", "C7"]
     for r in rows:
         assert (r["section"], r["statement"]) == C.CLAIMS[r["id"]]
         assert r["test"] and r["quantity"]
@@ -98,7 +98,7 @@ def test_every_claim_has_one_registered_check():
 
 
 def test_the_ledger_and_the_compaction_study_run_the_same_checks():
-    assert C.compaction_ids() == ["C1", "C2", "C3", "C4", "X1"]
+    assert C.compaction_ids() == ["C1", "C2", "C3", "C4", "C5", "C6", "C7", "X1"]
     assert all("deformable" in C.REGISTRY[cid].needs for cid in C.compaction_ids())
     assert not any("deformable" in e.needs for cid, e in C.REGISTRY.items()
                    if cid not in C.compaction_ids())
@@ -148,7 +148,7 @@ def test_everything_holds_on_a_consistent_table():
     # the table's N2 reaches p5 - p1 (the gauge reading): 3.1 bar absolute, not 2.3
     expected.update(E2=C.NEEDS_DIGITISED, X1=C.NOT_TESTABLE, S2a=C.NOT_REPRODUCED)
     # no deformable-skeleton rows: the compaction claims are not evaluated
-    expected.update({cid: C.MISSING for cid in ("C1", "C2", "C3", "C4")})
+    expected.update({cid: C.MISSING for cid in ("C1", "C2", "C3", "C4", "C5", "C6", "C7")})
     assert got == expected, [r for r in rows if r["outcome"] != expected[r["id"]]]
 
 
@@ -156,7 +156,7 @@ def test_missing_inputs_are_not_verdicts():
     rows = C.evaluate_claims(pd.DataFrame())
     got = {r["id"]: r["outcome"] for r in rows}
     for cid in ("T1", "T2", "G1", "G2", "R1", "R2", "R3", "S1", "S2", "S2a", "S2t", "E1",
-                "M1", "M2", "C1", "C2", "C3", "C4"):
+                "M1", "M2", "C1", "C2", "C3", "C4", "C5", "C6", "C7"):
         assert got[cid] == C.MISSING, cid
     assert got["X1"] == C.NOT_TESTABLE
 

@@ -1,4 +1,4 @@
-"""Claims C1-C4 and X1 of the deformable-skeleton level (docs/claims.md).
+"""Claims C1-C7 and X1 of the deformable-skeleton level (docs/claims.md).
 
 Synthetic metric tables: every verdict flips when its number crosses the threshold fixed
 before any run, and the reading each test uses is the one its row states. One test on
@@ -20,10 +20,14 @@ DEPTHS = (22.0, 37.0, 84.0, 138.0)
 MS = 1e-3
 
 
-def deformable_rows(over=None):
-    """A deformable table on which every compaction claim holds (L* = 84 mm for both)."""
+PAIR = ("N2", "N4")
+FIVE = ("N1", "N2", "N3", "N4", "N5")
+
+
+def deformable_rows(over=None, materials=FIVE):
+    """A deformable table on which every compaction claim holds (L* = 84 mm for all)."""
     rows = []
-    for mat in ("N2", "N4"):
+    for mat in materials:
         for d in DEPTHS:
             slope = 1e8 * (1.3 if d == 22.0 else 1.1 if d == 37.0 else 1.0)
             rows.append(dict(
@@ -34,17 +38,27 @@ def deformable_rows(over=None):
                 slope_on_reference_Pa_s=slope, reference_rate_Pa_s=1e8,
                 reference_origin_s=1.0 * MS,
                 T5_late_mean_Pa=P5, T4_late_mean_Pa=P5,
-                T4_T3_ratio_max=2.2 if (mat, d) == ("N2", 138.0) else 1.1))
+                T4_T3_ratio_max=2.2 if (mat, d) == ("N2", 138.0) else 1.1,
+                T5_gap_at_max_Pa=1.5e5, T5_gap_settled_s=1.5 * MS, T5_gap_renewed_ratio=0.3,
+                wall_eps_at_max=0.40, wall_eps_rise=0.002,
+                T4_excess_on_reference_Pa=0.02 * (P5 - P1),
+                T4_excess_window_Pa=0.03 * (P5 - P1),
+                T4_effect_max_Pa=3000.0 if mat in ("N2", "N4", "N5") else 1000.0))
     df = pd.DataFrame(rows)
     for (mat, d, col), v in (over or {}).items():
         df.loc[(df["material"] == mat) & (df["depth_mm"] == d), col] = v
     return df
 
 
+def pair_rows(over=None):
+    """:func:`deformable_rows` of N2 and N4 only (the claims that read those two)."""
+    return deformable_rows(over, PAIR)
+
+
 def rigid_rows(over=None):
     df = pd.DataFrame([dict(material=m, depth_mm=d, eps=0.4, origin_s=1.0 * MS, slope_Pa_s=1e8,
                             linear_found=True, T4_T3_ratio_max=1.0)
-                       for m in ("N2", "N4") for d in DEPTHS])
+                       for m in ("N1", "N2", "N3", "N4", "N5") for d in DEPTHS])
     for (mat, d, col), v in (over or {}).items():
         df.loc[(df["material"] == mat) & (df["depth_mm"] == d), col] = v
     return df
@@ -61,9 +75,9 @@ def outcome(deformable, cid, rigid=None):
 
 def test_all_hold_on_a_consistent_table():
     got = rows_of(deformable_rows())
-    assert list(got) == ["C1", "C2", "C3", "C4", "X1"]
+    assert list(got) == ["C1", "C2", "C3", "C4", "C5", "C6", "C7", "X1"]
     assert {k: r["outcome"] for k, r in got.items()} == {k: C.REPRODUCED for k in got}
-    assert got["C3"]["l_star_mm"] == {"N2": 84.0, "N4": 84.0}
+    assert got["C3"]["l_star_mm"] == {m: 84.0 for m in FIVE}
     assert all(r["headline"] for r in got.values())
 
 
@@ -105,7 +119,7 @@ def test_c2_flips_when_the_t5_maximum_passes_the_origin():
 
 
 def test_c2_reports_the_largest_t5_reading():
-    df = deformable_rows()
+    df = pair_rows()
     df["T5_global_max_time_s"] = 0.5 * MS
     df.loc[(df["material"] == "N2") & (df["depth_mm"] == 84.0), "T5_global_max_time_s"] = 2.0 * MS
     row = rows_of(df)["C2"]
@@ -115,8 +129,8 @@ def test_c2_reports_the_largest_t5_reading():
 
 
 def test_c2_counts_sections_within_the_test_time_and_reports_the_others():
-    df = deformable_rows({("N4", 138.0, "origin_s"): 5.4 * MS,
-                            ("N2", 22.0, "linear_found"): False})
+    df = pair_rows({("N4", 138.0, "origin_s"): 5.4 * MS,
+                      ("N2", 22.0, "linear_found"): False})
     row = rows_of(df)["C2"]
     assert row["outcome"] == C.REPRODUCED and row["simulated"].startswith("6/6")
     assert "N4 L=138 5.40 ms" in row["notes"] and "7/7 hold" in row["notes"]
@@ -192,6 +206,36 @@ def test_c4_t4_below_p5_fails_and_a_short_record_is_missing():
                    "C4") == C.MISSING
 
 
+# ------------------------------------------------------------------- C5-C7
+@pytest.mark.parametrize("col,value,expected", [
+    ("T5_gap_renewed_ratio", 0.49, C.REPRODUCED), ("T5_gap_renewed_ratio", 0.51, C.NOT_REPRODUCED),
+    ("T5_gap_settled_s", math.nan, C.NOT_REPRODUCED), ("wall_eps_rise", -1e-4, C.NOT_REPRODUCED)])
+def test_c5_relaxation_renewed_pulse_and_porosity(col, value, expected):
+    assert outcome(deformable_rows({("N4", 138.0, col): value}), "C5") == expected
+
+
+def test_c5_without_the_wall_porosity_is_missing_not_a_verdict():
+    row = rows_of(deformable_rows({("N2", 37.0, "wall_eps_rise"): math.nan}))["C5"]
+    assert row["outcome"] == C.MISSING and "wall_porosity" in row["notes"]
+
+
+@pytest.mark.parametrize("excess,expected", [(0.011, C.REPRODUCED), (0.009, C.NOT_REPRODUCED)])
+def test_c6_one_percent_of_p5_minus_p1(excess, expected):
+    df = deformable_rows({("N4", 138.0, "T4_excess_on_reference_Pa"): excess * (P5 - P1)})
+    row = rows_of(df)["C6"]
+    assert row["outcome"] == expected and "1-3 ms" in row["notes"]
+
+
+@pytest.mark.parametrize("n3,expected", [(2999.0, C.REPRODUCED), (3001.0, C.NOT_REPRODUCED)])
+def test_c7_each_small_tau_material_beats_each_large_one_at_both_depths(n3, expected):
+    assert outcome(deformable_rows({("N3", 37.0, "T4_effect_max_Pa"): n3}), "C7") == expected
+
+
+def test_c7_needs_all_five_materials():
+    df = deformable_rows()
+    assert outcome(df[df["material"] != "N5"], "C7") == C.MISSING
+
+
 # ----------------------------------------------------------------------- X1
 @pytest.mark.parametrize("ratio, expected", [(2.0, C.REPRODUCED), (1.99, C.NOT_REPRODUCED)])
 def test_x1_threshold(ratio, expected):
@@ -214,7 +258,7 @@ def test_without_deformable_rows():
     got = rows_of(pd.DataFrame(), rigid_rows())
     assert {k: r["outcome"] for k, r in got.items()} == {
         "C1": C.MISSING, "C2": C.MISSING, "C3": C.MISSING, "C4": C.MISSING,
-        "X1": C.NOT_TESTABLE}
+        "C5": C.MISSING, "C6": C.MISSING, "C7": C.MISSING, "X1": C.NOT_TESTABLE}
     assert "rigid max ratio 1.00" in got["X1"]["notes"]
 
 
@@ -229,9 +273,9 @@ def test_ledger_takes_the_deformable_rows_by_study():
     runs = pd.concat([rigid_rows().assign(study="production"),
                       deformable_rows().assign(study="deformable")], ignore_index=True)
     got = {r["id"]: r for r in C.evaluate_claims(runs)}
-    assert [k for k in got if k in ("X1", "C1", "C2", "C3", "C4")] == ["X1", "C1", "C2", "C3",
-                                                                       "C4"]
-    assert all(got[k]["outcome"] == C.REPRODUCED for k in ("C1", "C2", "C3", "C4", "X1"))
+    ids = ("X1", "C1", "C2", "C3", "C4", "C5", "C6", "C7")
+    assert [k for k in got if k in ids] == list(ids)
+    assert all(got[k]["outcome"] == C.REPRODUCED for k in ids)
     # the deformable rows are not production runs: the rigid claims do not see them
     assert len(C.production_runs(runs)) == len(rigid_rows())
 

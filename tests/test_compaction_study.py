@@ -87,8 +87,8 @@ def _runs_table():
 def test_claims_table_is_the_ledger_function_per_stiffness():
     runs_ = _runs_table()
     table = S.claims_table(runs_, default_c_s=100.0)
-    assert list(table["claim"].unique()) == ["C1", "C2", "C3", "C4", "X1"]
-    assert len(table) == 10
+    assert list(table["claim"].unique()) == ["C1", "C2", "C3", "C4", "C5", "C6", "C7", "X1"]
+    assert len(table) == 16     # 8 claims x 2 stiffnesses
     for c in (100.0, 1600.0):
         d = runs_[(runs_["skeleton"] == "deformable") & (runs_["c_s_m_s"] == c)]
         expect = {r["id"]: r["outcome"] for r in
@@ -119,7 +119,7 @@ def test_combine_writes_the_tables_and_the_figure(tmp_path):
     S.combine(parts, 100.0, out / "compaction.csv", out / "compaction_runs.csv",
               out / "compaction.png", note="test")
     table = pd.read_csv(out / "compaction.csv")
-    assert len(table) == 10 and (out / "compaction.pdf").exists()
+    assert len(table) == 16 and (out / "compaction.pdf").exists()
     assert len(pd.read_csv(out / "compaction_runs.csv")) == len(runs_)
     assert not any(c.startswith("wall") and c != "wall_s"
                    for c in pd.read_csv(out / "compaction_runs.csv").columns)

@@ -28,7 +28,7 @@ import pandas as pd
 from .claims import apply_test_windows, evaluate_claims, load_digitised, write_ledger
 from .io import load_netcdf, read_dataset, write_csv, write_dataset
 from .materials import MATERIALS
-from .metrics import metrics_table, rate_on_reference_section, run_metrics
+from .metrics import against_reference, metrics_table, run_metrics
 from .runs import (DEFORMABLE, DEFORMABLE_FIGURES, check_config, deformable_overrides,
                    level_of_path, merge)
 from .scene import Scene
@@ -88,8 +88,8 @@ def metrics_csv(nc_paths, out_csv, study: str = "production", valid: dict | None
     references : sequence of path-like, optional
         Run files of the same cases under the same names (the rigid model's, for the
         deformable table): each row gains
-        :func:`shockbed.metrics.rate_on_reference_section` of its run over the
-        reference's T4 linear section (claim C3).
+        :func:`shockbed.metrics.against_reference` of its run against the
+        reference (claims C3, C6, C7).
 
     Returns
     -------
@@ -101,7 +101,7 @@ def metrics_csv(nc_paths, out_csv, study: str = "production", valid: dict | None
         ds = read_dataset(p)
         row = {"study": study, "level": level_of_path(p), **run_metrics(ds)}
         if by_name:
-            row.update(rate_on_reference_section(ds, read_dataset(by_name[Path(p).name])))
+            row.update(against_reference(ds, read_dataset(by_name[Path(p).name])))
         rows.append(row)
     df = pd.DataFrame(rows)
     if not df.empty:

@@ -16,7 +16,7 @@ Modules
     :mod:`~shockbed.claims.ledger` (vocabulary, statements, registry, shared helpers,
     :func:`evaluate_claims`, :func:`write_ledger`), :mod:`~shockbed.claims.rigid` (the
     paper's model: T1-M2), :mod:`~shockbed.claims.compaction` (the deformable-skeleton
-    level: X1, C1-C4, :func:`compaction_claims`), :mod:`~shockbed.claims.windows` (the
+    level: X1, C1-C7, :func:`compaction_claims`), :mod:`~shockbed.claims.windows` (the
     full tube's test time: :func:`apply_test_windows`), :mod:`~shockbed.claims.digitised`
     (:func:`load_digitised`, :func:`score_digitised`).
 
@@ -30,7 +30,7 @@ Which runs count
     ``study`` column, production rows are those with ``study`` empty or ``"production"``;
     ``study == "f_sweep"`` rows add the permeability sweep of claim R1 and ``study ==
     "porosity"`` rows are the +-10 % porosity runs of claim M1; ``study ==
-    "deformable"`` rows are the deformable-skeleton level, read by claims C1-C4 and X1
+    "deformable"`` rows are the deformable-skeleton level, read by claims C1-C7 and X1
     only (against the production rows). Without a ``study`` column, the nominal porosity
     of a material is its most frequent value over all its runs (ties: the one nearest the
     median); each (material, depth) group contributes the row nearest that value and the
@@ -42,7 +42,8 @@ Digitised points
     :func:`score_digitised` compares them with a computed curve with the tolerance
     max(digitisation error, 5 % -- the paper's pressure uncertainty).
 """
-from .compaction import (C1_MIN_DELAY_S, check_C1, check_C2, check_C3, check_C4, check_X1,
+from .compaction import (C1_MIN_DELAY_S, check_C1, check_C2, check_C3, check_C4, check_C5,
+                         check_C6, check_C7, check_X1,
                          compaction_claims, compaction_ids)
 from .digitised import DigitisedSet, load_digitised, score_digitised
 from .ledger import (CLAIMS, INPUTS, MISSING, NEEDS_DIGITISED, NOT_REPRODUCED, NOT_TESTABLE,
@@ -64,7 +65,8 @@ __all__ = [
     "check_T1", "check_T2", "check_G1", "check_G2", "check_R1", "check_R2",
     "check_R3", "check_S1", "check_S2", "check_S2a", "check_S2t", "check_E1", "check_E2",
     "check_M1", "check_M2", "check_X1",
-    "check_C1", "check_C2", "check_C3", "check_C4", "compaction_claims",
+    "check_C1", "check_C2", "check_C3", "check_C4", "check_C5", "check_C6", "check_C7",
+    "compaction_claims",
     "compaction_ids", "C1_MIN_DELAY_S",
     "evaluate_claims",
     "apply_test_windows",

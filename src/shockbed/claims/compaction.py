@@ -1,4 +1,4 @@
-"""The claims on the deformable-skeleton level: the compaction observations C1-C4 of
+"""The claims on the deformable-skeleton level: the compaction observations C1-C7 of
 section 4.3 and X1, the T4 spike the rigid model cannot give.
 
 Each check is registered with :func:`shockbed.claims.ledger.claim` and reads the
@@ -372,6 +372,122 @@ def check_C4(deformable: pd.DataFrame) -> dict:
                       headline=f"T5/p5 {t5 / p5:.3f}, T4/p5 {t4 / p5:.3f}")
 
 
+# ---------------------------------------- after the maximum: relaxation and residue
+C5_SETTLED = 0.05         # C5: T5 - T4 below 5 % of p5 - p1 ...
+C5_RENEWED = 0.5          # ... and never again above half its value at the maximum
+C6_EXCESS = 0.01          # C6: deformable T4 above the rigid by more than 1 % of p5 - p1
+C5_CASES = (("N2", FIG03_DEPTH_MM), ("N2", DEEP_DEPTH_MM), ("N4", FIG03_DEPTH_MM),
+            ("N4", DEEP_DEPTH_MM))
+C7_STRONG = ("N2", "N4", "N5")   # the small-tau_p materials (claim T2)
+C7_WEAK = ("N1", "N3")
+
+
+def _case(deformable: pd.DataFrame, material: str, depth: float):
+    """The row of one material at one depth (+- the ledger's tolerance), or None."""
+    r = at_depth(deformable[deformable["material"] == material], depth)
+    return None if r.empty else r.iloc[0]
+
+
+@claim("C5", needs=("deformable",))
+def check_C5(deformable: pd.DataFrame) -> dict:
+    """C5: after the first T5 maximum the grain stress at the wall relaxes for good (T5 -
+    T4 below 5 % of p5 - p1 before 6 ms, never again above half its value at the
+    maximum) while the porosity at the wall rises (N2 and N4, L = 37 and 138 mm).
+
+    The renewed pulse is the largest T5 - T4 after it first fell below half its value at
+    the maximum (``T5_gap_renewed_ratio``); the porosity rise is the wall cell's from the
+    maximum to the settled time (or the end of the record, ``wall_eps_rise``).
+    """
+    test = (f"N2 and N4 at L = 37 and 138 mm: after the first T5 maximum, T5 - T4 falls "
+            f"below {C5_SETTLED:.0%} of p5 - p1 before 6 ms and never again exceeds "
+            f"{C5_RENEWED:g} of its value at the maximum; the end-wall porosity rises")
+    cols = ["material", "depth_mm", "T5_gap_at_max_Pa", "T5_gap_settled_s",
+            "T5_gap_renewed_ratio", "wall_eps_rise"]
+    if (lacking := _c_lacking("C5", test, deformable, cols)) is not None:
+        return lacking
+    parts, oks, no_porosity = [], [], []
+    for mat, depth in C5_CASES:
+        row = _case(deformable, mat, depth)
+        if row is None:
+            return missing_row("C5", test, f"no deformable {mat} run at L = {depth:g} +- 2 mm")
+        settled, renewed, rise = (float(row[c]) for c in
+                                  ("T5_gap_settled_s", "T5_gap_renewed_ratio", "wall_eps_rise"))
+        relaxes = math.isfinite(settled) and not renewed > C5_RENEWED
+        if not math.isfinite(rise):
+            no_porosity.append(f"{mat} L={depth:g}")
+        oks.append(relaxes and rise > 0.0)
+        parts.append(f"{mat} L={depth:g}: settled {fmt(settled * 1e3, '.2f')} ms, renewed "
+                     f"pulse {fmt(renewed, '.2f')} of the first, wall porosity "
+                     f"{fmt(rise, '+.4f')}")
+    if no_porosity:
+        return missing_row("C5", test, "no end-wall porosity (wall_porosity) in the run files "
+                           "of " + ", ".join(no_porosity) + "; " + "; ".join(parts))
+    ok = all(oks)
+    worst = max(float(_case(deformable, m, d)["T5_gap_renewed_ratio"]) for m, d in C5_CASES)
+    return ledger_row("C5", "; ".join(parts), test, outcome_of(ok), "",
+                      headline=f"largest renewed pulse {fmt(worst, '.2f')} of the first")
+
+
+@claim("C6", needs=("deformable",))
+def check_C6(deformable: pd.DataFrame) -> dict:
+    """C6: the "residual" effect: at L = 138 mm the deformable T4 lies above the rigid
+    model's over the rigid T4's linear section, by more than 1 % of p5 - p1, for N2 and
+    N4 (the mean over the fixed window 1-3 ms is the other reading, in the notes).
+    """
+    test = (f"N2 and N4 at L = 138 mm: mean of T4 deformable - T4 rigid over the rigid T4's "
+            f"linear section > {C6_EXCESS:.0%} of p5 - p1")
+    cols = ["material", "depth_mm", "T4_excess_on_reference_Pa", "T4_excess_window_Pa",
+            "p5", "p1"]
+    if (lacking := _c_lacking("C6", test, deformable, cols)) is not None:
+        return lacking
+    rows = {m: _case(deformable, m, DEEP_DEPTH_MM) for m in ("N2", "N4")}
+    if any(r is None for r in rows.values()):
+        return missing_row("C6", test, "deformable N2 and N4 runs at L = 138 +- 2 mm needed")
+
+    def excess(col):
+        return {m: float(r[col]) / (float(r["p5"]) - float(r["p1"])) for m, r in rows.items()}
+
+    main, window = excess("T4_excess_on_reference_Pa"), excess("T4_excess_window_Pa")
+    if not all(math.isfinite(v) for v in main.values()):
+        return missing_row("C6", test, "no rigid T4 linear section at L = 138 mm")
+    ok = all(v > C6_EXCESS for v in main.values())
+    ok_w = all(v > C6_EXCESS for v in window.values())
+    sim = ", ".join(f"{m}: {float(rows[m]['T4_excess_on_reference_Pa']) / 1e3:+.2f} kPa "
+                    f"({v:+.2%} of p5 - p1)" for m, v in main.items())
+    notes = ("reading with the mean over 1-3 ms: " + ", ".join(
+        f"{m} {float(rows[m]['T4_excess_window_Pa']) / 1e3:+.2f} kPa" for m in rows)
+        + f", {outcome_of(ok_w)}" + (" (the same verdict)" if ok_w == ok else " (differs)"))
+    return ledger_row("C6", sim, test, outcome_of(ok), notes,
+                      headline=", ".join(f"{m} {v:+.2%}" for m, v in main.items()))
+
+
+@claim("C7", needs=("deformable",))
+def check_C7(deformable: pd.DataFrame) -> dict:
+    """C7: the compaction wave's effect on T4 (largest |T4 deformable - T4 rigid| over
+    0-3 ms) is larger for each of N2, N4, N5 than for each of N1, N3, at L = 37 and 138 mm.
+    """
+    test = (f"at L = 37 and 138 mm: max over 0-3 ms of |T4 deformable - T4 rigid| larger for "
+            f"each of {', '.join(C7_STRONG)} than for each of {', '.join(C7_WEAK)}")
+    cols = ["material", "depth_mm", "T4_effect_max_Pa"]
+    if (lacking := _c_lacking("C7", test, deformable, cols)) is not None:
+        return lacking
+    parts, oks = [], []
+    for depth in (FIG03_DEPTH_MM, DEEP_DEPTH_MM):
+        effect = {}
+        for mat in C7_STRONG + C7_WEAK:
+            row = _case(deformable, mat, depth)
+            if row is None or not math.isfinite(float(row["T4_effect_max_Pa"])):
+                return missing_row("C7", test, f"no deformable {mat} run (with T4) at "
+                                   f"L = {depth:g} +- 2 mm")
+            effect[mat] = float(row["T4_effect_max_Pa"])
+        oks.append(min(effect[m] for m in C7_STRONG) > max(effect[m] for m in C7_WEAK))
+        ranked = sorted(effect, key=effect.get, reverse=True)
+        parts.append(f"L={depth:g}: " + ", ".join(f"{m} {effect[m] / 1e3:.2f}" for m in ranked)
+                     + " kPa")
+    return ledger_row("C7", "; ".join(parts), test, outcome_of(all(oks)), "",
+                      headline=" / ".join(p.split(": ")[1].split(",")[0] for p in parts))
+
+
 def compaction_ids() -> list[str]:
     """Ids of the claims on the deformable-skeleton level, in the order of
     :func:`compaction_claims`: the compaction observations (C1, C2, ..., ledger order),
@@ -382,7 +498,7 @@ def compaction_ids() -> list[str]:
 
 def compaction_claims(deformable: pd.DataFrame | None, rigid: pd.DataFrame | None) -> list[dict]:
     """Ledger rows of the claims on the deformable-skeleton level (:func:`compaction_ids`:
-    C1, C2, C3, C4, X1).
+    C1-C7, X1).
 
     The ledger evaluates the same checks with the deformable production rows and the
     rigid production rows; the compaction study calls this once per skeleton stiffness.
@@ -391,7 +507,7 @@ def compaction_claims(deformable: pd.DataFrame | None, rigid: pd.DataFrame | Non
     ----------
     deformable : pandas.DataFrame or None
         :func:`shockbed.metrics.run_metrics` rows of deformable runs (one stiffness);
-        empty or None: C1-C4 are "not evaluated (missing input)" and X1 is the rigid
+        empty or None: C1-C7 are "not evaluated (missing input)" and X1 is the rigid
         model's "not testable" row.
     rigid : pandas.DataFrame or None
         Rows of the rigid model for the same cases (C3's reference, X1's notes).

@@ -80,6 +80,14 @@ CLAIMS: dict[str, tuple[str, str]] = {
            "agree."),
     "C4": ("4.3", "After the stress maximum, T5 and T4 settle to the same equilibrium "
            "pressure, about P5 (N2, near location A)."),
+    "C5": ("4.3", "After the maximum, the compressive stress signal decreases but the "
+           "porosity increases until the signals from transducers T4 and T5 register the "
+           "same equilibrium pressure."),
+    "C6": ("4.3", "The residual effect of the compaction wave makes the signals measured by "
+           "T4 higher than the calculated ones (the rigid filtration model) during the test "
+           "time."),
+    "C7": ("4.3", "The effect of the compaction wave on the end-wall gas pressure is "
+           "stronger for the materials with smaller tau_p (N2, N4, N5) than for N1 and N3."),
 }
 
 DEPTH_TOL = 2.0           # mm: a run "at L = 37 mm" lies within 37 +- 2 mm
@@ -354,7 +362,7 @@ def evaluate_claims(
     ----------
     table : pandas.DataFrame
         Metrics table (:func:`shockbed.metrics.metrics_table`); rows with ``study ==
-        "deformable"`` are the deformable-skeleton level (claims C1-C4, X1: see
+        "deformable"`` are the deformable-skeleton level (claims C1-C7, X1: see
         :func:`shockbed.claims.compaction_claims`), compared with the production rows.
     datasets : iterable of xarray.Dataset, optional
         Production runs (claim M2).

@@ -1,4 +1,4 @@
-"""Figure of the compaction study: claims C1-C4, X1 against the skeleton stiffness.
+"""Figure of the compaction study: claims C1-C7, X1 against the skeleton stiffness.
 
 :func:`compaction_figure` draws the outcome of each claim at each stiffness c_s (the
 table of :func:`shockbed.studies.compaction.claims_table`), the numbers the verdicts

@@ -10,11 +10,13 @@ algorithm that needs no experimental curve. One module per job:
   near-linear filtration part of the end-wall signal T4 (section 4.3, figures 7-13);
   :func:`rate_on_reference_section`: one run's T4 rate over another run's section
   (claim C3).
+- :mod:`.paired` -- :func:`against_reference`: a run against the rigid model's run of
+  the same case (claims C3, C6, C7).
 - :mod:`.in_layer` -- :func:`min_rise_time` (sharpness of T1-T3, claim S1),
   :func:`max_overpressure` and :func:`overpressure_ratio` (claims S2 and X1).
 - :mod:`.skeleton` -- :func:`skeleton_metrics`: the deformable level's end-wall stress
   T5, its first maximum, the compaction and transmitted arrivals, the late levels
-  (claims C1-C4, figures 6 and 9-13 (a)).
+  (claims C1-C5, figures 6 and 9-13 (a)).
 - :mod:`.table` -- :func:`run_metrics` / :func:`metrics_table`: one flat row per run
   (results/metrics/*.csv).
 - :mod:`.signals` -- the trace tools they share (probe samples, moving median and mean,
@@ -26,6 +28,7 @@ Conventions (docs/metrics.md): absolute pressures in Pa, times in s, t = 0 when 
 incident shock reaches the layer surface.
 """
 from .in_layer import max_overpressure, min_rise_time, overpressure_ratio
+from .paired import against_reference
 from .reflection import reflection_metrics
 from .section import linear_section, rate_on_reference_section
 from .signals import QUASI_STEADY_WINDOW
@@ -41,6 +44,7 @@ __all__ = [
     "overpressure_ratio",
     "skeleton_metrics",
     "rate_on_reference_section",
+    "against_reference",
     "run_metrics",
     "metrics_table",
 ]

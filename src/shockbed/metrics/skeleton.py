@@ -3,7 +3,7 @@
 :func:`skeleton_metrics` reads T5 (``wall_stress``: gas pressure plus intergranular
 stress on the end-wall) and the gas pressure T4 there: the first maximum of T5 and its
 onset, the compaction front's arrival at the end-wall against the transmitted wave's,
-and the late levels of T5 and T4 (claims C1-C4, figures 6 and 9-13 (a)).
+and the late levels of T5 and T4 (claims C1-C5, figures 6 and 9-13 (a)).
 """
 from __future__ import annotations
 
@@ -78,11 +78,17 @@ def skeleton_metrics(ds: xr.Dataset, test_time: float = TEST_TIME_S,
     p1 = float_attr(ds, "p1", float(p4[0]))
     scale = arrival_fraction * (float_attr(ds, "p5") - p1)
     test = (t >= 0.0) & (t <= test_time)
-    first, onset, k = _first_maximum(t[test], t5[test] - p1, peak_drop, peak_fraction)
+    first, onset, k, k_first = _first_maximum(t[test], t5[test] - p1, peak_drop, peak_fraction)
     t4_arrival = first_crossing(t, p4 - p1, scale)
     front = first_crossing(t, t5 - p4, scale)
     late = (t >= late_window[0]) & (t <= late_window[1])
     complete = late.any() and t[-1] >= late_window[1] - 0.5 * float(t[1] - t[0])
+    peak_at = float(t[test][k_first]) if k_first >= 0 else math.nan
+    wall_eps = None
+    if "wall_porosity" in ds.variables:
+        _, wall_eps = uniform_grid(t_all[keep], np.asarray(ds["wall_porosity"].values,
+                                                           dtype=float)[keep])
+    relax = relaxation_metrics(t, t5 - p4, peak_at, float_attr(ds, "p5") - p1, wall_eps)
     return {
         "T5_max_Pa": p1 + first,
         "T5_max_time_s": onset,
@@ -94,17 +100,80 @@ def skeleton_metrics(ds: xr.Dataset, test_time: float = TEST_TIME_S,
         "T5_late_mean_Pa": float(t5[late].mean()) if complete else math.nan,
         "T4_late_mean_Pa": float(p4[late].mean()) if complete else math.nan,
         "skeleton_wave_speed_m_s": float_attr(ds, "skeleton_wave_speed_m_s"),
+        **relax,
     }
+
+
+#: claim C5: the grain stress at the wall has "relaxed" below this fraction of p5 - p1
+SETTLED_FRACTION = 0.05
+
+
+def relaxation_metrics(t: np.ndarray, gap: np.ndarray, peak_at: float, scale: float,
+                       wall_eps: np.ndarray | None = None,
+                       settled_fraction: float = SETTLED_FRACTION) -> dict:
+    """How the intergranular stress at the end-wall relaxes after the first T5 maximum.
+
+    Claim C5: "after the maximum, the compressive stress signal decreases but the
+    porosity increases until T4 and T5 register the same equilibrium pressure".
+
+    Parameters
+    ----------
+    t : numpy.ndarray
+        Uniform sample times (s).
+    gap : numpy.ndarray
+        T5 - T4, the intergranular stress at the wall (Pa).
+    peak_at : float
+        Time of the first T5 maximum's largest sample (s; NaN: none).
+    scale : float
+        p5 - p1 (Pa).
+    wall_eps : numpy.ndarray, optional
+        Porosity of the grains at the end-wall on ``t`` (the run's ``wall_porosity``).
+    settled_fraction : float
+        The stress has relaxed when ``gap`` falls below this fraction of ``scale``.
+
+    Returns
+    -------
+    dict
+        ``T5_gap_at_max_Pa`` (T5 - T4 at the first maximum), ``T5_gap_settled_s`` (first
+        time after it that the gap is below ``settled_fraction`` of p5 - p1; NaN if
+        never), ``T5_gap_renewed_ratio`` (largest gap after the gap first fell below half
+        its value at the maximum, over that value: a renewed compressive pulse is > 0.5;
+        NaN if it never fell so far), ``wall_eps_at_max`` and ``wall_eps_rise`` (the wall
+        porosity at the maximum, and its change from there to the settled time or the
+        end of the record; NaN without ``wall_eps``).
+    """
+    out = {"T5_gap_at_max_Pa": math.nan, "T5_gap_settled_s": math.nan,
+           "T5_gap_renewed_ratio": math.nan, "wall_eps_at_max": math.nan,
+           "wall_eps_rise": math.nan}
+    if not math.isfinite(peak_at) or not t.size:
+        return out
+    k = min(int(np.searchsorted(t, peak_at)), t.size - 1)
+    top = float(gap[k])
+    out["T5_gap_at_max_Pa"] = top
+    after = np.arange(t.size) > k
+    settled = after & (gap < settled_fraction * scale)
+    end = int(np.argmax(settled)) if settled.any() else t.size - 1
+    if settled.any():
+        out["T5_gap_settled_s"] = float(t[end])
+    half = after & (gap < 0.5 * top)
+    if top > 0.0 and half.any():
+        j = int(np.argmax(half))
+        out["T5_gap_renewed_ratio"] = float(np.max(gap[j:]) / top)
+    if wall_eps is not None:
+        out["wall_eps_at_max"] = float(wall_eps[k])
+        out["wall_eps_rise"] = float(wall_eps[end] - wall_eps[k])
+    return out
 
 
 def _first_maximum(t: np.ndarray, y: np.ndarray, drop: float, fraction: float):
     """(first maximum of y, when y first reaches ``fraction`` of it, index of the global
-    maximum): the first maximum ends where y first falls ``drop`` below its running
-    maximum. NaNs (and index -1) when y never rises above 0."""
+    maximum, index of the first maximum): the first maximum ends where y first falls
+    ``drop`` below its running maximum. NaNs (and indices -1) when y never rises above 0."""
     if not y.size or not np.max(y) > 0.0:
-        return math.nan, math.nan, -1
+        return math.nan, math.nan, -1, -1
     running = np.maximum.accumulate(y)
     fell = (running > 0.0) & (y < (1.0 - drop) * running)
     end = int(np.argmax(fell)) if fell.any() else y.size
     first = float(running[end - 1])
-    return first, first_crossing(t[:end], y[:end], fraction * first), int(np.argmax(y))
+    return (first, first_crossing(t[:end], y[:end], fraction * first), int(np.argmax(y)),
+            int(np.argmax(y[:end])))

@@ -29,7 +29,7 @@ uncertainty
     One-at-a-time sensitivity of the metrics to the inputs the paper does not
     pin down, and the bands drawn on figures 3, 5 and 9-13.
 compaction
-    Claims C1-C4 and X1 against the deformable skeleton's assumed stiffness.
+    Claims C1-C7 and X1 against the deformable skeleton's assumed stiffness.
 
 rule_files
     How a rule's named inputs and outputs reach a study's ``task``.

@@ -1,4 +1,4 @@
-"""The compaction study: claims C1-C4 and X1 against the skeleton stiffness.
+"""The compaction study: claims C1-C7 and X1 against the skeleton stiffness.
 
 The deformable-skeleton level has one assumed parameter, the dry-skeleton wave speed
 ``model.skeleton_wave_speed`` (c_s, default 200 m/s, uncertain by a factor of about 2:
@@ -27,7 +27,7 @@ import pandas as pd
 from ..claims import compaction_claims, compaction_ids
 from ..constants import DEEP_DEPTH_MM, FIG03_DEPTH_MM
 from ..io import write_csv
-from ..metrics import rate_on_reference_section, run_metrics
+from ..metrics import against_reference, run_metrics
 from ..runs import DEFORMABLE, deformable_overrides, scene_for
 from ..scene import DEFAULT_SKELETON_WAVE_SPEED, Scene
 from ..simulate import simulate
@@ -112,9 +112,9 @@ def run_material(spec: dict, progress=print) -> pd.DataFrame:
     -------
     pandas.DataFrame
         One row per run: ``skeleton`` (rigid/deformable), ``c_s_m_s`` (NaN for rigid),
-        the :func:`shockbed.metrics.run_metrics` columns, for a deformable run the rate
-        of its T4 over the rigid run's section
-        (:func:`shockbed.metrics.rate_on_reference_section`, claim C3), and the cost
+        the :func:`shockbed.metrics.run_metrics` columns, for a deformable run its T4
+        against the rigid run's (:func:`shockbed.metrics.against_reference`, claims C3,
+        C6, C7), and the cost
         ``wall_s`` (the compiled loop), ``total_s`` (the call), ``steps``.
     """
     rows = []
@@ -133,7 +133,7 @@ def run_material(spec: dict, progress=print) -> pd.DataFrame:
             if c is None:
                 rigid = ds
             else:
-                row.update(rate_on_reference_section(ds, rigid))
+                row.update(against_reference(ds, rigid))
             rows.append(row)
             if progress:
                 progress(f"{spec['material']} L={depth} {key}: wall {row['wall_s']:.2f} s")
@@ -157,7 +157,7 @@ def cost_ratio(run_table: pd.DataFrame, c_s: float) -> float:
 
 
 def claims_table(run_table: pd.DataFrame, default_c_s: float | None = None) -> pd.DataFrame:
-    """The claims on the deformable level (:func:`~shockbed.claims.compaction_ids`: C1-C4,
+    """The claims on the deformable level (:func:`~shockbed.claims.compaction_ids`: C1-C7,
     X1) at each stiffness of ``run_table`` (the ledger's function per c_s).
 
     Parameters

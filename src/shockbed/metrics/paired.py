@@ -1,0 +1,77 @@
+"""One run against the rigid model's run of the same case (the deformable level's claims).
+
+:func:`against_reference` gathers what claims C3, C6 and C7 read from a pair of runs on
+the same sample grid: the rate of the run's T4 over the reference's linear section
+(:func:`~.section.rate_on_reference_section`), the mean excess of its T4 over the
+reference's there (the paper's "residual" effect, C6), and the largest difference of
+the two T4 traces over the test time (the size of the effect, C7).
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import xarray as xr
+
+from ..constants import TEST_TIME_S
+from .section import linear_section, rate_on_reference_section
+from .signals import has_probe
+
+#: the other reading of claim C6: the mean excess over a fixed window (s) instead of the section
+EXCESS_WINDOW = (1e-3, 3e-3)
+
+
+def _common_trace(ds: xr.Dataset, reference: xr.Dataset, probe: str):
+    """(t, p of ds, p of reference) on the samples both runs have at the same instants."""
+    t_a = np.asarray(ds["time"].values, dtype=float)
+    t_b = np.asarray(reference["time"].values, dtype=float)
+    t, ia, ib = np.intersect1d(t_a, t_b, return_indices=True)
+    p_a = np.asarray(ds["pressure"].sel(probe=probe).values, dtype=float)[ia]
+    p_b = np.asarray(reference["pressure"].sel(probe=probe).values, dtype=float)[ib]
+    keep = np.isfinite(p_a) & np.isfinite(p_b)
+    return t[keep], p_a[keep], p_b[keep]
+
+
+def against_reference(ds: xr.Dataset, reference: xr.Dataset, probe: str = "T4",
+                      test_time: float = TEST_TIME_S) -> dict:
+    """What a run's ``probe`` trace adds to the reference run's (same case, same grid).
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        The run (the deformable level).
+    reference : xarray.Dataset
+        The rigid model's run of the same case.
+    probe : str
+        Probe name (the end-wall T4).
+    test_time : float
+        End of the interval of the largest difference (s).
+
+    Returns
+    -------
+    dict
+        The columns of :func:`~.section.rate_on_reference_section`;
+        ``T4_excess_on_reference_Pa``: the mean of (run - reference) over the
+        reference's linear section (claim C6; NaN without a section);
+        ``T4_excess_window_Pa``: the same mean over :data:`EXCESS_WINDOW` (C6's other
+        reading);
+        ``T4_effect_max_Pa``: the largest |run - reference| over 0 <= t <= test_time
+        (claim C7). NaN where either run lacks the probe.
+    """
+    out = rate_on_reference_section(ds, reference, probe)
+    out.update(T4_excess_on_reference_Pa=math.nan, T4_excess_window_Pa=math.nan,
+               T4_effect_max_Pa=math.nan)
+    if not (has_probe(ds, probe) and has_probe(reference, probe)):
+        return out
+    t, p, p_ref = _common_trace(ds, reference, probe)
+    window = (t >= 0.0) & (t <= test_time)
+    if window.any():
+        out["T4_effect_max_Pa"] = float(np.max(np.abs(p[window] - p_ref[window])))
+    fixed = (t >= EXCESS_WINDOW[0]) & (t <= EXCESS_WINDOW[1])
+    if fixed.any():
+        out["T4_excess_window_Pa"] = float(np.mean(p[fixed] - p_ref[fixed]))
+    sec = linear_section(reference, probe)
+    inside = (t >= sec["origin_s"]) & (t <= sec["end_s"]) if sec["found"] else np.zeros(0, bool)
+    if inside.any():
+        out["T4_excess_on_reference_Pa"] = float(np.mean(p[inside] - p_ref[inside]))
+    return out
