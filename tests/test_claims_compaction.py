@@ -206,6 +206,32 @@ def test_c4_t4_below_p5_fails_and_a_short_record_is_missing():
                    "C4") == C.MISSING
 
 
+# ------------------------------------------------------- every reading, in the notes
+def test_each_claim_reports_its_other_readings_and_whether_they_differ():
+    df = pair_rows()
+    df["T4_T3_increment_ratio"] = 2.5
+    df["compaction_delay_20_s"] = df["compaction_delay_s"]
+    df["compaction_delay_50_s"] = -df["compaction_delay_s"]      # N2's front arrives first
+    df["T4_meets_reference_s"] = 0.4 * MS                         # before the T5 maximum
+    rows = rows_of(df)
+    assert "increments reading" in rows["X1"]["notes"] and "max 2.50" in rows["X1"]["notes"]
+    assert "reproduced (the same verdict)" in rows["X1"]["notes"]
+    notes = rows["C1"]["notes"]
+    assert "at 20 % of p5 - p1: delay N2 +0.300 ms" in notes and "(the same verdict)" in notes
+    assert "at 50 % of p5 - p1: delay N2 -0.300 ms, N4 -0.050 ms, not reproduced (differs)" in notes
+    assert ("paper's origin (where the deformable T4 meets the rigid T4): 0/8 hold, not "
+            "reproduced (differs)") in rows["C2"]["notes"]
+    assert "reading 'rigid section, tolerance 10%': reproduced (the same verdict)" \
+        in rows["C3"]["notes"]
+
+
+def test_c3_ten_percent_reading_can_differ():
+    df = pair_rows({("N2", 138.0, "slope_on_reference_Pa_s"): 1.07e8})
+    row = rows_of(df)["C3"]
+    assert row["outcome"] == C.NOT_REPRODUCED
+    assert "reading 'rigid section, tolerance 10%': reproduced (differs)" in row["notes"]
+
+
 # ------------------------------------------------------------------- C5-C7
 @pytest.mark.parametrize("col,value,expected", [
     ("T5_gap_renewed_ratio", 0.49, C.REPRODUCED), ("T5_gap_renewed_ratio", 0.51, C.NOT_REPRODUCED),

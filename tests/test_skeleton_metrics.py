@@ -119,3 +119,60 @@ def test_deformable_table_gets_the_rate_over_the_rigid_section(tmp_path):
     assert row["level"] == "deformable" and row["study"] == "deformable"
     assert row["slope_on_reference_Pa_s"] == pytest.approx(expect["slope_on_reference_Pa_s"])
     assert row["slope_on_reference_Pa_s"] - row["reference_rate_Pa_s"] == pytest.approx(2e7, rel=1e-3)
+
+
+# ------------------------------------------------ C5-C7 and the other readings
+def test_relaxation_reads_the_settling_the_renewed_pulse_and_the_wall_porosity():
+    """T5 - T4: a pulse of 2e5 Pa from 0.5 to 1 ms, then (optionally) a renewed one of 1.5e5."""
+    t4 = np.full_like(T, P5)
+    first = (T >= 0.5e-3) & (T < 1.0e-3)
+    for renewed, ratio in ((0.0, 0.0), (1.5e5, 0.75)):
+        t5 = t4 + 2e5 * first + renewed * ((T >= 2e-3) & (T < 2.5e-3))
+        ds = _record(T, t4, t5)
+        ds["wall_porosity"] = ("time", 0.40 + 0.01 * (T > 0.9e-3))   # loosens as it unloads
+        m = metrics.skeleton_metrics(ds)
+        assert m["T5_gap_at_max_Pa"] == pytest.approx(2e5)
+        assert m["T5_gap_settled_s"] == pytest.approx(1.0e-3, abs=2e-6)
+        assert m["T5_gap_renewed_ratio"] == pytest.approx(ratio)
+        assert m["wall_eps_at_max"] == pytest.approx(0.40) and m["wall_eps_rise"] == pytest.approx(0.01)
+    assert math.isnan(metrics.skeleton_metrics(_record(T, t4, t5))["wall_eps_rise"])
+
+
+def test_the_delays_at_20_and_50_percent():
+    t4 = P1 + (P5 - P1) * np.clip((T - 0.5e-3) / 1e-3, 0.0, 1.0)
+    t5 = t4 + (P5 - P1) * np.clip((T - 0.8e-3) / 1e-3, 0.0, 1.0)
+    m = metrics.skeleton_metrics(_record(T, t4, t5))
+    # two ramps of the same shape 0.3 ms apart: the same delay at every threshold
+    for col in ("compaction_delay_s", "compaction_delay_20_s", "compaction_delay_50_s"):
+        assert m[col] == pytest.approx(0.3e-3, abs=1e-8), col
+
+
+def test_the_increments_reading_of_x1():
+    t3 = P1 + 0.5e5 * np.clip((T - 0.2e-3) / 2e-3, 0.0, 1.0)      # a slow rise in T3
+    spike = P1 + 1e5 * np.clip((T - 1.0e-3) / 1e-4, 0.0, 1.0)     # T4: 1 bar in 0.1 ms
+    ds = xr.Dataset({"pressure": (("probe", "time"), np.vstack([t3, spike]))},
+                    coords={"time": T, "probe": ["T3", "T4"]}, attrs={"p1": P1, "p5": P5})
+    # over the spike (1.01-1.10 ms) T4 rises 0.9e5 and T3 0.5e5 * 0.09e-3 / 2e-3 = 2.25e3;
+    # the spike's top is found to within one 2 us sample of its 90 us
+    assert metrics.increment_ratio(ds) == pytest.approx(0.9e5 / (0.5e5 * 0.09e-3 / 2e-3),
+                                                        rel=2e-6 / 0.09e-3)
+    flat = ds.copy(deep=True)
+    flat["pressure"].loc[{"probe": "T3"}] = P1 + 0.5e5
+    assert metrics.increment_ratio(flat) == math.inf
+
+
+def test_against_the_rigid_run_excess_effect_and_meeting():
+    rise = P1 + (P5 - P1) / (1.0 + np.exp(-(T - 1.5e-3) / 3e-4))
+    bump = 4e3 * np.exp(-((T - 1.2e-3) / 2e-4) ** 2) - 1e3
+    rigid, deformable = _record(T, rise, rise), _record(T, rise + bump, rise)
+    out = metrics.against_reference(deformable, rigid)
+    test = T <= 3e-3
+    assert out["T4_effect_max_Pa"] == pytest.approx(np.max(np.abs(bump[test])))
+    inside = (T >= out["reference_origin_s"]) & (T <= out["reference_end_s"])
+    assert out["T4_excess_on_reference_Pa"] == pytest.approx(np.mean(bump[inside]))
+    window = (T >= 1e-3) & (T <= 3e-3)
+    assert out["T4_excess_window_Pa"] == pytest.approx(np.mean(bump[window]))
+    # the bump first crosses zero (going up) where 4e3 exp(-x^2) = 1e3 after both arrive
+    arrive = T[np.argmax(rise - P1 >= 0.05 * (P5 - P1))]
+    crossing = 1.2e-3 - 2e-4 * math.sqrt(math.log(4.0))
+    assert arrive < crossing and out["T4_meets_reference_s"] == pytest.approx(crossing, abs=2e-6)

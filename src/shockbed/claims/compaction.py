@@ -20,7 +20,8 @@ from .ledger import (NOT_TESTABLE, absent_columns, as_bool, at_depth, check_one_
 
 C1_MIN_DELAY_S = 1e-4     # C1: N2's delay > 0.1 ms ...
 C1_FACTOR = 2.0           # ... and more than twice N4's
-C3_SLOPE_TOL = 0.05       # C3: T4 slopes "agree" within 5 %
+C3_SLOPE_TOL = 0.05       # C3: T4 slopes "agree" within 5 % ...
+C3_WIDE_TOL = 0.10        # ... or, the other reading, within 10 %
 C4_TOL = 0.03             # C4: within 3 % (N2 at L = 37 mm, "near location A")
 X1_RATIO = 2.0            # X1: T4/T3 overpressure "more than twice"
 T3_MM = 18.0              # X1: T3 is 18 mm above the end-wall (the paper): in the layer below
@@ -83,9 +84,30 @@ def check_X1(rigid: pd.DataFrame, deformable: pd.DataFrame | None = None) -> dic
     best = float(r.loc[k, "T4_T3_ratio_max"])
     ok = best >= X1_RATIO
     mat, depth = r.loc[k, "material"], r.loc[k, "depth_mm"]
+    notes = [f"deformable max {best:.2f} ({mat} L={depth:g})", _x1_increments(deformable, ok),
+             rigid_note]
     return ledger_row("X1", _ratio_text(r), test, outcome_of(ok),
-                      f"deformable max {best:.2f} ({mat} L={depth:g}); " + rigid_note,
+                      "; ".join(n for n in notes if n),
                       headline=f"max {best:.2f} ({mat} {depth:g} mm)")
+
+
+def _x1_increments(deformable: pd.DataFrame, ok: bool) -> str:
+    """X1's increments reading (dT4 over the T4 spike against dT3 over the same interval)
+    for the notes; empty without the column."""
+    if "T4_T3_increment_ratio" not in deformable:
+        return ""
+    r = deformable[deformable["material"].isin(["N2", "N4"])
+                   & (deformable["depth_mm"].astype(float) > T3_MM)]
+    r = r.dropna(subset=["T4_T3_increment_ratio"])
+    if r.empty:
+        return "increments reading: no N2/N4 run with a T4 spike"
+    k = r["T4_T3_increment_ratio"].astype(float).idxmax()
+    best = float(r.loc[k, "T4_T3_increment_ratio"])
+    ok_i = best >= X1_RATIO
+    return (f"increments reading (rise of T4 over its spike, from 10 % of its first maximum "
+            f"to the maximum, against T3's rise over the same interval): max {best:.2f} "
+            f"({r.loc[k, 'material']} L={r.loc[k, 'depth_mm']:g}), {outcome_of(ok_i)}"
+            + (" (the same verdict)" if ok_i == ok else " (differs)"))
 
 
 # ------------------------------------------------- compaction (deformable level)
@@ -142,6 +164,18 @@ def check_C1(deformable: pd.DataFrame) -> dict:
              f"{outcome_of(ok_signed)}"
              + (" (the same verdict)" if ok == ok_signed else " (differs: the verdict rests "
                 "on the reading)")]
+    for frac in (20, 50):
+        col = f"compaction_delay_{frac}_s"
+        if col in r.columns:
+            e2, e4 = (float(r.loc[m, col]) for m in ("N2", "N4"))
+            if math.isfinite(e2) and math.isfinite(e4):
+                ok_f = e2 > C1_MIN_DELAY_S and e2 > C1_FACTOR * abs(e4)
+                notes.append(f"arrivals at {frac} % of p5 - p1: delay N2 {e2 * 1e3:+.3f} ms, N4 "
+                             f"{e4 * 1e3:+.3f} ms, {outcome_of(ok_f)}"
+                             + (" (the same verdict)" if ok_f == ok else " (differs)"))
+            else:
+                notes.append(f"arrivals at {frac} % of p5 - p1: a wave does not rise so far "
+                             f"(N2 {fmt(e2)} s, N4 {fmt(e4)} s)")
     if early:
         notes.append(f"the compaction front reaches the end-wall before the transmitted wave "
                      f"in {', '.join(early)}")
@@ -200,6 +234,17 @@ def check_C2(deformable: pd.DataFrame) -> dict:
                      f"{len(s) - len(bad_g)}/{len(s)} hold, "
                      f"{outcome_of(bad_g.empty)}"
                      + (" (the same verdict)" if bad_g.empty == bad.empty else " (differs)"))
+    if "T4_meets_reference_s" in r.columns:
+        # the paper's own origin: "where gas pressures for the calculated and the
+        # experimental signals are the same", the deformable T4 meeting the rigid one
+        m = r[r["T4_meets_reference_s"].notna()]
+        bad_m = m[m["T5_max_time_s"].astype(float) > m["T4_meets_reference_s"].astype(float)]
+        notes.append(f"reading with the paper's origin (where the deformable T4 meets the "
+                     f"rigid T4): {len(m) - len(bad_m)}/{len(m)} hold, "
+                     f"{outcome_of(len(m) > 0 and bad_m.empty)}"
+                     + (" (the same verdict)" if (len(m) > 0 and bad_m.empty) == bad.empty
+                        else " (differs)")
+                     + (f"; never meet: {len(r) - len(m)} cases" if len(r) > len(m) else ""))
     no_sec = r[~_sections(r, False)]
     if len(no_sec):
         notes.append("no section: " + ", ".join(f"{m} L={d:g}" for m, d in
@@ -232,10 +277,10 @@ def _c3_own_sections(d: pd.DataFrame, g: pd.DataFrame, window: bool,
     return compared
 
 
-def _c3_rigid_section(d: pd.DataFrame, g: pd.DataFrame) -> list:
-    """(depth, agrees, text) of one material from the deformable T4's least-squares rate
-    over the rigid model's section against the rigid rate over it (the test's reading;
-    depths where the rigid section starts within the test time)."""
+def _c3_rigid_section(d: pd.DataFrame, g: pd.DataFrame, tol: float = C3_SLOPE_TOL) -> list:
+    """(depth, agrees within ``tol``, text) of one material from the deformable T4's
+    least-squares rate over the rigid model's section against the rigid rate over it (the
+    test's reading; depths where the rigid section starts within the test time)."""
     compared = []
     for _, row in d.sort_values("depth_mm").iterrows():
         ref, rate = float(row["reference_rate_Pa_s"]), float(row["slope_on_reference_Pa_s"])
@@ -244,7 +289,7 @@ def _c3_rigid_section(d: pd.DataFrame, g: pd.DataFrame) -> list:
             continue
         rel = rate / ref - 1.0
         depth = round(float(row["depth_mm"]), 6)
-        compared.append((depth, abs(rel) <= C3_SLOPE_TOL, f"{depth:g} {rel:+.1%}"))
+        compared.append((depth, abs(rel) <= tol, f"{depth:g} {rel:+.1%}"))
     return compared
 
 
@@ -264,6 +309,8 @@ def _c3_material(compared: list):
 #: C3's readings: the test's first (name -> compared depths of one material)
 C3_READINGS = {
     "test": _c3_rigid_section,
+    f"rigid section, tolerance {C3_WIDE_TOL:.0%}":
+        lambda d, g: _c3_rigid_section(d, g, C3_WIDE_TOL),
     "own sections within 3 ms, one-sided depths differ":
         lambda d, g: _c3_own_sections(d, g, True, True),
     "own sections within 3 ms, one-sided depths skipped":

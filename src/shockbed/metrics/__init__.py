@@ -13,7 +13,8 @@ algorithm that needs no experimental curve. One module per job:
 - :mod:`.paired` -- :func:`against_reference`: a run against the rigid model's run of
   the same case (claims C3, C6, C7).
 - :mod:`.in_layer` -- :func:`min_rise_time` (sharpness of T1-T3, claim S1),
-  :func:`max_overpressure` and :func:`overpressure_ratio` (claims S2 and X1).
+  :func:`max_overpressure`, :func:`overpressure_ratio` and :func:`increment_ratio`
+  (claims S2 and X1).
 - :mod:`.skeleton` -- :func:`skeleton_metrics`: the deformable level's end-wall stress
   T5, its first maximum, the compaction and transmitted arrivals, the late levels
   (claims C1-C5, figures 6 and 9-13 (a)).
@@ -27,7 +28,7 @@ algorithm that needs no experimental curve. One module per job:
 Conventions (docs/metrics.md): absolute pressures in Pa, times in s, t = 0 when the
 incident shock reaches the layer surface.
 """
-from .in_layer import max_overpressure, min_rise_time, overpressure_ratio
+from .in_layer import increment_ratio, max_overpressure, min_rise_time, overpressure_ratio
 from .paired import against_reference
 from .reflection import reflection_metrics
 from .section import linear_section, rate_on_reference_section
@@ -42,6 +43,7 @@ __all__ = [
     "min_rise_time",
     "max_overpressure",
     "overpressure_ratio",
+    "increment_ratio",
     "skeleton_metrics",
     "rate_on_reference_section",
     "against_reference",

@@ -13,8 +13,8 @@ import numpy as np
 import xarray as xr
 
 from ..constants import TEST_TIME_S
-from .signals import (QUASI_STEADY_WINDOW, float_attr, has_probe, moving_mean, moving_median,
-                      probe_trace)
+from .signals import (QUASI_STEADY_WINDOW, first_crossing, first_maximum, float_attr, has_probe,
+                      moving_mean, moving_median, probe_trace)
 
 
 def min_rise_time(
@@ -148,3 +148,51 @@ def overpressure_ratio(
     if not keep.any():
         return math.nan
     return float(np.max((pn[keep] - p1) / (pd_[keep] - p1)))
+
+
+#: the T4 spike of claim X1's increments reading: from this fraction of T4's first
+#: maximum overpressure to the maximum (the first maximum ends at a 10 % drop)
+SPIKE_START, SPIKE_DROP = 0.1, 0.1
+
+
+def increment_ratio(ds: xr.Dataset, num: str = "T4", den: str = "T3",
+                    t_end: float = TEST_TIME_S) -> float:
+    """The rise of ``num`` over its spike against the rise of ``den`` over the same interval.
+
+    Claim X1's second reading ("a sharp pressure rise ... more than twice larger than
+    that measured at the same time by T3"): the spike runs from when ``num``'s
+    overpressure first reaches :data:`SPIKE_START` of its first maximum
+    (:func:`~.signals.first_maximum`, over 0 <= t <= t_end) to that maximum.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A run in the shockbed schema.
+    num, den : str
+        Probe names (T4 over T3).
+    t_end : float
+        End of the interval searched (s).
+
+    Returns
+    -------
+    float
+        d num / d den over the spike; inf when ``den`` does not rise over it; NaN when
+        either probe is absent or ``num`` never rises.
+    """
+    if not (has_probe(ds, num) and has_probe(ds, den)):
+        return math.nan
+    t, pn = probe_trace(ds, num)
+    t2, pd_ = probe_trace(ds, den)
+    pd_ = np.interp(t, t2, pd_)
+    p1 = float_attr(ds, "p1", float(pn[0]))
+    keep = (t >= 0.0) & (t <= t_end)
+    t, pn, pd_ = t[keep], pn[keep], pd_[keep]
+    first, _, _, k_top = first_maximum(t, pn - p1, SPIKE_DROP, 1.0)
+    if k_top < 0:
+        return math.nan
+    t_a = first_crossing(t, pn - p1, SPIKE_START * first)
+    if not math.isfinite(t_a) or t_a >= t[k_top]:
+        return math.nan
+    rise_num = pn[k_top] - np.interp(t_a, t, pn)
+    rise_den = pd_[k_top] - np.interp(t_a, t, pd_)
+    return float(rise_num / rise_den) if rise_den > 0.0 else math.inf

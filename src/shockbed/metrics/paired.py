@@ -15,7 +15,8 @@ import xarray as xr
 
 from ..constants import TEST_TIME_S
 from .section import linear_section, rate_on_reference_section
-from .signals import has_probe
+from .signals import first_crossing, float_attr, has_probe
+from .skeleton import ARRIVAL_FRACTION
 
 #: the other reading of claim C6: the mean excess over a fixed window (s) instead of the section
 EXCESS_WINDOW = (1e-3, 3e-3)
@@ -56,17 +57,22 @@ def against_reference(ds: xr.Dataset, reference: xr.Dataset, probe: str = "T4",
         ``T4_excess_window_Pa``: the same mean over :data:`EXCESS_WINDOW` (C6's other
         reading);
         ``T4_effect_max_Pa``: the largest |run - reference| over 0 <= t <= test_time
-        (claim C7). NaN where either run lacks the probe.
+        (claim C7); ``T4_meets_reference_s``: the first time the two traces cross
+        after both have risen by :data:`ARRIVAL_FRACTION` of p5 - p1 (the paper's
+        origin of the linear part, "where the calculated and the experimental signals
+        are the same": claim C2's other reading; NaN if they never cross). NaN where
+        either run lacks the probe.
     """
     out = rate_on_reference_section(ds, reference, probe)
     out.update(T4_excess_on_reference_Pa=math.nan, T4_excess_window_Pa=math.nan,
-               T4_effect_max_Pa=math.nan)
+               T4_effect_max_Pa=math.nan, T4_meets_reference_s=math.nan)
     if not (has_probe(ds, probe) and has_probe(reference, probe)):
         return out
     t, p, p_ref = _common_trace(ds, reference, probe)
     window = (t >= 0.0) & (t <= test_time)
     if window.any():
         out["T4_effect_max_Pa"] = float(np.max(np.abs(p[window] - p_ref[window])))
+    out["T4_meets_reference_s"] = _first_meeting(t, p, p_ref, ds)
     fixed = (t >= EXCESS_WINDOW[0]) & (t <= EXCESS_WINDOW[1])
     if fixed.any():
         out["T4_excess_window_Pa"] = float(np.mean(p[fixed] - p_ref[fixed]))
@@ -75,3 +81,25 @@ def against_reference(ds: xr.Dataset, reference: xr.Dataset, probe: str = "T4",
     if inside.any():
         out["T4_excess_on_reference_Pa"] = float(np.mean(p[inside] - p_ref[inside]))
     return out
+
+
+def _first_meeting(t: np.ndarray, p: np.ndarray, p_ref: np.ndarray, ds: xr.Dataset) -> float:
+    """First time the two traces cross once both have arrived (NaN: never)."""
+    p1 = float_attr(ds, "p1", float(p[0]))
+    level = ARRIVAL_FRACTION * (float_attr(ds, "p5") - p1)
+    start = max(first_crossing(t, p - p1, level), first_crossing(t, p_ref - p1, level))
+    if not math.isfinite(start):
+        return math.nan
+    diff = p - p_ref
+    after = np.flatnonzero(t >= start)
+    if not after.size:
+        return math.nan
+    sign = np.sign(diff[after])
+    if sign[0] == 0.0:
+        return float(t[after[0]])
+    change = np.flatnonzero(sign[1:] * sign[0] <= 0.0)
+    if not change.size:
+        return math.nan
+    k = after[change[0] + 1]
+    d0, d1 = diff[k - 1], diff[k]
+    return float(t[k - 1] + d0 / (d0 - d1) * (t[k] - t[k - 1]))

@@ -213,3 +213,25 @@ def float_attr(ds: xr.Dataset, key: str, default=math.nan) -> float:
         return float(ds.attrs[key])
     except (KeyError, TypeError, ValueError):
         return default
+
+
+def first_maximum(t: np.ndarray, y: np.ndarray, drop: float, fraction: float):
+    """The first maximum of a rising signal (the end-wall stress T5, the spike of T4).
+
+    The first maximum ends where y first falls ``drop`` (a fraction) below its running
+    maximum; its onset is when y first reaches ``fraction`` of it.
+
+    Returns
+    -------
+    tuple
+        (first maximum of y, its onset time, index of the global maximum, index of the
+        first maximum); NaNs and indices -1 when y never rises above 0.
+    """
+    if not y.size or not np.max(y) > 0.0:
+        return math.nan, math.nan, -1, -1
+    running = np.maximum.accumulate(y)
+    fell = (running > 0.0) & (y < (1.0 - drop) * running)
+    end = int(np.argmax(fell)) if fell.any() else y.size
+    first = float(running[end - 1])
+    return (first, first_crossing(t[:end], y[:end], fraction * first), int(np.argmax(y)),
+            int(np.argmax(y[:end])))

@@ -13,10 +13,12 @@ import numpy as np
 import xarray as xr
 
 from ..constants import TEST_TIME_S
-from .signals import first_crossing, float_attr, has_probe, uniform_grid
+from .signals import first_crossing, first_maximum, float_attr, has_probe, uniform_grid
 
 #: a wave "arrives" at the end-wall when its rise reaches this fraction of p5 - p1
 ARRIVAL_FRACTION = 0.05
+#: claim C1's other readings of "arrives": 20 % and 50 % of p5 - p1
+OTHER_ARRIVAL_FRACTIONS = (0.2, 0.5)
 #: the first T5 maximum ends where T5 - p1 falls this fraction below its running maximum
 PEAK_DROP = 0.10
 #: its time is when T5 - p1 first reaches this fraction of that maximum (the onset)
@@ -78,7 +80,7 @@ def skeleton_metrics(ds: xr.Dataset, test_time: float = TEST_TIME_S,
     p1 = float_attr(ds, "p1", float(p4[0]))
     scale = arrival_fraction * (float_attr(ds, "p5") - p1)
     test = (t >= 0.0) & (t <= test_time)
-    first, onset, k, k_first = _first_maximum(t[test], t5[test] - p1, peak_drop, peak_fraction)
+    first, onset, k, k_first = first_maximum(t[test], t5[test] - p1, peak_drop, peak_fraction)
     t4_arrival = first_crossing(t, p4 - p1, scale)
     front = first_crossing(t, t5 - p4, scale)
     late = (t >= late_window[0]) & (t <= late_window[1])
@@ -89,6 +91,11 @@ def skeleton_metrics(ds: xr.Dataset, test_time: float = TEST_TIME_S,
         _, wall_eps = uniform_grid(t_all[keep], np.asarray(ds["wall_porosity"].values,
                                                            dtype=float)[keep])
     relax = relaxation_metrics(t, t5 - p4, peak_at, float_attr(ds, "p5") - p1, wall_eps)
+    # claim C1's other readings: the arrivals at higher thresholds
+    for f in OTHER_ARRIVAL_FRACTIONS:
+        level = f * (float_attr(ds, "p5") - p1)
+        relax[f"compaction_delay_{f * 100:.0f}_s"] = (first_crossing(t, t5 - p4, level)
+                                                     - first_crossing(t, p4 - p1, level))
     return {
         "T5_max_Pa": p1 + first,
         "T5_max_time_s": onset,
@@ -163,17 +170,3 @@ def relaxation_metrics(t: np.ndarray, gap: np.ndarray, peak_at: float, scale: fl
         out["wall_eps_at_max"] = float(wall_eps[k])
         out["wall_eps_rise"] = float(wall_eps[end] - wall_eps[k])
     return out
-
-
-def _first_maximum(t: np.ndarray, y: np.ndarray, drop: float, fraction: float):
-    """(first maximum of y, when y first reaches ``fraction`` of it, index of the global
-    maximum, index of the first maximum): the first maximum ends where y first falls
-    ``drop`` below its running maximum. NaNs (and indices -1) when y never rises above 0."""
-    if not y.size or not np.max(y) > 0.0:
-        return math.nan, math.nan, -1, -1
-    running = np.maximum.accumulate(y)
-    fell = (running > 0.0) & (y < (1.0 - drop) * running)
-    end = int(np.argmax(fell)) if fell.any() else y.size
-    first = float(running[end - 1])
-    return (first, first_crossing(t[:end], y[:end], fraction * first), int(np.argmax(y)),
-            int(np.argmax(y[:end])))

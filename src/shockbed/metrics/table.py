@@ -13,7 +13,7 @@ import pandas as pd
 import xarray as xr
 
 from ..constants import TEST_TIME_S
-from .in_layer import max_overpressure, min_rise_time, overpressure_ratio
+from .in_layer import increment_ratio, max_overpressure, min_rise_time, overpressure_ratio
 from .reflection import reflection_metrics
 from .section import linear_section
 from .signals import float_attr, has_probe
@@ -39,7 +39,8 @@ def run_metrics(ds: xr.Dataset, test_time: float = TEST_TIME_S) -> dict:
         rise_time_s, max_rate_after_R_Pa_s, max_drop_frac (G trace); linear_end_s,
         linear_truncated (T4); min_rise_time_T123_s (S1); dp_T3_max_Pa, dp_T4_max_Pa
         (S2, 0 <= t <= test_time); T4_T3_ratio_max (X1); and, for a deformable run
-        only, the columns of :func:`skeleton_metrics` (a rigid run's row is unchanged).
+        only, the columns of :func:`skeleton_metrics` and ``T4_T3_increment_ratio`` (X1's
+        increments reading; a rigid run's row is unchanged).
     """
     a = ds.attrs
     num = _numerics(ds)
@@ -86,8 +87,18 @@ def run_metrics(ds: xr.Dataset, test_time: float = TEST_TIME_S) -> dict:
         "dp_T3_max_Pa": max_overpressure(ds, "T3", test_time),
         "dp_T4_max_Pa": max_overpressure(ds, "T4", test_time),
         "T4_T3_ratio_max": overpressure_ratio(ds, "T4", "T3", test_time),
-        **skeleton_metrics(ds, test_time),
+        **_deformable_columns(ds, test_time),
     }
+
+
+def _deformable_columns(ds: xr.Dataset, test_time: float) -> dict:
+    """A deformable run's own columns: :func:`skeleton_metrics` and X1's increments
+    reading (:func:`~.in_layer.increment_ratio`); ``{}`` for a rigid run, whose row
+    stays as it was."""
+    columns = skeleton_metrics(ds, test_time)
+    if columns:
+        columns["T4_T3_increment_ratio"] = increment_ratio(ds, "T4", "T3", test_time)
+    return columns
 
 
 def metrics_table(datasets: Iterable[xr.Dataset], test_time: float = TEST_TIME_S) -> pd.DataFrame:
