@@ -331,8 +331,8 @@ def test_smoke_runs_end_to_end(tmp_path):
             assert (root / "figures" / f"fig{n:02d}.{ext}").stat().st_size > 0
     ledger = (root / "claims.csv").read_text().splitlines()
     # one row a claim, S2 under its two readings and its tendency (S2, S2a, S2t) included,
-    # and the deformable level's C1-C4
-    assert len(ledger) == 1 + len(CLAIMS) == 1 + 20 and ledger[0].startswith("id,")
+    # and the deformable level's C1-C7
+    assert len(ledger) == 1 + len(CLAIMS) == 1 + 23 and ledger[0].startswith("id,")
     assert (root / "claims.md").is_file()
     # params are stable: a second invocation finds nothing to do
     rc, out = snakemake("-n", "smoke")

@@ -578,13 +578,15 @@ class Scene:
         geo = self.geometry
         offset = geo.layer_offset_mm
         far_face = self.far_face_mm
+        if far_face > geo.test_section_mm and offset == 0.0:
+            raise ValueError(f"layer.depth_mm = {depth} is longer than the test section "
+                             f"(geometry.test_section_mm = {geo.test_section_mm} mm): allowed "
+                             f"(0, {geo.test_section_mm}] mm")
         if far_face > geo.test_section_mm:
-            where = (f"layer.depth_mm = {depth}" if offset == 0.0 else
-                     f"the layer's far face at geometry.layer_offset_mm + layer.depth_mm = "
-                     f"{offset} + {depth} = {far_face} mm")
-            raise ValueError(f"{where} is beyond the test section (geometry.test_section_mm = "
-                             f"{geo.test_section_mm} mm): allowed depth (0, "
-                             f"{geo.test_section_mm - offset:g}] mm at this offset")
+            raise ValueError(f"the layer's far face at geometry.layer_offset_mm + layer.depth_mm "
+                             f"= {offset} + {depth} = {far_face} mm is beyond the test section "
+                             f"(geometry.test_section_mm = {geo.test_section_mm} mm): allowed "
+                             f"depth (0, {geo.test_section_mm - offset:g}] mm at this offset")
         if offset > 0.0 and self.model.equations == "filtration":
             raise ValueError(f"geometry.layer_offset_mm = {offset}: model.equations = "
                              "'filtration' computes a layer on the end-wall only (offset 0); "
