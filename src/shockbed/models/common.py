@@ -70,6 +70,19 @@ def layer_grid(scene: Scene) -> tuple[float, int]:
     return scene.layer.depth_mm * 1e-3 / n_layer, n_layer
 
 
+def gap_cells(scene: Scene, dx: float) -> int:
+    """Gas cells between the end-wall and the layer's near face (``geometry.layer_offset_mm``).
+
+    The cell size is the layer's (:func:`layer_grid`: its depth a whole number
+    of cells), so the near face lies on the face nearest to the offset: the
+    offset is rounded to a whole number of cells, by at most dx/2 (the run
+    file records the one computed, ``layer_offset_mm``).  0 for the paper's
+    layer on the end-wall.
+    """
+    offset = scene.geometry.layer_offset_mm
+    return 0 if offset == 0.0 else int(round(offset * 1e-3 / dx))
+
+
 def shock_start_mm(scene: Scene) -> float:
     """Where the incident shock starts: ``shock_offset_mm`` above the highest probe (G in
     the paper's layout) or the layer's far face, whichever is higher."""
@@ -81,8 +94,13 @@ def shock_face(scene: Scene, dx: float) -> int:
     return int(round(shock_start_mm(scene) * 1e-3 / dx))
 
 
-def covered_probes(scene: Scene, depth: float):
-    """Probes a run records: all but the in-layer ones above a layer of ``depth`` (m).
+def covered_probes(scene: Scene, depth: float, offset: float = 0.0):
+    """Probes a run records: all but the in-layer ones (T1-T3) the layer does not cover.
+
+    A layer of ``depth`` (m) whose near face is ``offset`` (m) from the end-wall
+    covers the positions ``offset <= x <= offset + depth`` (at offset 0: x <=
+    depth, the paper's rule); T1-T3 outside it, above the layer or in the gap
+    below it, are left out.  A probe of any other name is recorded wherever it is.
 
     Returns
     -------
@@ -92,7 +110,8 @@ def covered_probes(scene: Scene, depth: float):
     names, xs, left_out = [], [], []
     for name, x_mm in scene.probes.positions().items():
         x = x_mm * 1e-3
-        if name in IN_LAYER_PROBES and x > depth:
+        if name in IN_LAYER_PROBES and (x > offset + depth if offset == 0.0
+                                        else not offset <= x <= offset + depth):
             left_out.append(name)
             continue
         names.append(name)
@@ -116,17 +135,19 @@ def probe_stencil(x, dx, lo, hi):
     return cell, float(weight)
 
 
-def first_sample(scene: Scene, dx: float, n_layer: int, sample_dt: float) -> float:
-    """Index (float) of the first sample on the grid k * sample_dt (t = 0 at the surface).
+def first_sample(scene: Scene, dx: float, n_far: int, sample_dt: float) -> float:
+    """Index (float) of the first sample on the grid k * sample_dt (t = 0 at the far face).
 
-    The traces start when the incident shock is at :func:`shock_start_mm`
-    (in a column scene: at the face it starts from).
+    ``n_far`` is the far face's index (the layer's surface for a layer on
+    the end-wall: its number of cells).  The traces start when the incident
+    shock is at :func:`shock_start_mm` (in a column scene: at the face it
+    starts from).
     """
     g = scene.gas.props
     wave_speed = scene.ms * float(gas.sound_speed(scene.ambient.T1, g.gamma, g.R))
-    start = shock_start_mm(scene) * 1e-3 - n_layer * dx
+    start = shock_start_mm(scene) * 1e-3 - n_far * dx
     if scene.geometry.tube == "column":
-        start = shock_face(scene, dx) * dx - n_layer * dx
+        start = shock_face(scene, dx) * dx - n_far * dx
     return float(np.ceil(-start / wave_speed / sample_dt - 1e-9))
 
 

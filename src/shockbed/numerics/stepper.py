@@ -1,7 +1,12 @@
 """The compiled time loop: finite volumes, Strang-split sources, probe sampling.
 
-Cells ``0 .. n_layer-1`` are porous (phi = eps), the rest pure gas (phi = 1);
-cell 0 touches the left boundary (the end-wall).  The conserved variables are
+Cells ``n_gap .. n_gap+n_layer-1`` are porous (phi = eps), the rest pure gas
+(phi = 1); cell 0 touches the left boundary (the end-wall).  With ``n_gap = 0``
+(the paper's layer on the end-wall) there is one porosity jump, at face
+``n_layer``, and the loop runs exactly the operations it ran before the gap
+existed; with a gap there are two, the near face ``n_gap`` (gas -> porous) and
+the far face ``n_gap + n_layer`` (porous -> gas), both given the well-balanced
+jump solver.  The conserved variables are
 superficial (per unit mixture volume): q0 = phi rho, q1 = phi rho u,
 q2 = phi rho E.  One call of :func:`advance` runs the whole simulation; no
 Python runs per step.
@@ -23,6 +28,7 @@ import math
 import numpy as np
 
 from ._jit import inline_kernel, kernel
+from .porosity_jump import NAIVE, naive_fluxes, well_balanced_fluxes
 from .finite_volume import (BC_TRANSMISSIVE, NG, STATUS_JUMP_UNSUPPORTED, STATUS_MAX_STEPS,
                             STATUS_NONPHYSICAL, STATUS_OK, disturbed_extent, face_fluxes,
                             face_states, field_values, fill_ghosts, interpolate, primitives,
@@ -53,7 +59,7 @@ def _drag_half_step(u, m, alpha, beta, dt, decay, reach, method, energy):
 
 
 @kernel
-def _apply_sources(q0, q1, q2, tp, n_layer, h, eps, d, solid_capacity, drag, heat,
+def _apply_sources(q0, q1, q2, tp, n_gap, n_layer, h, eps, d, solid_capacity, drag, heat,
                    energy, method, ergun_a, ergun_b, gamma, r_gas, k_gas, nusselt, visc):
     """Source step of length h in every porous cell: drag(h/2) heat(h) drag(h/2).
 
@@ -72,7 +78,7 @@ def _apply_sources(q0, q1, q2, tp, n_layer, h, eps, d, solid_capacity, drag, hea
     alpha_unit, beta = drag_rates(1.0, 1.0, eps, d, drag, ergun_a, ergun_b)
     alpha = 0.0
     decay, reach = 1.0, 0.0
-    for i in range(n_layer):
+    for i in range(n_gap, n_gap + n_layer):
         m = q0[i]
         rho = m / eps
         u = q1[i] / m
@@ -104,12 +110,19 @@ def _apply_sources(q0, q1, q2, tp, n_layer, h, eps, d, solid_capacity, drag, hea
 
 
 @kernel
-def _update(d0, d1, d2, s0, s1, s2, f0, f1, f2, j0, j1, j2, c, m, n_layer, n):
-    """d = s - c (F_right - F_left) for cells 0 .. m-1 (d and s may be the same arrays)."""
-    has_jump = 0 < n_layer < n
+def _update(d0, d1, d2, s0, s1, s2, f0, f1, f2, j0, j1, j2, k0, k1, k2, c, m, n_near, n_far,
+            n):
+    """d = s - c (F_right - F_left) for cells 0 .. m-1 (d and s may be the same arrays).
+
+    Cell ``n_far`` takes the far jump's flux seen from its side (j), cell
+    ``n_near`` the near jump's (k; -1: no near jump, the layer on the wall).
+    """
+    has_jump = 0 < n_far < n
     for i in range(m):
-        if has_jump and i == n_layer:
+        if has_jump and i == n_far:
             g0, g1, g2 = j0, j1, j2
+        elif i == n_near:
+            g0, g1, g2 = k0, k1, k2
         else:
             g0, g1, g2 = f0[i], f1[i], f2[i]
         d0[i] = s0[i] - c * (f0[i + 1] - g0)
@@ -118,7 +131,116 @@ def _update(d0, d1, d2, s0, s1, s2, f0, f1, f2, j0, j1, j2, c, m, n_layer, n):
 
 
 @kernel
-def advance(q0, q1, q2, tp, n_layer, dx, t_stop, cfl, gamma, r_gas, k_gas, visc,
+def _primitives(q0, q1, q2, r, u, p, n, n_gap, n_layer, eps, gamma, lo, hi):
+    """:func:`~.finite_volume.primitives` of cells lo..hi-1 with the layer anywhere.
+
+    With ``n_gap = 0`` it is the shared kernel's call itself (the paper's
+    operations); with a gap the three regions of constant porosity (gap,
+    layer, gas beyond) are converted one after the other, cell by cell the
+    same arithmetic.  Returns (first bad cell or -1, largest signal speed).
+    """
+    if n_gap == 0:
+        return primitives(q0, q1, q2, r, u, p, n, n_layer, eps, gamma, lo, hi)
+    end = n_gap + n_layer
+    bad, s_gap = primitives(q0, q1, q2, r, u, p, n, 0, eps, gamma, lo, min(hi, n_gap))
+    if bad >= 0:
+        return bad, s_gap
+    # n_layer = n: every cell of the range is porous
+    bad, s_bed = primitives(q0, q1, q2, r, u, p, n, n, eps, gamma, max(lo, n_gap),
+                            min(hi, end))
+    if bad >= 0:
+        return bad, max(s_gap, s_bed)
+    bad, s_top = primitives(q0, q1, q2, r, u, p, n, 0, eps, gamma, max(lo, end), hi)
+    return bad, max(s_gap, max(s_bed, s_top))
+
+
+@kernel
+def _flatten(r, u, p, rlf, ulf, plf, rrf, urf, prf, k):
+    """First-order face values of ghosted cell k (a cell touching a porosity jump)."""
+    rlf[k], ulf[k], plf[k] = r[k], u[k], p[k]
+    rrf[k], urf[k], prf[k] = r[k], u[k], p[k]
+
+
+@kernel
+def _face_states(r, u, p, rlf, ulf, plf, rrf, urf, prf, k_hi, order, limiter, half, gamma,
+                 jump_cell, near_cell):
+    """:func:`~.finite_volume.face_states`, and first order next to the near jump too.
+
+    ``near_cell`` is the ghosted gas cell below the near face (-1: no near
+    jump); it and the porous cell above it keep their cell values, as the two
+    cells at the far jump do inside the shared kernel.
+    """
+    face_states(r, u, p, rlf, ulf, plf, rrf, urf, prf, k_hi, order, limiter, half, gamma,
+                jump_cell)
+    if near_cell >= 1:
+        for k in range(near_cell, min(near_cell + 2, k_hi)):
+            _flatten(r, u, p, rlf, ulf, plf, rrf, urf, prf, k)
+
+
+@kernel
+def _jump_flux(rlf, ulf, plf, rrf, urf, prf, f0, f1, f2, f, phl, phr, flux, interface, gamma):
+    """The jump solver at face f (porosity ``phl`` left, ``phr`` right).
+
+    Stores the flux seen from the left cell in f0..f2[f]; returns (status,
+    the flux seen from the right cell).
+    """
+    kl = f + NG - 1
+    if interface == NAIVE:
+        status, a0, a1, a2, j0, j1, j2 = naive_fluxes(
+            flux, rrf[kl], urf[kl], prf[kl], phl, rlf[kl + 1], ulf[kl + 1], plf[kl + 1], phr,
+            gamma)
+    else:
+        status, a0, a1, a2, j0, j1, j2 = well_balanced_fluxes(
+            rrf[kl], urf[kl], prf[kl], phl, rlf[kl + 1], ulf[kl + 1], plf[kl + 1], phr, gamma)
+    f0[f] = a0
+    f1[f] = a1
+    f2[f] = a2
+    return status, j0, j1, j2
+
+
+@kernel
+def _face_fluxes(rlf, ulf, plf, rrf, urf, prf, f0, f1, f2, f_hi, n, n_gap, n_layer, eps, flux,
+                 interface, gamma):
+    """Superficial fluxes of faces 0 .. f_hi-1 with the layer anywhere.
+
+    With ``n_gap = 0`` it is :func:`~.finite_volume.face_fluxes` itself.  With
+    a gap: the plain flux everywhere (phi = 1), times eps on the layer's
+    inner faces, and the jump solver at the near face ``n_gap`` (gas ->
+    porous) and the far face ``n_gap + n_layer`` (porous -> gas; the layer
+    never reaches the far boundary).
+
+    Returns
+    -------
+    tuple
+        (status, far jump's flux seen from its gas side (3), near jump's flux
+        seen from the layer side (3)); status 2 if either jump is unsupported,
+        else 1 if a jump choked.
+    """
+    if n_gap == 0:
+        status, j0, j1, j2 = face_fluxes(rlf, ulf, plf, rrf, urf, prf, f0, f1, f2, f_hi, n,
+                                         n_layer, eps, flux, interface, gamma)
+        return status, j0, j1, j2, 0.0, 0.0, 0.0
+    face_fluxes(rlf, ulf, plf, rrf, urf, prf, f0, f1, f2, f_hi, n, 0, eps, flux, interface,
+                gamma)
+    end = n_gap + n_layer
+    for f in range(n_gap + 1, min(end, f_hi)):
+        f0[f] *= eps
+        f1[f] *= eps
+        f2[f] *= eps
+    status, k0, k1, k2 = 0, 0.0, 0.0, 0.0
+    if n_gap < f_hi:
+        status, k0, k1, k2 = _jump_flux(rlf, ulf, plf, rrf, urf, prf, f0, f1, f2, n_gap, 1.0,
+                                        eps, flux, interface, gamma)
+    j0, j1, j2 = 0.0, 0.0, 0.0
+    if end < f_hi:
+        far, j0, j1, j2 = _jump_flux(rlf, ulf, plf, rrf, urf, prf, f0, f1, f2, end, eps, 1.0,
+                                     flux, interface, gamma)
+        status = 2 if (status == 2 or far == 2) else max(status, far)
+    return status, j0, j1, j2, k0, k1, k2
+
+
+@kernel
+def advance(q0, q1, q2, tp, n_gap, n_layer, dx, t_stop, cfl, gamma, r_gas, k_gas, visc,
             flux, order, limiter, interface, time_integration,
             eps, d, solid_capacity, drag, heat, energy, method, ergun_a, ergun_b,
             bc_left, bc_right, rho_res, p_res,
@@ -131,9 +253,11 @@ def advance(q0, q1, q2, tp, n_layer, dx, t_stop, cfl, gamma, r_gas, k_gas, visc,
     q0, q1, q2 : ndarray
         Superficial conserved variables (n cells), updated in place.
     tp : ndarray
-        Solid temperature (meaningful in the first ``n_layer`` cells).
-    n_layer : int
-        Number of porous cells next to the left boundary.
+        Solid temperature (meaningful in the porous cells).
+    n_gap, n_layer : int
+        Gas cells between the left boundary and the layer (0: the layer on
+        the wall) and porous cells (``n_gap .. n_gap+n_layer-1``); with a gap
+        the layer ends before the right boundary.
     dx, t_stop, cfl : float
         Cell size (m), end time (s), Courant number.
     gamma, r_gas, k_gas : float
@@ -176,7 +300,7 @@ def advance(q0, q1, q2, tp, n_layer, dx, t_stop, cfl, gamma, r_gas, k_gas, visc,
     tuple
         (status, steps, t, bad_cell, jump_chokes): status is one of STATUS_*,
         ``bad_cell`` the first cell with a non-physical state (or -1), and
-        ``jump_chokes`` the number of steps in which the layer entry choked.
+        ``jump_chokes`` the number of steps in which a jump choked.
     """
     n = q0.shape[0]
     ng = n + 2 * NG
@@ -197,7 +321,10 @@ def advance(q0, q1, q2, tp, n_layer, dx, t_stop, cfl, gamma, r_gas, k_gas, visc,
     w0 = np.empty(n if rk else 0)
     w1 = np.empty(n if rk else 0)
     w2 = np.empty(n if rk else 0)
-    jump_cell = n_layer + NG - 1 if 0 < n_layer < n else -10
+    n_far = n_gap + n_layer          # the far face (the layer's surface if n_gap = 0)
+    jump_cell = n_far + NG - 1 if 0 < n_far < n else -10
+    near_cell = n_gap + NG - 1 if n_gap > 0 else -1
+    n_near = n_gap if n_gap > 0 else -1
     has_sources = n_layer > 0 and (drag != DRAG_NONE or heat != HEAT_NONE)
     n_probes = probe_cell.shape[0]
     n_samples = samples.shape[2]
@@ -209,7 +336,7 @@ def advance(q0, q1, q2, tp, n_layer, dx, t_stop, cfl, gamma, r_gas, k_gas, visc,
     field_now = np.zeros(n_field_x)
 
     # the uniform far state and the extent of the disturbance
-    bad, _ = primitives(q0, q1, q2, r, u, p, n, n_layer, eps, gamma, 0, n)
+    bad, _ = _primitives(q0, q1, q2, r, u, p, n, n_gap, n_layer, eps, gamma, 0, n)
     if bad >= 0:
         return STATUS_NONPHYSICAL, 0, 0.0, bad, 0
     s_far = abs(u[NG + n - 1]) + math.sqrt(gamma * p[NG + n - 1] / r[NG + n - 1])
@@ -228,7 +355,7 @@ def advance(q0, q1, q2, tp, n_layer, dx, t_stop, cfl, gamma, r_gas, k_gas, visc,
     while True:
         m = min(n, extent + widen)
         hi = min(n, m + 2)
-        bad, smax = primitives(q0, q1, q2, r, u, p, n, n_layer, eps, gamma, 0, hi)
+        bad, smax = _primitives(q0, q1, q2, r, u, p, n, n_gap, n_layer, eps, gamma, 0, hi)
         if bad >= 0:
             return STATUS_NONPHYSICAL, steps, t, bad, chokes
         if hi < n:
@@ -244,11 +371,12 @@ def advance(q0, q1, q2, tp, n_layer, dx, t_stop, cfl, gamma, r_gas, k_gas, visc,
                or sample_due(next_sample, n_samples, sample_t0, sample_dt, t_next)
                or sample_due(next_field, n_field_t, field_t0, field_dt, t_next))
         if due and pending > 0.0:
-            _apply_sources(q0, q1, q2, tp, n_layer, pending, eps, d, solid_capacity, drag,
+            _apply_sources(q0, q1, q2, tp, n_gap, n_layer, pending, eps, d, solid_capacity, drag,
                            heat, energy, method, ergun_a, ergun_b, gamma, r_gas, k_gas, nusselt,
                            visc)
             pending = 0.0
-            bad, _ = primitives(q0, q1, q2, r, u, p, n, n_layer, eps, gamma, 0, n_layer)
+            bad, _ = _primitives(q0, q1, q2, r, u, p, n, n_gap, n_layer, eps, gamma, n_gap,
+                                 n_far)
             if bad >= 0:
                 return STATUS_NONPHYSICAL, steps, t, bad, chokes
         fill_ghosts(r, u, p, n, bc_left, bc_right, rho_res, p_res)
@@ -272,10 +400,11 @@ def advance(q0, q1, q2, tp, n_layer, dx, t_stop, cfl, gamma, r_gas, k_gas, visc,
         t_prev = t
 
         if has_sources:
-            _apply_sources(q0, q1, q2, tp, n_layer, pending + 0.5 * dt, eps, d, solid_capacity,
+            _apply_sources(q0, q1, q2, tp, n_gap, n_layer, pending + 0.5 * dt, eps, d, solid_capacity,
                            drag, heat, energy, method, ergun_a, ergun_b, gamma, r_gas, k_gas,
                            nusselt, visc)
-            bad, _ = primitives(q0, q1, q2, r, u, p, n, n_layer, eps, gamma, 0, n_layer)
+            bad, _ = _primitives(q0, q1, q2, r, u, p, n, n_gap, n_layer, eps, gamma, n_gap,
+                                 n_far)
             if bad >= 0:
                 return STATUS_NONPHYSICAL, steps, t, bad, chokes
             fill_ghosts(r, u, p, n, bc_left, bc_right, rho_res, p_res)
@@ -283,38 +412,44 @@ def advance(q0, q1, q2, tp, n_layer, dx, t_stop, cfl, gamma, r_gas, k_gas, visc,
         c = dt / dx
         if rk:
             # stage 1: w = q + dt L(q)
-            face_states(r, u, p, rlf, ulf, plf, rrf, urf, prf, m + 3, order, limiter, 0.0,
-                        gamma, jump_cell)
-            status, j0, j1, j2 = face_fluxes(rlf, ulf, plf, rrf, urf, prf, f0, f1, f2, m + 1,
-                                              n, n_layer, eps, flux, interface, gamma)
+            _face_states(r, u, p, rlf, ulf, plf, rrf, urf, prf, m + 3, order, limiter, 0.0,
+                         gamma, jump_cell, near_cell)
+            status, j0, j1, j2, k0, k1, k2 = _face_fluxes(
+                rlf, ulf, plf, rrf, urf, prf, f0, f1, f2, m + 1, n, n_gap, n_layer, eps, flux,
+                interface, gamma)
             if status == 2:
-                return STATUS_JUMP_UNSUPPORTED, steps, t, n_layer, chokes
-            _update(w0, w1, w2, q0, q1, q2, f0, f1, f2, j0, j1, j2, c, m, n_layer, n)
+                return STATUS_JUMP_UNSUPPORTED, steps, t, n_far, chokes
+            _update(w0, w1, w2, q0, q1, q2, f0, f1, f2, j0, j1, j2, k0, k1, k2, c, m, n_near,
+                    n_far, n)
             w0[m:] = q0[m:]
             w1[m:] = q1[m:]
             w2[m:] = q2[m:]
-            bad, _ = primitives(w0, w1, w2, r, u, p, n, n_layer, eps, gamma, 0, hi)
+            bad, _ = _primitives(w0, w1, w2, r, u, p, n, n_gap, n_layer, eps, gamma, 0, hi)
             if bad >= 0:
                 return STATUS_NONPHYSICAL, steps, t, bad, chokes
             fill_ghosts(r, u, p, n, bc_left, bc_right, rho_res, p_res)
             # stage 2: q = (q + w + dt L(w)) / 2
-            face_states(r, u, p, rlf, ulf, plf, rrf, urf, prf, m + 3, order, limiter, 0.0,
-                        gamma, jump_cell)
-            status, j0, j1, j2 = face_fluxes(rlf, ulf, plf, rrf, urf, prf, f0, f1, f2, m + 1,
-                                              n, n_layer, eps, flux, interface, gamma)
-            _update(w0, w1, w2, w0, w1, w2, f0, f1, f2, j0, j1, j2, c, m, n_layer, n)
+            _face_states(r, u, p, rlf, ulf, plf, rrf, urf, prf, m + 3, order, limiter, 0.0,
+                         gamma, jump_cell, near_cell)
+            status, j0, j1, j2, k0, k1, k2 = _face_fluxes(
+                rlf, ulf, plf, rrf, urf, prf, f0, f1, f2, m + 1, n, n_gap, n_layer, eps, flux,
+                interface, gamma)
+            _update(w0, w1, w2, w0, w1, w2, f0, f1, f2, j0, j1, j2, k0, k1, k2, c, m, n_near,
+                    n_far, n)
             for i in range(m):
                 q0[i] = 0.5 * (q0[i] + w0[i])
                 q1[i] = 0.5 * (q1[i] + w1[i])
                 q2[i] = 0.5 * (q2[i] + w2[i])
         else:
-            face_states(r, u, p, rlf, ulf, plf, rrf, urf, prf, m + 3, order, limiter,
-                        0.5 * c, gamma, jump_cell)
-            status, j0, j1, j2 = face_fluxes(rlf, ulf, plf, rrf, urf, prf, f0, f1, f2, m + 1,
-                                              n, n_layer, eps, flux, interface, gamma)
-            _update(q0, q1, q2, q0, q1, q2, f0, f1, f2, j0, j1, j2, c, m, n_layer, n)
+            _face_states(r, u, p, rlf, ulf, plf, rrf, urf, prf, m + 3, order, limiter,
+                         0.5 * c, gamma, jump_cell, near_cell)
+            status, j0, j1, j2, k0, k1, k2 = _face_fluxes(
+                rlf, ulf, plf, rrf, urf, prf, f0, f1, f2, m + 1, n, n_gap, n_layer, eps, flux,
+                interface, gamma)
+            _update(q0, q1, q2, q0, q1, q2, f0, f1, f2, j0, j1, j2, k0, k1, k2, c, m, n_near,
+                    n_far, n)
         if status == 2:
-            return STATUS_JUMP_UNSUPPORTED, steps, t, n_layer, chokes
+            return STATUS_JUMP_UNSUPPORTED, steps, t, n_far, chokes
         chokes += status
         if skipping:
             extent = disturbed_extent(q0, q1, q2, m, far0, far1, far2)

@@ -7,8 +7,10 @@ states and the Darcy limit), and :func:`build` and :func:`solve` here set up
 a scene's tube and run it (the level's entry points, see
 :mod:`shockbed.models`).
 
-The domain runs from the end-wall (x = 0, rigid) through the layer
-(0 <= x <= L) and the gas ahead of it.  Two tubes (``geometry.tube``):
+The domain runs from the end-wall (x = 0, rigid) through the gap below the
+layer (``geometry.layer_offset_mm``; none in the paper), the layer (between
+its near face at the offset and its far face, offset + L) and the gas ahead
+of it.  Two tubes (``geometry.tube``):
 
 ``column`` (the short scene)
     A gas column to a transmissive far boundary; the incident shock starts
@@ -20,8 +22,8 @@ The domain runs from the end-wall (x = 0, rigid) through the layer
     shock forms at the diaphragm, and the contact surface and the rarefaction
     reflected from the driver end eventually end the test time.
 
-In both, t = 0 is the moment the (ideal) incident shock reaches the layer
-surface and the samples start when it is ``shock_offset_mm`` above G, so
+In both, t = 0 is the moment the (ideal) incident shock reaches the layer's
+far face (the surface, for the paper's layer) and the samples start when it is ``shock_offset_mm`` above G, so
 the two tubes share one time grid.
 """
 
@@ -33,8 +35,8 @@ import numpy as np
 
 from ... import gas
 from ...scene import Scene
-from ..common import (ProbeRun, covered_probes, first_sample, layer_grid, probe_stencil,
-                      shock_face)
+from ..common import (ProbeRun, covered_probes, first_sample, gap_cells, layer_grid,
+                      probe_stencil, shock_face)
 from .solver import Porous, RunResult, run
 
 #: the level's entry points, and the solver of any 1D problem below them
@@ -58,14 +60,18 @@ def domain(scene: Scene):
     """Grid of a column scene: cell size (m), number of cells, porous cells, shock cell.
 
     For a shock-tube scene the last value is the diaphragm face and the domain
-    ends at the driver's end-wall.
+    ends at the driver's end-wall.  The cells include the gap between the
+    end-wall and the layer (:func:`~shockbed.models.common.gap_cells`, none for
+    the paper); the column is measured from the layer's far face.
     """
     dx, n_layer = layer_grid(scene)
+    n_gap = gap_cells(scene, dx)
     geo = scene.geometry
     if geo.tube == "shock_tube":
         diaphragm = int(round(geo.channel_mm * 1e-3 / dx))
         return dx, diaphragm + int(round(geo.driver_mm * 1e-3 / dx)), n_layer, diaphragm
-    return dx, n_layer + int(round(geo.column_mm * 1e-3 / dx)), n_layer, shock_face(scene, dx)
+    n_far = n_gap + n_layer
+    return dx, n_far + int(round(geo.column_mm * 1e-3 / dx)), n_layer, shock_face(scene, dx)
 
 
 def driver_ratio(scene: Scene) -> float:
@@ -76,8 +82,13 @@ def driver_ratio(scene: Scene) -> float:
     return gas.diaphragm_pressure_ratio(scene.ms, scene.ambient.T1, gamma=scene.gas.props.gamma)
 
 
-def probe_layout(scene: Scene, dx: float, n_layer: int, n: int):
+def probe_layout(scene: Scene, dx: float, n_layer: int, n: int, n_gap: int = 0):
     """Probe names, stencils and positions; in-layer probes the layer does not cover.
+
+    A probe's stencil stays inside its region of constant porosity: the gap
+    (x below the near face), the layer (near face <= x <= far face: the
+    end-wall probe of the paper's layer, and a probe on a face, count as in
+    the layer), or the gas above it.
 
     Returns
     -------
@@ -85,18 +96,28 @@ def probe_layout(scene: Scene, dx: float, n_layer: int, n: int):
         (names, cells, weights, x in m, names left out).
     """
     depth = n_layer * dx
-    names, xs, left_out = covered_probes(scene, depth)
+    offset = n_gap * dx
+    names, xs, left_out = covered_probes(scene, depth, offset)
+    n_far = n_gap + n_layer
     cells, weights = [], []
     for x in xs:
-        lo, hi = (0, n_layer - 1) if x <= depth else (n_layer, n - 1)
+        if n_gap and x < offset:
+            lo, hi = 0, n_gap - 1
+        elif x <= offset + depth:
+            lo, hi = n_gap, n_far - 1
+        else:
+            lo, hi = n_far, n - 1
         c, w = probe_stencil(x, dx, lo, hi)
         cells.append(c)
         weights.append(w)
     return names, cells, weights, xs, left_out
 
 
-def _initial_state(scene: Scene, dx: float, n: int, n_layer: int, face: int):
-    """Initial rho, u, p, the time the ideal shock reaches the surface, right BC, extras."""
+def _initial_state(scene: Scene, dx: float, n: int, n_far: int, face: int):
+    """Initial rho, u, p, the time the ideal shock reaches the far face, right BC, extras.
+
+    ``n_far`` is the far face's index (the layer's cells, for the paper's layer).
+    """
     amb, g = scene.ambient, scene.gas.props
     rho1 = amb.p1 / (g.R * amb.T1)
     wave_speed = scene.ms * float(gas.sound_speed(amb.T1, g.gamma, g.R))
@@ -106,7 +127,7 @@ def _initial_state(scene: Scene, dx: float, n: int, n_layer: int, face: int):
         p4 = ratio * amb.p1
         rho = np.where(right, p4 / (g.R * amb.T1), rho1)
         p = np.where(right, p4, amb.p1)
-        t_hit = (face - n_layer) * dx / wave_speed
+        t_hit = (face - n_far) * dx / wave_speed
         extra = {"p4": float(p4), "diaphragm_ratio": float(ratio),
                  "diaphragm_ratio_source": ("set" if scene.geometry.diaphragm_ratio is not None
                                             else "ideal shock-tube relation for ms"),
@@ -117,7 +138,7 @@ def _initial_state(scene: Scene, dx: float, n: int, n_layer: int, face: int):
     rho = np.where(right, state2.rho, rho1)
     u = np.where(right, -state2.u, 0.0)
     p = np.where(right, state2.p, amb.p1)
-    return rho, u, p, (face - n_layer) * dx / wave_speed, "transmissive", {}
+    return rho, u, p, (face - n_far) * dx / wave_speed, "transmissive", {}
 
 
 @dataclass
@@ -129,20 +150,25 @@ class Setup:
     n: int
     n_layer: int
     state: tuple                  # rho, u, p per cell
-    t_hit: float                  # when the ideal incident shock reaches the surface
+    t_hit: float                  # when the ideal incident shock reaches the far face
     bc_right: str
     porous: Porous
     probes: tuple                 # names, cells, weights, x, names left out
     first: float                  # index of the first sample
     field_kw: dict                # the pressure-field arguments of run()
     extra: dict                   # attributes of the tube (shock tube: driver)
+    n_gap: int = 0                # gas cells between the end-wall and the layer (paper: 0)
 
 
 def build(scene: Scene) -> Setup:
     """The grid, initial state, probe stencils and sample grid of a scene."""
     material, d_mm, eps, solid_cp = scene.layer.props
     dx, n, n_layer, face = domain(scene)
-    rho, u, p, t_hit, bc_right, extra = _initial_state(scene, dx, n, n_layer, face)
+    n_gap = gap_cells(scene, dx)
+    n_far = n_gap + n_layer
+    rho, u, p, t_hit, bc_right, extra = _initial_state(scene, dx, n, n_far, face)
+    if n_gap:
+        extra = {**extra, "layer_offset_mm": float(n_gap * dx * 1e3), "cells_gap": int(n_gap)}
     out = scene.output
     field_kw = {}
     if out.field:
@@ -152,10 +178,11 @@ def build(scene: Scene) -> Setup:
                         field_t0=t_hit + np.ceil(-t_hit / field_dt - 1e-9) * field_dt)
     return Setup(scene=scene, dx=dx, n=n, n_layer=n_layer, state=(rho, u, p), t_hit=t_hit,
                  bc_right=bc_right,
-                 porous=Porous(n_layer, eps, d_mm * 1e-3, (1.0 - eps) * material.rho_p * solid_cp),
-                 probes=probe_layout(scene, dx, n_layer, n),
-                 first=first_sample(scene, dx, n_layer, out.sample_us * 1e-6),
-                 field_kw=field_kw, extra=extra)
+                 porous=Porous(n_layer, eps, d_mm * 1e-3, (1.0 - eps) * material.rho_p * solid_cp,
+                               n_gap),
+                 probes=probe_layout(scene, dx, n_layer, n, n_gap),
+                 first=first_sample(scene, dx, n_far, out.sample_us * 1e-6),
+                 field_kw=field_kw, extra=extra, n_gap=n_gap)
 
 
 def solve(setup: Setup, progress=None) -> ProbeRun:

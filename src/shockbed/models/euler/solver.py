@@ -26,12 +26,12 @@ from ..common import SimulationError, run_loop, sample_grid
 
 @dataclass(frozen=True)
 class Porous:
-    """The porous cells next to the left boundary.
+    """The porous cells: next to the left boundary, or after a gap of gas.
 
     Parameters
     ----------
     n_cells : int
-        Number of porous cells (cells 0 .. n_cells-1).
+        Number of porous cells (cells n_gap .. n_gap+n_cells-1).
     eps : float
         Porosity.
     d : float
@@ -39,12 +39,16 @@ class Porous:
     solid_capacity : float
         Solid heat capacity per mixture volume, (1 - eps) rho_p solid_cp, J/(m^3 K)
         (solid_cp the solid's specific heat).
+    n_gap : int
+        Gas cells between the left boundary and the layer (0, the default: the
+        layer on the wall, the paper's scene).
     """
 
     n_cells: int
     eps: float
     d: float
     solid_capacity: float
+    n_gap: int = 0
 
 
 @dataclass
@@ -90,7 +94,8 @@ def run(rho, u, p, dx, t_end, *, porous: Porous | None = None, solid_T=None,
     t_end : float
         End time (the run starts at 0).
     porous : Porous, optional
-        Porous cells at the left end; None for pure gas.
+        The porous cells (at the left end, or after ``porous.n_gap`` gas
+        cells; then the layer must end before the last cell); None for pure gas.
     solid_T : array_like, optional
         Initial solid temperature (default: the gas temperature).
     model, numerics : Model, Numerics
@@ -130,11 +135,17 @@ def run(rho, u, p, dx, t_end, *, porous: Porous | None = None, solid_T=None,
     porous = porous or Porous(0, 1.0, 1.0, 1.0)
     if not 0 <= porous.n_cells <= n:
         raise ValueError(f"porous.n_cells = {porous.n_cells} must be in [0, {n}]")
+    n_gap = porous.n_gap if porous.n_cells > 0 else 0
+    if n_gap and not (0 < n_gap and n_gap + porous.n_cells < n):
+        raise ValueError(f"porous.n_gap = {porous.n_gap}: a layer after a gap must end before "
+                         f"the last cell, n_gap in [0, {n - porous.n_cells - 1}] for "
+                         f"{porous.n_cells} porous cells of {n}")
     for name, value in (("bc_left", bc_left), ("bc_right", bc_right)):
         if value not in BC_CODES or (value == "reservoir" and name == "bc_left"):
             raise ValueError(f"{name} = {value!r}; choose one of {sorted(BC_CODES)} "
                              f"(reservoir: right only)")
-    phi = np.where(np.arange(n) < porous.n_cells, porous.eps, 1.0)
+    cell = np.arange(n)
+    phi = np.where((cell >= n_gap) & (cell < n_gap + porous.n_cells), porous.eps, 1.0)
     q0 = phi * rho
     q1 = q0 * u
     q2 = phi * (p / (gamma - 1.0) + 0.5 * rho * u * u)
@@ -149,7 +160,7 @@ def run(rho, u, p, dx, t_end, *, porous: Porous | None = None, solid_T=None,
     samples = grid.probe_array(len(probe_cells))
     field_out = grid.field_array()
     (status, steps, t, bad, chokes), compile_s, wall = run_loop(stepper.advance, dict(
-        q0=q0, q1=q1, q2=q2, tp=tp, n_layer=porous.n_cells, dx=float(dx), t_stop=float(t_end),
+        q0=q0, q1=q1, q2=q2, tp=tp, n_gap=int(n_gap), n_layer=porous.n_cells, dx=float(dx), t_stop=float(t_end),
         cfl=float(numerics.cfl), gamma=gamma, r_gas=r_gas, k_gas=float(transport.k),
         visc=transport.kernel_viscosity(),
         flux=FLUX_CODES[numerics.flux], order=int(numerics.order),
@@ -166,7 +177,7 @@ def run(rho, u, p, dx, t_end, *, porous: Porous | None = None, solid_T=None,
         probe_weight=np.asarray(probe_weights, dtype=float), samples=samples,
         field=field_out, max_steps=int(max_steps), skip_uniform=bool(skip_uniform),
         **grid.loop_args))
-    _check_status(status, t, steps, bad, dx, porous.n_cells, phi, (q0, q1, q2), gamma,
+    _check_status(status, t, steps, bad, dx, phi, (q0, q1, q2), gamma,
                   max_steps, t_end)
 
     rho_f = q0 / phi
@@ -179,7 +190,7 @@ def run(rho, u, p, dx, t_end, *, porous: Porous | None = None, solid_T=None,
         compile_s=compile_s)
 
 
-def _check_status(status, t, steps, bad, dx, n_layer, phi, conserved, gamma, max_steps, t_end):
+def _check_status(status, t, steps, bad, dx, phi, conserved, gamma, max_steps, t_end):
     """Raise the :class:`SimulationError` a failed run's status stands for (none if it ran)."""
     if status == STATUS_NONPHYSICAL:
         q0, q1, q2 = conserved
@@ -189,7 +200,7 @@ def _check_status(status, t, steps, bad, dx, n_layer, phi, conserved, gamma, max
         p_bad = (gamma - 1.0) * (q2[bad] / ph - 0.5 * r_bad * u_bad ** 2)
         raise SimulationError(
             f"non-physical state at t = {t:.6e} s (step {steps}) in cell {bad} "
-            f"(x = {(bad + 0.5) * dx:.6g} m, {'layer' if bad < n_layer else 'gas'}): "
+            f"(x = {(bad + 0.5) * dx:.6g} m, {'layer' if ph < 1.0 else 'gas'}): "
             f"rho = {r_bad:.6g} kg/m3, u = {u_bad:.6g} m/s, p = {p_bad:.6g} Pa; "
             f"try a smaller numerics.cfl, numerics.sources = exact, or a finer grid")
     if status == STATUS_JUMP_UNSUPPORTED:
