@@ -77,7 +77,7 @@ class Experiment:
     description: str
     output_dir: str
     reflection_probe: str
-    endwall_probe: str
+    endwall_probe: str | None     # None: a tube without an end-wall probe (the lifted bed)
     test_time_s: float
     shots: list
 
@@ -181,7 +181,7 @@ def load(path) -> Experiment:
             raise ExperimentError(f"{path}: field 'shots[{k}].set' (shot {sid}): {exc}") from None
         names = list(scene.probes.positions())
         for key, probe in (("reflection_probe", refl), ("endwall_probe", wall)):
-            if probe not in names:
+            if probe is not None and probe not in names:
                 raise ExperimentError(f"{path}: field 'metrics.{key}' = {probe!r} is not a probe "
                                       f"of shot {sid} (defined: {', '.join(names)})")
         traces = []
@@ -265,8 +265,8 @@ def _metric_row(ds, probe, exp):
 def shot_metrics(exp: Experiment, shot: Shot, computed) -> list[dict]:
     """Metric rows of one shot: computed and measured side by side, per probe.
 
-    The probes are the reflection and end-wall probes and every probe with a
-    measured trace; the measured side goes through the same functions
+    The probes are the reflection and end-wall probes (if the experiment names
+    one) and every probe with a measured trace; the measured side goes through the same functions
     (:func:`shockbed.traces.trace_dataset` gives it the run's p1, p2, p5).
     """
     probes = [p for p in [str(x) for x in computed.probe.values]
@@ -286,6 +286,13 @@ def shot_metrics(exp: Experiment, shot: Shot, computed) -> list[dict]:
 
 SCORE_COLUMNS = ("shot", "probe", "file", "n", "t_from_s", "t_to_s", "uncertainty_Pa",
                  "mean_abs", "max_abs", "mean")
+
+
+def _shot_label(shot_id: str, ds) -> str:
+    """A shot's name in the figures' legends: its id, and its model level if that differs."""
+    from .figures.experiment import run_level
+    level = run_level(ds)
+    return shot_id if shot_id == level else f"{shot_id} ({level})"
 
 
 def report(exp: Experiment, run_files: dict | None = None, out: dict | None = None) -> dict:
@@ -314,8 +321,9 @@ def report(exp: Experiment, run_files: dict | None = None, out: dict | None = No
     out = out or exp.outputs()
     run_files = run_files or {s.id: exp.run_path(s.id) for s in exp.shots}
     metric_rows, score_rows, figures = [], [], []
+    runs = {shot.id: read_dataset(run_files[shot.id]) for shot in exp.shots}
     for shot, png in zip(exp.shots, out["figures"]):
-        ds = read_dataset(run_files[shot.id])
+        ds = runs[shot.id]
         metric_rows += shot_metrics(exp, shot, ds)
         for tr in shot.traces:
             score_rows.append({"shot": shot.id, "probe": tr.probe, "file": tr.path,
@@ -325,7 +333,11 @@ def report(exp: Experiment, run_files: dict | None = None, out: dict | None = No
                 f"layer {ds.attrs['material']} {ds.attrs['depth_mm']:g} mm. "
                 + ("Measured: " + ", ".join(Path(t.path).name for t in shot.traces)
                    if shot.traces else "No measured trace in the experiment file."))
-        figures.append((experiment_figure(ds, shot.traces, note=note), png))
+        # the other shots beside this one (the same tube at another level, say)
+        others = [(_shot_label(s.id, runs[s.id]), runs[s.id]) for s in exp.shots
+                  if s.id != shot.id]
+        figures.append((experiment_figure(ds, shot.traces, note=note, others=others,
+                                          label=_shot_label(shot.id, ds)), png))
     metrics = pd.DataFrame(metric_rows)
     scores = pd.DataFrame(score_rows, columns=list(SCORE_COLUMNS))
     for key, df in (("metrics", metrics), ("scores", scores)):

@@ -99,8 +99,17 @@ def simulate(scene: Scene, progress=None) -> xr.Dataset:
     ------
     shockbed.models.SimulationError
         If the level cannot continue the run.
+    ValueError
+        If the scene's layer is off the end-wall and its level cannot compute that
+        (a level module declares ``OFFSET = True`` when it can).
     """
     level = LEVELS[scene.model.level]
+    offset = scene.geometry.layer_offset_mm
+    if offset > 0.0 and not getattr(level, "OFFSET", False):
+        raise ValueError(f"geometry.layer_offset_mm = {offset:g}: the {level.LEVEL} level "
+                         f"computes a layer on the end-wall only (offset 0); a level that "
+                         f"computes a layer off it declares OFFSET = True (the rigid level "
+                         f"does: model.skeleton = 'rigid', model.equations = 'euler')")
     result = level.solve(level.build(scene), progress)
     attrs = base_attrs(scene)
     attrs.update(result.attrs)

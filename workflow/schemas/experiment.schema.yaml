@@ -30,7 +30,9 @@ properties:
     additionalProperties: false
     properties:
       reflection_probe: {type: string, description: "probe above the layer for C_R, C_E (default G)"}
-      endwall_probe: {type: string, description: "end-wall probe for the linear section (default T4)"}
+      endwall_probe:
+        type: [string, "null"]
+        description: "end-wall probe for the linear section (default T4; null: none, e.g. a bed off the end-wall)"
       test_time_ms: {type: number, exclusiveMinimum: 0, maximum: 100, description: "default 3"}
   shots:
     type: array

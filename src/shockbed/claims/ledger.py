@@ -181,12 +181,32 @@ def evaluate(ids: Iterable[str], inputs: dict) -> list[dict]:
         Ledger rows.
     """
     rows = []
+    dropped = _dropped_note(inputs.get("table"))
     for cid in ids:
         if cid not in REGISTRY:
             raise KeyError(f"claim {cid!r} has no registered check")
         entry = REGISTRY[cid]
-        rows.append(entry.check(*(inputs[n] for n in entry.needs)))
+        row = entry.check(*(inputs[n] for n in entry.needs))
+        if dropped and "table" in entry.needs:
+            row["notes"] = f"{row['notes']}; {dropped}" if row.get("notes") else dropped
+        rows.append(row)
     return rows
+
+
+def _dropped_note(table) -> str:
+    """A note on the runs of the table without some of the paper's probes ('' if none).
+
+    Their metrics that need a dropped probe are NaN (``probes_dropped`` column of
+    :func:`shockbed.metrics.run_metrics`), so a claim on them can only be missing.
+    """
+    if table is None or "probes_dropped" not in getattr(table, "columns", ()):
+        return ""
+    names = sorted({p for v in table["probes_dropped"].dropna() for p in str(v).split()})
+    if not names:
+        return ""
+    runs = int(table["probes_dropped"].fillna("").astype(str).str.strip().astype(bool).sum())
+    return (f"{runs} run(s) without probe(s) {', '.join(names)} (dropped from the scene): "
+            f"their metrics that need them are NaN")
 
 
 def deformable_ids() -> list[str]:

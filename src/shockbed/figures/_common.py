@@ -89,6 +89,19 @@ def has_probe(ds, probe: str) -> bool:
     return "probe" in ds.coords and probe in [str(p) for p in ds["probe"].values]
 
 
+def absent_probe_text(ds, probe: str) -> str:
+    """Why a run has no trace of ``probe``: the layer does not cover it, or the scene dropped it."""
+    if probe in str(ds.attrs.get("probes_not_covered", "")).split():
+        return f"{probe}: not recorded (the layer does not cover it)"
+    return f"{probe}: not in this run (dropped from the scene, probes.{probe}_mm = none)"
+
+
+def note_absent_probe(ax, ds, probe: str, y: float = 0.5) -> None:
+    """Write :func:`absent_probe_text` in a panel that would show ``probe``'s trace."""
+    ax.text(0.5, y, absent_probe_text(ds, probe), transform=ax.transAxes, ha="center",
+            va="center", fontsize=6.5, color="0.35", wrap=True, gid=f"absent|{probe}")
+
+
 def time_ms(ds) -> np.ndarray:
     """The run's sample times in ms."""
     return np.asarray(ds["time"].values, dtype=float) * 1e3

@@ -9,7 +9,7 @@ import pandas as pd
 from matplotlib.lines import Line2D
 
 from ..constants import FIG02_CASES, FIG03_DEPTH_MM, PA_PER_BAR
-from ._common import DigitisedOverlay, get_run, gid, overpressure_bar
+from ._common import DigitisedOverlay, get_run, gid, has_probe, note_absent_probe, overpressure_bar
 from .style import (BAND_COLOR, DOUBLE_COLUMN_IN, OVERPRESSURE_LABEL, SINGLE_COLUMN_IN,
                     TEXT_FACT_COLOR, TIME_LABEL, add_note, legend, material_color, new_figure,
                     styled)
@@ -54,6 +54,10 @@ def fig02(runs_ds: dict, cases=FIG02_CASES, *, probe: str = "G", note: str = "",
     flat = list(axes.flat)
     for ax, (mat, depth) in zip(flat, cases):
         ds = get_run(runs_ds, mat, depth)
+        ax.set_title(f"{mat}, L = {depth:g} mm")
+        if not has_probe(ds, probe):
+            note_absent_probe(ax, ds, probe)
+            continue
         t, dp = overpressure_bar(ds, probe)
         ax.plot(t, dp, color=material_color(mat), label=f"computed: {probe}",
                 gid=gid("computed", mat, depth, probe))
@@ -62,7 +66,6 @@ def fig02(runs_ds: dict, cases=FIG02_CASES, *, probe: str = "G", note: str = "",
                    lw=0.8, label="paper (text): G rises towards P₆\n(line: rigid-wall P₆ − p₁)",
                    gid=gid("P6", mat, depth))
         ov.draw(ax, dict(material=mat, depth_mm=depth, probe=probe), units=("ms", "bar"))
-        ax.set_title(f"{mat}, L = {depth:g} mm")
         ax.set_xlabel(TIME_LABEL)
         ax.set_ylabel(OVERPRESSURE_LABEL)
         if t_lim_ms is not None:

@@ -9,8 +9,8 @@ from matplotlib.lines import Line2D
 
 from ..constants import PA_PER_BAR
 from ._common import (MATERIAL_IDS, DigitisedOverlay, deformable_label, depths_of, find_run,
-                      get_run, gid, has_probe, linear_found, metrics_row, overpressure_bar,
-                      rigid_label, skeleton_speed, tangent_line, text_fact)
+                      get_run, gid, has_probe, linear_found, metrics_row, note_absent_probe,
+                      overpressure_bar, rigid_label, skeleton_speed, tangent_line, text_fact)
 from .style import (DEFORMABLE_STYLE, DOUBLE_COLUMN_IN, NOTE_COLOR, OVERPRESSURE_LABEL,
                     PAPER_MODEL, SINGLE_COLUMN_IN, TIME_LABEL, add_note, legend, legend_below,
                     material_color, new_figure, shades, styled)
@@ -74,8 +74,12 @@ def t4_vs_depth(runs_ds: dict, metrics_table, materials, *, depths=None, probe: 
         inline = len(ls) > 5
         colors = shades(material_color(mat), len(ls))
         speeds = []  # stiffnesses of the deformable traces drawn, in order
+        absent = []    # depths whose run has no trace of the probe (dropped from the scene)
         for depth, c in zip(ls, colors):
             ds = get_run(runs_ds, mat, depth)
+            if not has_probe(ds, probe):
+                absent.append((depth, ds))
+                continue
             t, dp = overpressure_bar(ds, probe)
             ax.plot(t, dp, color=c, label=f"computed: L = {depth:g} mm",
                     gid=gid("computed", mat, depth, probe))
@@ -117,6 +121,10 @@ def t4_vs_depth(runs_ds: dict, metrics_table, materials, *, depths=None, probe: 
         else:
             ax.legend(handles=handles, loc="lower right" if inline else "best",
                       fontsize=5 if inline else 6)
+        if absent:
+            note_absent_probe(ax, absent[0][1], probe, y=0.9)
+            ax.text(0.5, 0.82, "L = " + ", ".join(f"{d:g}" for d, _ in absent) + " mm",
+                    transform=ax.transAxes, ha="center", fontsize=6.5, color="0.35")
         ax.set_title(f"{mat}: {probe} at the end-wall")
         ax.set_xlabel(TIME_LABEL)
         if j == 0:

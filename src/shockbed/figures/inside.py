@@ -7,8 +7,8 @@ from matplotlib import patheffects
 
 from ..constants import DEEP_DEPTH_MM, PA_PER_BAR
 from ._common import (MATERIAL_IDS, DigitisedOverlay, deformable_label, find_run,
-                      get_run, gid, has_probe, overpressure_bar, probe_x_mm, rigid_label,
-                      skeleton_speed, text_fact)
+                      absent_probe_text, get_run, gid, has_probe, note_absent_probe,
+                      overpressure_bar, probe_x_mm, rigid_label, skeleton_speed, text_fact)
 from .style import (BEYOND_PAPER, DEFORMABLE_STYLE, DOUBLE_COLUMN_IN, FIELD_CMAP,
                     OVERPRESSURE_LABEL, PAPER_MODEL, T5_STYLE, TEXT_FACT_COLOR, TIME_LABEL,
                     add_note, legend, legend_below, material_color, new_figure, styled)
@@ -53,10 +53,12 @@ def fig04(runs_ds: dict, depth: float = DEEP_DEPTH_MM, *, materials=MATERIAL_IDS
     fig, axes = new_figure(DOUBLE_COLUMN_IN, 2.5, 1, len(probes), sharey=True)
     ov = DigitisedOverlay(digitised, figure=4)
     for j, (ax, probe) in enumerate(zip(axes[0], probes)):
-        x_mm = None
+        x_mm, dropped = None, None
         for mat in materials:
             ds = get_run(runs_ds, mat, depth)
             if not has_probe(ds, probe):
+                if "not covered" not in absent_probe_text(ds, probe):
+                    dropped = ds
                 continue
             t, dp = overpressure_bar(ds, probe)
             f = ds.attrs.get("f_mm2")
@@ -66,6 +68,9 @@ def fig04(runs_ds: dict, depth: float = DEEP_DEPTH_MM, *, materials=MATERIAL_IDS
             x_mm = probe_x_mm(ds, probe)
             ov.draw(ax, dict(material=mat, depth_mm=depth, probe=probe), units=("ms", "bar"))
         where = f", x = {x_mm:.0f} mm" if x_mm is not None else " (not inside the layer)"
+        if dropped is not None:
+            note_absent_probe(ax, dropped, probe, y=0.9)
+            where = f", x = {x_mm:.0f} mm" if x_mm is not None else " (dropped)"
         ax.set_title(f"{probe}{where}, L = {depth:g} mm")
         ax.set_xlabel(TIME_LABEL)
         if j == 0:
@@ -125,8 +130,10 @@ def fig05(runs_ds: dict, depth: float = DEEP_DEPTH_MM, *, materials=("N2", "N4")
     for j, (ax, mat) in enumerate(zip(axes[0], materials)):
         ds = get_run(runs_ds, mat, depth)
         dfm = find_run(deformable, mat, depth)
-        for probe in probes:
+        for k, probe in enumerate(probes):
             if not has_probe(ds, probe):
+                if "not covered" not in absent_probe_text(ds, probe):
+                    note_absent_probe(ax, ds, probe, y=0.92 - 0.08 * k)
                 continue
             t, dp = overpressure_bar(ds, probe)
             ax.plot(t, dp, color=material_color(mat), ls=styles.get(probe, ":"),

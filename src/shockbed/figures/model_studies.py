@@ -19,6 +19,7 @@ from matplotlib.collections import PolyCollection
 from matplotlib.patches import Patch
 
 from ..constants import PA_PER_BAR
+from ._common import note_absent_probe
 from .style import (DOUBLE_COLUMN_IN, OVERPRESSURE_LABEL, TIME_LABEL, add_note, legend,
                     legend_place, material_color, new_figure, styled)
 
@@ -136,6 +137,7 @@ def shock_tube_figure(datasets, table, *, note: str = ""):
         for i, probe in enumerate(("G", "T4")):
             ax = axes[i, j]
             if probe not in [str(p) for p in ds.probe.values]:
+                note_absent_probe(ax, ds, probe)
                 continue
             ax.plot(t, (ds.pressure_short.sel(probe=probe) - p1) / PA_PER_BAR, color="0.3",
                     label="short scene (column)", gid=f"short|{a['material']}|{probe}")

@@ -40,6 +40,10 @@ def run_metrics(ds: xr.Dataset, test_time: float = TEST_TIME_S) -> dict:
         linear_truncated (T4); min_rise_time_T123_s (S1); dp_T3_max_Pa, dp_T4_max_Pa
         (S2, 0 <= t <= test_time); T4_T3_ratio_max (X1); and, for a deformable run
         only, the columns of :func:`skeleton_metrics` (a rigid run's row is unchanged).
+        A run whose scene dropped some of the paper's five probes (``probes.T4_mm =
+        none``) has NaN in the columns that need them and one more column,
+        ``probes_dropped`` (their names; :func:`dropped_probes`), which a run with
+        all five does not have.
     """
     a = ds.attrs
     num = _numerics(ds)
@@ -87,7 +91,29 @@ def run_metrics(ds: xr.Dataset, test_time: float = TEST_TIME_S) -> dict:
         "dp_T4_max_Pa": max_overpressure(ds, "T4", test_time),
         "T4_T3_ratio_max": overpressure_ratio(ds, "T4", "T3", test_time),
         **skeleton_metrics(ds, test_time),
+        **({"probes_dropped": " ".join(dropped)} if (dropped := dropped_probes(ds)) else {}),
     }
+
+
+#: the paper's five probes, the ones the metrics read by name
+PAPER_PROBES = ("G", "T1", "T2", "T3", "T4")
+
+
+def dropped_probes(ds: xr.Dataset) -> list[str]:
+    """The paper's probes the run's scene removed (``probes.T4_mm = none``).
+
+    Read from the scene the run file carries; T1-T3 above a shallow layer are
+    not dropped but "not covered" (``probes_not_covered``), a property of the
+    paper's scenes, and a level that records fewer probes drops none.  The
+    metrics that need a dropped probe are NaN.
+    """
+    try:
+        probes = json.loads(ds.attrs.get("scene", "{}")).get("probes")
+    except (TypeError, ValueError):
+        return []
+    if not isinstance(probes, dict):
+        return []
+    return [p for p in PAPER_PROBES if f"{p}_mm" not in probes]
 
 
 def metrics_table(datasets: Iterable[xr.Dataset], test_time: float = TEST_TIME_S) -> pd.DataFrame:

@@ -40,12 +40,15 @@ from ..common import (ProbeRun, covered_probes, first_sample, gap_cells, layer_g
 from .solver import Porous, RunResult, run
 
 #: the level's entry points, and the solver of any 1D problem below them
-__all__ = ["LEVEL", "READS", "Setup", "build", "solve", "announce", "run_arguments", "run_attrs",
+__all__ = ["LEVEL", "OFFSET", "READS", "Setup", "build", "solve", "announce", "run_arguments", "run_attrs",
            "domain", "Porous", "RunResult", "run"]
 
 
 # ------------------------------------------------------------------ the level
 LEVEL = "euler"
+
+#: this level computes a layer off the end-wall (``geometry.layer_offset_mm`` > 0)
+OFFSET = True
 
 #: the scene fields this level reads (a section name: all its fields)
 READS = ("ms", "layer", "ambient", "probes", "geometry",
