@@ -10,7 +10,12 @@ MUSCL-Hancock, CFL 0.8), ``full`` (N4, L = 84 mm, the production grid),
 ``full_4x`` (the same on a 4x finer grid) and ``deformable`` (N4, L = 138 mm,
 6 ms, the production grid, ``model.skeleton = deformable`` at the default
 stiffness; its line adds ``rigid_wall_s``, the rigid run of the same scene,
-and ``ratio_to_rigid``, the deformable wall time over that).
+and ``ratio_to_rigid``, the deformable wall time over that), ``lifted_bed``
+(the experiment of Rogue et al. 1998, ``config/experiments/lifted_bed.yaml``:
+a 4.5 m shock tube to 8 ms, the bed 3130 mm off the end-wall, the rigid level;
+its line names the ``level``) and ``lifted_bed_deformable`` (the same tube at
+the deformable level: run by default once that level computes a bed off the
+end-wall).
 
 If ``clawpack`` is importable, a ``pyclaw_sod`` line follows the ``sod`` case:
 PyClaw (Roe solver with entropy fix, MC limiter, Fortran kernels) on the
@@ -33,8 +38,10 @@ import shutil
 import sys
 import tempfile
 import time
+from pathlib import Path
 
 import numpy as np
+import yaml
 
 from . import exact
 from .models import euler
@@ -112,8 +119,45 @@ def _deformable_case():
         {"rigid_wall_s": rigid}
 
 
+#: the ``lifted_bed`` cases: the experiment of Rogue et al. (1998), a 4.5 m shock tube to
+#: 8 ms with a bed off the end-wall; one case per shot (model level) of the file
+LIFTED_BED = Path(__file__).resolve().parents[2] / "config" / "experiments" / "lifted_bed.yaml"
+
+
+def lifted_bed_scene(shot: str) -> Scene:
+    """The scene of one shot of ``config/experiments/lifted_bed.yaml`` (its base scene + set).
+
+    Read as :func:`shockbed.experiment.load` reads it (which checks the whole file;
+    the bench sits below it and takes the two fields it needs).
+    """
+    data = yaml.safe_load(LIFTED_BED.read_text(encoding="utf-8"))
+    sets = {str(item["id"]): item.get("set") or {} for item in data["shots"]}
+    if shot not in sets:
+        raise ValueError(f"{LIFTED_BED}: no shot {shot!r}; shots: {', '.join(sets)}")
+    return Scene.from_dict(data["scene"]).with_overrides(sets[shot])
+
+
+def _lifted_bed_case(shot):
+    ds = simulate(lifted_bed_scene(shot))
+    return ds.attrs["cells"], ds.attrs["steps"], ds.attrs["wall_time_s"], None, \
+        {"level": shot}
+
+
 CASES = {"sod": _sod_case, "full": lambda: _full(1), "full_4x": lambda: _full(4),
-         "deformable": _deformable_case}
+         "deformable": _deformable_case, "lifted_bed": lambda: _lifted_bed_case("rigid"),
+         "lifted_bed_deformable": lambda: _lifted_bed_case("deformable")}
+
+
+def default_cases() -> list[str]:
+    """The cases ``shockbed bench`` runs without ``--case``: all that the levels can run.
+
+    ``lifted_bed_deformable`` needs the deformable level to compute a bed off the
+    end-wall (its module's ``OFFSET``); until then it runs only when asked for (and
+    stops with the level's message).
+    """
+    from .models import deformable
+    return [name for name in CASES
+            if name != "lifted_bed_deformable" or getattr(deformable, "OFFSET", False)]
 
 
 # ------------------------------------------------------------------ PyClaw
@@ -277,7 +321,7 @@ def main(cases=None, repeat=3, pyclaw=None):
     list of dict
         The printed lines.
     """
-    names = cases or list(CASES)
+    names = cases or default_cases()
     unknown = set(names) - set(CASES)
     if unknown:
         raise ValueError(f"unknown bench case(s) {sorted(unknown)}; valid: {sorted(CASES)}")
@@ -298,11 +342,13 @@ def main(cases=None, repeat=3, pyclaw=None):
             cells, steps, wall, l1, *more = CASES[name]()
             best = wall if best is None else min(best, wall)
             for key, value in (more[0] if more else {}).items():   # other timings: fastest too
-                extra[key] = min(value, extra.get(key, value))
+                extra[key] = value if isinstance(value, str) else min(value, extra.get(key, value))
         line = {"case": name, "cells": int(cells), "steps": int(steps), "wall_s": round(best, 4),
                 "mcups": round(cells * steps / best / 1e6, 2)}
         if l1 is not None:
             line["l1_density"] = l1
+        if "level" in extra:
+            line["level"] = extra["level"]
         if "rigid_wall_s" in extra:
             line["rigid_wall_s"] = round(extra["rigid_wall_s"], 4)
             line["ratio_to_rigid"] = round(best / extra["rigid_wall_s"], 3)
