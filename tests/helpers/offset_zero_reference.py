@@ -7,8 +7,9 @@ The two differ in the last bits (pre-existing: a kernel loaded from numba's cach
 not run exactly the instructions of the one compiled in the process; up to 5.5 Pa at G in
 the column scene), so a run of today's code must equal one of the two, bit for bit::
 
-    NUMBA_CACHE_DIR=/tmp/empty PYTHONPATH=<old tree>/src python tests/helpers/offset_zero_reference.py fresh.npz
-    NUMBA_CACHE_DIR=/tmp/empty PYTHONPATH=<old tree>/src python tests/helpers/offset_zero_reference.py cached.npz
+    export NUMBA_CACHE_DIR=/tmp/empty PYTHONPATH=<old tree>/src
+    python tests/helpers/offset_zero_reference.py fresh.npz     # compiles
+    python tests/helpers/offset_zero_reference.py cached.npz    # loads the cache
 """
 
 import sys

@@ -400,9 +400,9 @@ def advance(q0, q1, q2, tp, n_gap, n_layer, dx, t_stop, cfl, gamma, r_gas, k_gas
         t_prev = t
 
         if has_sources:
-            _apply_sources(q0, q1, q2, tp, n_gap, n_layer, pending + 0.5 * dt, eps, d, solid_capacity,
-                           drag, heat, energy, method, ergun_a, ergun_b, gamma, r_gas, k_gas,
-                           nusselt, visc)
+            _apply_sources(q0, q1, q2, tp, n_gap, n_layer, pending + 0.5 * dt, eps, d,
+                           solid_capacity, drag, heat, energy, method, ergun_a, ergun_b, gamma,
+                           r_gas, k_gas, nusselt, visc)
             bad, _ = _primitives(q0, q1, q2, r, u, p, n, n_gap, n_layer, eps, gamma, n_gap,
                                  n_far)
             if bad >= 0:

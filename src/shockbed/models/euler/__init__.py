@@ -23,7 +23,8 @@ of it.  Two tubes (``geometry.tube``):
     reflected from the driver end eventually end the test time.
 
 In both, t = 0 is the moment the (ideal) incident shock reaches the layer's
-far face (the surface, for the paper's layer) and the samples start when it is ``shock_offset_mm`` above G, so
+far face (the surface, for the paper's layer) and the samples start when it
+is ``shock_offset_mm`` above G, so
 the two tubes share one time grid.
 """
 
@@ -40,7 +41,8 @@ from ..common import (ProbeRun, covered_probes, first_sample, gap_cells, layer_g
 from .solver import Porous, RunResult, run
 
 #: the level's entry points, and the solver of any 1D problem below them
-__all__ = ["LEVEL", "OFFSET", "READS", "Setup", "build", "solve", "announce", "run_arguments", "run_attrs",
+__all__ = ["LEVEL", "OFFSET", "READS", "Setup", "build", "solve", "announce", "run_arguments",
+           "run_attrs",
            "domain", "Porous", "RunResult", "run"]
 
 

@@ -160,7 +160,8 @@ def run(rho, u, p, dx, t_end, *, porous: Porous | None = None, solid_T=None,
     samples = grid.probe_array(len(probe_cells))
     field_out = grid.field_array()
     (status, steps, t, bad, chokes), compile_s, wall = run_loop(stepper.advance, dict(
-        q0=q0, q1=q1, q2=q2, tp=tp, n_gap=int(n_gap), n_layer=porous.n_cells, dx=float(dx), t_stop=float(t_end),
+        q0=q0, q1=q1, q2=q2, tp=tp, n_gap=int(n_gap), n_layer=porous.n_cells, dx=float(dx),
+        t_stop=float(t_end),
         cfl=float(numerics.cfl), gamma=gamma, r_gas=r_gas, k_gas=float(transport.k),
         visc=transport.kernel_viscosity(),
         flux=FLUX_CODES[numerics.flux], order=int(numerics.order),
