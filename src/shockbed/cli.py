@@ -51,8 +51,8 @@ def _run(args):
           f"{a['steps']} steps, wall {a['wall_time_s']:.3f} s, "
           f"{a['cell_updates_per_s'] / 1e6:.1f} M cell updates/s")
     if a["probes_not_covered"]:
-        print(f"note: probes {a['probes_not_covered']} lie above the layer and were not recorded",
-              file=sys.stderr)
+        print(f"note: probes {a['probes_not_covered']} lie outside the layer (above it, or in "
+              f"the gap below it) and were not recorded", file=sys.stderr)
 
 
 def _materials(args):

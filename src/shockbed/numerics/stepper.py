@@ -212,14 +212,14 @@ def _face_fluxes(rlf, ulf, plf, rrf, urf, prf, f0, f1, f2, f_hi, n, n_gap, n_lay
     Returns
     -------
     tuple
-        (status, far jump's flux seen from its gas side (3), near jump's flux
-        seen from the layer side (3)); status 2 if either jump is unsupported,
-        else 1 if a jump choked.
+        (status, the face of an unsupported jump, far jump's flux seen from its
+        gas side (3), near jump's flux seen from the layer side (3)); status 2
+        if either jump is unsupported, else 1 if a jump choked.
     """
     if n_gap == 0:
         status, j0, j1, j2 = face_fluxes(rlf, ulf, plf, rrf, urf, prf, f0, f1, f2, f_hi, n,
                                          n_layer, eps, flux, interface, gamma)
-        return status, j0, j1, j2, 0.0, 0.0, 0.0
+        return status, n_layer, j0, j1, j2, 0.0, 0.0, 0.0
     face_fluxes(rlf, ulf, plf, rrf, urf, prf, f0, f1, f2, f_hi, n, 0, eps, flux, interface,
                 gamma)
     end = n_gap + n_layer
@@ -231,12 +231,15 @@ def _face_fluxes(rlf, ulf, plf, rrf, urf, prf, f0, f1, f2, f_hi, n, n_gap, n_lay
     if n_gap < f_hi:
         status, k0, k1, k2 = _jump_flux(rlf, ulf, plf, rrf, urf, prf, f0, f1, f2, n_gap, 1.0,
                                         eps, flux, interface, gamma)
+    bad_face = n_gap
     j0, j1, j2 = 0.0, 0.0, 0.0
     if end < f_hi:
         far, j0, j1, j2 = _jump_flux(rlf, ulf, plf, rrf, urf, prf, f0, f1, f2, end, eps, 1.0,
                                      flux, interface, gamma)
+        if far == 2 and status != 2:
+            bad_face = end
         status = 2 if (status == 2 or far == 2) else max(status, far)
-    return status, j0, j1, j2, k0, k1, k2
+    return status, bad_face, j0, j1, j2, k0, k1, k2
 
 
 @kernel
@@ -299,7 +302,8 @@ def advance(q0, q1, q2, tp, n_gap, n_layer, dx, t_stop, cfl, gamma, r_gas, k_gas
     -------
     tuple
         (status, steps, t, bad_cell, jump_chokes): status is one of STATUS_*,
-        ``bad_cell`` the first cell with a non-physical state (or -1), and
+        ``bad_cell`` the first cell with a non-physical state (the face of
+        an unsupported jump; -1 if none), and
         ``jump_chokes`` the number of steps in which a jump choked.
     """
     n = q0.shape[0]
@@ -414,11 +418,11 @@ def advance(q0, q1, q2, tp, n_gap, n_layer, dx, t_stop, cfl, gamma, r_gas, k_gas
             # stage 1: w = q + dt L(q)
             _face_states(r, u, p, rlf, ulf, plf, rrf, urf, prf, m + 3, order, limiter, 0.0,
                          gamma, jump_cell, near_cell)
-            status, j0, j1, j2, k0, k1, k2 = _face_fluxes(
+            status, bad_face, j0, j1, j2, k0, k1, k2 = _face_fluxes(
                 rlf, ulf, plf, rrf, urf, prf, f0, f1, f2, m + 1, n, n_gap, n_layer, eps, flux,
                 interface, gamma)
             if status == 2:
-                return STATUS_JUMP_UNSUPPORTED, steps, t, n_far, chokes
+                return STATUS_JUMP_UNSUPPORTED, steps, t, bad_face, chokes
             _update(w0, w1, w2, q0, q1, q2, f0, f1, f2, j0, j1, j2, k0, k1, k2, c, m, n_near,
                     n_far, n)
             w0[m:] = q0[m:]
@@ -431,7 +435,7 @@ def advance(q0, q1, q2, tp, n_gap, n_layer, dx, t_stop, cfl, gamma, r_gas, k_gas
             # stage 2: q = (q + w + dt L(w)) / 2
             _face_states(r, u, p, rlf, ulf, plf, rrf, urf, prf, m + 3, order, limiter, 0.0,
                          gamma, jump_cell, near_cell)
-            status, j0, j1, j2, k0, k1, k2 = _face_fluxes(
+            status, bad_face, j0, j1, j2, k0, k1, k2 = _face_fluxes(
                 rlf, ulf, plf, rrf, urf, prf, f0, f1, f2, m + 1, n, n_gap, n_layer, eps, flux,
                 interface, gamma)
             _update(w0, w1, w2, w0, w1, w2, f0, f1, f2, j0, j1, j2, k0, k1, k2, c, m, n_near,
@@ -443,13 +447,13 @@ def advance(q0, q1, q2, tp, n_gap, n_layer, dx, t_stop, cfl, gamma, r_gas, k_gas
         else:
             _face_states(r, u, p, rlf, ulf, plf, rrf, urf, prf, m + 3, order, limiter,
                          0.5 * c, gamma, jump_cell, near_cell)
-            status, j0, j1, j2, k0, k1, k2 = _face_fluxes(
+            status, bad_face, j0, j1, j2, k0, k1, k2 = _face_fluxes(
                 rlf, ulf, plf, rrf, urf, prf, f0, f1, f2, m + 1, n, n_gap, n_layer, eps, flux,
                 interface, gamma)
             _update(q0, q1, q2, q0, q1, q2, f0, f1, f2, j0, j1, j2, k0, k1, k2, c, m, n_near,
                     n_far, n)
         if status == 2:
-            return STATUS_JUMP_UNSUPPORTED, steps, t, n_far, chokes
+            return STATUS_JUMP_UNSUPPORTED, steps, t, bad_face, chokes
         chokes += status
         if skipping:
             extent = disturbed_extent(q0, q1, q2, m, far0, far1, far2)
