@@ -105,6 +105,27 @@ def test_steady_flow_through_both_faces_is_preserved(direction):
     assert np.max(np.abs(result.u / u - 1.0)) < 1e-9
 
 
+def test_skipping_the_undisturbed_far_gas_stays_exact_with_an_offset_layer(air):
+    """A shock coming in from the transmissive end onto a layer after a gap: the loop that
+    leaves the undisturbed cells out gives the same bits as the one that updates them all."""
+    s1, s2 = air["s1"], air["s2"]
+    n = 600
+    dx, x = centres(n, 0.6)
+    shocked = x > 0.45
+    args = (np.where(shocked, s2.rho, s1.rho), np.where(shocked, -s2.u, 0.0),
+            np.where(shocked, s2.p, s1.p), dx, 1.5e-3)
+    kw = dict(porous=_porous(n_gap=GAP, n_layer=N_LAYER), solid_T=293.0, r_gas=gas.R_AIR,
+              probe_cells=[50, 150, 300], probe_weights=[0.5, 0.5, 0.5], sample_dt=1e-5)
+    fast = euler.run(*args, **kw)
+    full = euler.run(*args, skip_uniform=False, **kw)
+    assert fast.steps == full.steps > 500
+    for a, b in zip(fast.conserved, full.conserved):
+        assert np.array_equal(a, b)
+    assert np.array_equal(fast.samples, full.samples)
+    # the wave went through the layer (eps 0.4, 0.45 mm grains, 100 mm: a weak one) into the gap
+    assert fast.p[:GAP].max() > 1.005 * s1.p
+
+
 # ------------------------------------------------------------------ conservation
 @pytest.mark.parametrize("energy", ["consistent", "paper"])
 def test_closed_tube_with_an_offset_layer_conserves_and_stays_mirror_symmetric(energy):
