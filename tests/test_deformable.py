@@ -52,7 +52,8 @@ def _layer_at_rest(phi, n=160, model=Model(), t_end=2e-3):
 def test_uniform_layer_in_uniform_gas_stays_at_rest_exactly():
     res = _layer_at_rest(np.full(60, 0.54))
     assert res.steps > 500
-    assert np.all(res.u == 0.0) and np.all(res.v == 0.0) and np.all(res.phi == 0.54)
+    assert np.all(res.u == 0.0) and np.all(res.v == 0.0) and np.all(res.phi[:60] == 0.54)
+    assert np.all(res.phi[60:] == 0.0)          # no grain left the free surface
     assert np.all(res.p == res.p[0])
 
 
@@ -64,7 +65,7 @@ def test_nonuniform_porosity_at_uniform_pressure_stays_at_rest():
     # round-off only: p = (gamma-1) E / eps rounds differently in each cell
     assert np.max(np.abs(res.u)) < 1e-10 and np.max(np.abs(res.v)) < 1e-11
     assert np.max(np.abs(res.p / P0 - 1.0)) < 1e-13
-    assert np.max(np.abs(res.phi - phi)) < 1e-15
+    assert np.max(np.abs(res.phi[:60] - phi)) < 1e-15 and np.all(res.phi[60:] == 0.0)
 
 
 @pytest.fixture(scope="module")
@@ -93,7 +94,8 @@ def test_closed_box_conserves_each_mass_momentum_and_energy(closed_box):
     assert res.steps > 1000
     assert abs(e0.sum() / q0.sum() - 1) < 1e-14 and abs(t0.sum() / s0.sum() - 1) < 1e-14
     # momentum: the change equals the wall impulses (the walls push on gas and grains)
-    left, right, _ = res.impulse
+    left, right, grid, weight = res.impulse
+    assert grid == 0.0 and weight == 0.0
     change = (e1.sum() + t1.sum() - q1.sum() - s1.sum()) * dx
     assert abs(change + right - left) < 1e-13 * abs(left)
     assert abs(change) > 1e-4 * abs(left)            # the walls did act
@@ -104,7 +106,9 @@ def test_closed_box_conserves_each_mass_momentum_and_energy(closed_box):
 
 def test_closed_tube_with_the_layer_surface_conserves_to_round_off():
     # a pressure step above the layer, both ends closed: the surface jump solver, the
-    # jump's force on the top grains and the lid must keep the balances exact
+    # jump's force on the top grains and the free surface must keep the balances exact
+    # (this test asserted the lid's contacts before the free surface replaced the lid:
+    # now the rebound lifts the surface above its initial height instead)
     n, nl, dx = 300, 100, 0.5e-3
     x = (np.arange(n) + 0.5) * dx
     p = np.where(x > 0.1, 2.5e5, 1e5)
@@ -112,14 +116,16 @@ def test_closed_tube_with_the_layer_surface_conserves_to_round_off():
     skel = Skeleton(nl, 0.54, D, RHO_P, CP_S, 200.0)
 
     q = initial_conserved(rho, 0.0, p, skel, None, T0)
-    res = run(rho, np.zeros(n), p, dx, 2e-3, skeleton=skel, solid_T=T0, bc_right="wall")
+    res = run(rho, np.zeros(n), p, dx, 2e-3, skeleton=skel, solid_T=T0, bc_right="wall",
+              sample_dt=1e-5)
     e = res.conserved
     assert abs(e[0].sum() / q[0].sum() - 1) < 1e-14 and abs(e[3].sum() / q[3].sum() - 1) < 1e-14
-    left, right, lid = res.impulse
+    left, right, grid, weight = res.impulse
     change = (e[1].sum() + e[4].sum() - q[1].sum() - q[4].sum()) * dx
-    assert abs(change - (left - right - lid)) < 1e-13 * left
+    assert abs(change - (left - right + grid + weight)) < 1e-13 * left
     assert abs((e[2].sum() + e[5].sum()) / (q[2].sum() + q[5].sum()) - 1) < 1e-14
-    assert res.lid_contacts > 0 and lid > 0.0       # the rebound met the lid
+    assert np.nanmax(res.faces[1]) > nl * dx + 0.1 * dx     # the rebound rose past the surface
+    assert np.count_nonzero(e[3][nl:]) > 0
 
 
 def _coupled_speed(phi, c_s, rho=RHO0, p=P0):
@@ -274,12 +280,19 @@ def test_piston_on_the_skeleton_alone_follows_rankine_hugoniot(speed):
 
 
 def _deformable_scene(scene, c_s):
-    """Probe names and the run of a scene's tube at the deformable level (many grain sub-cycles)."""
+    """Probe names and the run of a scene's tube at the deformable level (many grain sub-cycles).
+
+    The rigid layer is held in place; a stiff skeleton is held the same way by the
+    end-wall and a grid at its top face (what the lid did before the free surface: a
+    skeleton that bears no tension, with a free top, is lifted by the reflected wave's
+    pressure gradient however stiff it is, ~1 m/s within 0.3 ms here without drag).
+    """
     setup = deformable.build(scene.with_overrides({"model.skeleton": "deformable",
                                                    "model.skeleton_wave_speed": c_s}))
     tube = setup.tube
     res = run(*tube.state, tube.dx, tube.t_hit + scene.output.t_end_ms * 1e-3,
-              skeleton=setup.skeleton, max_sub=1000, **euler.run_arguments(tube))
+              skeleton=setup.skeleton, max_sub=1000, support=tube.n_layer,
+              **euler.run_arguments(tube))
     names = tube.probes[0]
     return names, res
 
@@ -355,5 +368,20 @@ def test_a_deformable_scene_round_trips_through_simulate_and_its_file(tmp_path):
     eps = back.porosity_field
     assert eps.dims == back.pressure_field.dims and eps.attrs["units"] == "1"
     in_layer = eps.x.values < 37e-3
-    assert np.all(eps.values[:, ~in_layer] == 1.0) and eps.values[0, in_layer] == pytest.approx(0.4)
+    # (with the lid, no grain rose above 37 mm; the free surface lets them: the far face
+    # of layer_faces follows the grains, and eps above the initial surface is 1 at first)
+    assert np.all(eps.values[0, ~in_layer] == 1.0)
+    # the gravity pre-stress packs the layer by at most rho_c g L / (rho_p c_s^2) = 5e-6
+    assert eps.values[0, in_layer] == pytest.approx(0.4, abs=1e-5)
+    assert np.all(eps.values[0, in_layer] < 0.4)
     assert eps.values[:, in_layer].min() < 0.4 - 1e-4
+    faces = back.layer_faces
+    assert faces.dims == ("time", "face") and faces.attrs["units"] == "m"
+    assert list(faces.face.values) == ["near", "far"]
+    assert np.all(faces.sel(face="near").values == 0.0)          # the layer stays on the wall
+    assert faces.sel(face="far").values[0] == pytest.approx(37e-3, abs=1e-6)
+    # grains rose above the initial surface, and the far face with them (by ~16 um)
+    assert eps.values[:, ~in_layer].min() < 1.0
+    assert faces.sel(face="far").values.max() > 37e-3 + 1e-6
+    assert back.attrs["gravity_prestress_Pa"] == pytest.approx(
+        0.6 * 7410.0 * 9.81 * 37e-3, rel=0.03)     # rho_c g L, at the first cell centre

@@ -31,6 +31,10 @@ VARIABLES = {
     "wall_stress": ("Pa", "total normal stress on the end-wall, gas pressure plus "
                           "intergranular stress (T5, the unscreened transducer)", None),
     "porosity_field": ("1", "porosity (gas volume fraction) in the tube", None),
+    "face": ("1", "face of the granular bed: near (nearest the end-wall) or far", None),
+    "layer_faces": ("m", "distance from the end-wall of the granular bed's near and far face "
+                         "(where the solid fraction crosses half the initial packing, "
+                         "interpolated linearly between cell centres)", None),
 }
 
 
@@ -46,7 +50,7 @@ def annotate(ds: xr.Dataset) -> xr.Dataset:
     for name in list(ds.variables):
         units, long_name, standard = VARIABLES[name]
         attrs = {"long_name": long_name}
-        if name != "probe":
+        if name not in ("probe", "face"):
             attrs["units"] = units
         if standard:
             attrs["standard_name"] = standard

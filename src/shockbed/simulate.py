@@ -69,7 +69,12 @@ def probe_dataset(names, xs, time, samples, attrs, field=None, series=None,
         coords["x"] = ("x", field[1])
         data["pressure_field"] = (("time_field", "x"), field[2])
     for name, values in (series or {}).items():
-        data[name] = (("time",), np.asarray(values))
+        values = np.asarray(values)
+        if values.ndim == 2:        # (time, face): the bed's near and far face
+            coords["face"] = ("face", ["near", "far"])
+            data[name] = (("time", "face"), values)
+        else:
+            data[name] = (("time",), values)
     for name, values in (fields or {}).items():
         data[name] = (("time_field", "x"), np.asarray(values))
     ds = xr.Dataset(data, coords=coords)
@@ -92,7 +97,8 @@ def simulate(scene: Scene, progress=None) -> xr.Dataset:
     xarray.Dataset
         ``pressure``, ``temperature``, ``velocity`` (probe, time) and, if
         ``scene.output.field``, ``pressure_field`` (time_field, x); at the
-        deformable level also ``wall_stress`` (time) and, with the field,
+        deformable level also ``wall_stress`` (time), ``layer_faces`` (time,
+        face) and, with the field,
         ``porosity_field``; provenance in the attributes.
 
     Raises

@@ -36,7 +36,7 @@ from . import euler
 from .common import ProbeRun, SimulationError, run_loop, sample_grid
 
 #: the level's entry points, and the solver of any 1D problem below them
-__all__ = ["LEVEL", "READS", "Setup", "build", "solve", "PHI_MAX", "Skeleton",
+__all__ = ["LEVEL", "READS", "Setup", "build", "solve", "PHI_MAX", "Skeleton", "hydrostatic_packing",
            "DeformableResult", "initial_conserved", "run"]
 
 #: limit packing of the stress law (random close packing, cited in :mod:`shockbed.scene`)
@@ -51,12 +51,12 @@ FAR_BOUNDARIES = ("transmissive", "wall")
 
 @dataclass(frozen=True)
 class Skeleton:
-    """The grains in the cells next to the end-wall.
+    """The grains of a bed: ``n_cells`` cells from cell ``first`` on.
 
     Parameters
     ----------
     n_cells : int
-        Cells carrying grains (0 .. n_cells-1; all cells: a closed porous box).
+        Cells carrying grains (first .. first+n_cells-1; all cells: a closed porous box).
     phi : float or array_like
         Initial solid volume fraction 1 - eps (per cell or uniform).
     d : float
@@ -72,6 +72,8 @@ class Skeleton:
         it); default the largest initial phi.
     phi_max : float
         Limit packing of the law.
+    first : int
+        The bed's first cell (0: on the end-wall).
     """
 
     n_cells: int
@@ -82,6 +84,7 @@ class Skeleton:
     wave_speed: float = DEFAULT_SKELETON_WAVE_SPEED
     phi0: float | None = None
     phi_max: float = PHI_MAX
+    first: int = 0
 
     def phi_array(self):
         return np.array(self.phi, dtype=float) * np.ones(self.n_cells)
@@ -89,6 +92,38 @@ class Skeleton:
     @property
     def reference(self) -> float:
         return float(self.phi0 if self.phi0 is not None else np.max(self.phi_array()))
+
+    @property
+    def cells(self) -> slice:
+        return slice(self.first, self.first + self.n_cells)
+
+
+def hydrostatic_packing(n_cells, phi0, rho_p, wave_speed, gravity, dx, phi_max=PHI_MAX,
+                        iterations=60):
+    """The packing of a bed at rest under gravity: the loop's own discrete equilibrium.
+
+    The deviation D = sigma - W of :mod:`shockbed.numerics.grains` is the
+    same in every cell and the stress vanishes at the free face (the top
+    for positive gravity, the face nearest the end-wall for negative):
+    sigma(phi_i) = (W_i + W_{i+1}) / 2 - W_free with the weights W summed as
+    the loop sums them.  Fixed-point iteration (the packing changes the
+    weight by sigma / (rho_p c_s^2) relatively).
+    """
+    phi = np.full(n_cells, float(phi0))
+    if gravity == 0.0:
+        return phi
+    modulus = rho_p * wave_speed * wave_speed
+    wdx = rho_p * gravity * dx
+    w = np.zeros(n_cells + 1)
+    for _ in range(iterations):
+        kernel.hydrostatic_weight(phi, w, 0, n_cells, wdx)
+        free = w[n_cells] if gravity > 0.0 else w[0]
+        target = 0.5 * (w[:-1] + w[1:]) - free
+        new = np.array([kernel.stress_inverse(s, phi0, phi_max, modulus) for s in target])
+        if np.array_equal(new, phi):
+            break
+        phi = new
+    return phi
 
 
 @dataclass
@@ -112,8 +147,10 @@ class DeformableResult:
     field_x: np.ndarray
     steps: int
     substeps: int                  # grain steps (>= steps when sub-cycled)
-    impulse: np.ndarray            # momentum through the end-wall, the far end; lid on grains
-    lid_contacts: int
+    impulse: np.ndarray            # momentum in through the end-wall, out at the far end, the
+                                   # grid's push on the grains, gravity's (all per area, N s/m2)
+    faces: np.ndarray              # (2, n_samples): the bed's near and far face, m
+    max_bed_porosity: float        # largest porosity inside the bed's faces
     chokes: int
     wall_time_s: float
     compile_s: float = 0.0
@@ -133,38 +170,44 @@ def initial_conserved(rho, u, p, skeleton: Skeleton, solid_v=None, solid_T=None,
     u = np.array(u, dtype=float) * np.ones(n)
     p = np.array(p, dtype=float) * np.ones(n)
     ns = skeleton.n_cells
+    cells = skeleton.cells
     phi = skeleton.phi_array()
     v = np.zeros(ns) if solid_v is None else np.array(solid_v, dtype=float) * np.ones(ns)
-    tp = (p[:ns] / (rho[:ns] * r_gas) if solid_T is None
+    tp = (p[cells] / (rho[cells] * r_gas) if solid_T is None
           else np.array(solid_T, dtype=float) * np.ones(ns))
     eps = np.ones(n)
-    eps[:ns] = 1.0 - phi
+    eps[cells] = 1.0 - phi
     q0 = eps * rho
     q1 = q0 * u
     q2 = eps * (p / (gamma - 1.0) + 0.5 * rho * u * u)
-    s0 = phi.copy()
-    s1 = skeleton.rho_p * phi * v
-    s2 = skeleton.rho_p * skeleton.solid_cp * phi * tp
+    s0 = np.zeros(n)
+    s1 = np.zeros(n)
+    s2 = np.zeros(n)
+    s0[cells] = phi
+    s1[cells] = skeleton.rho_p * phi * v
+    s2[cells] = skeleton.rho_p * skeleton.solid_cp * phi * tp
     modulus = skeleton.rho_p * skeleton.wave_speed ** 2
     elastic = np.array([kernel.elastic_energy(f, skeleton.reference, skeleton.phi_max, modulus)
                         for f in phi])
-    q2[:ns] += 0.5 * s1 * v + elastic
+    q2[cells] += 0.5 * s1[cells] * v + elastic
     # nudge the layer energy by ulps until the kernel's pressure is the given one to the
     # last bit (else a state at rest across the surface is off by an ulp and moves)
-    e_layer = eps[:ns]
+    e_layer = eps[cells]
     for _ in range(8):
-        eint = q2[:ns] - 0.5 * s1 * v - elastic - 0.5 * q1[:ns] * (q1[:ns] / q0[:ns])
+        eint = q2[cells] - 0.5 * s1[cells] * v - elastic - 0.5 * q1[cells] * (q1[cells] /
+                                                                              q0[cells])
         derived = (gamma - 1.0) * eint * (1.0 / e_layer)   # as the kernel computes it
-        off = derived != p[:ns]
+        off = derived != p[cells]
         if not off.any():
             break
-        q2[:ns] = np.where(off, np.nextafter(q2[:ns], np.where(derived < p[:ns], np.inf, -np.inf)),
-                           q2[:ns])
+        q2[cells] = np.where(off, np.nextafter(q2[cells], np.where(derived < p[cells], np.inf,
+                                                                   -np.inf)), q2[cells])
     return q0, q1, q2, s0, s1, s2
 
 
 def run(rho, u, p, dx, t_end, *, skeleton: Skeleton, solid_v=None, solid_T=None,
         model: Model = Model(), numerics: Numerics = Numerics(), bc_right="transmissive",
+        gravity=0.0, support=None,
         probe_cells=(), probe_weights=(), sample_t0=0.0, sample_dt=None,
         field_stride=0, field_t0=0.0, field_dt=None, field_cells=None, max_steps=10_000_000,
         max_sub=64, gamma=gas.GAMMA, r_gas=gas.R_AIR, skip_uniform=True, transport=gas.AIR):
@@ -177,16 +220,23 @@ def run(rho, u, p, dx, t_end, *, skeleton: Skeleton, solid_v=None, solid_T=None,
     dx, t_end : float
         Cell size (m) and end time (s).
     skeleton : Skeleton
-        The grains next to the end-wall (the left boundary, a wall).
+        The grains and where they lie (``skeleton.first``; the end-wall, the
+        left boundary, is a wall for gas and grains: it pushes, it does not pull).
     solid_v, solid_T : array_like, optional
         Initial grain velocity (default 0) and temperature (default: the gas's).
     model, numerics : Model, Numerics
         Options as in a scene (see :func:`shockbed.scene.check_deformable` for what is refused).
     bc_right : {"wall", "transmissive"}
-        Far boundary (of the grains too when they fill the domain).
+        Far boundary (of the grains too).
+    gravity : float
+        Acceleration of gravity on the grains in m/s^2, positive toward the
+        end-wall (default 0; a scene's comes through :func:`build`).
+    support : int, optional
+        Face (0 < support < n) of a support grid: it holds grains on either
+        side like a wall that pushes and does not pull; gas passes it.
     probe_cells, probe_weights, sample_t0, sample_dt :
-        Gas probes as in :func:`shockbed.models.euler.run`; the end-wall values are
-        sampled on the same grid.
+        Gas probes as in :func:`shockbed.models.euler.run`; the end-wall values and the
+        bed's faces are sampled on the same grid.
     field_stride, field_t0, field_dt, field_cells :
         Pressure and porosity fields every ``field_stride`` cells (0: off).
     max_steps, max_sub : int
@@ -204,9 +254,8 @@ def run(rho, u, p, dx, t_end, *, skeleton: Skeleton, solid_v=None, solid_T=None,
     Raises
     ------
     SimulationError
-        Non-physical gas, porosity leaving (0, 1), packing beyond the law's
-        limit (with time, cell, position and state), or supersonic flow at
-        the layer surface.
+        Non-physical gas, packing leaving [0, phi_max) (with time, cell,
+        position and state), or supersonic flow at a porosity jump.
     ValueError
         Bad arguments or options this level does not implement.
     """
@@ -214,10 +263,18 @@ def run(rho, u, p, dx, t_end, *, skeleton: Skeleton, solid_v=None, solid_T=None,
     rho = np.array(rho, dtype=float)
     n = rho.size
     ns = int(skeleton.n_cells)
-    if not 1 <= ns <= n:
-        raise ValueError(f"skeleton.n_cells = {ns} must be in [1, {n}]")
+    first = int(skeleton.first)
+    if not (1 <= ns and 0 <= first and first + ns <= n):
+        raise ValueError(f"skeleton cells {first} .. {first + ns - 1} (first = {first}, "
+                         f"n_cells = {ns}) must lie in the grid's cells 0 .. {n - 1}")
     if bc_right not in FAR_BOUNDARIES:
         raise ValueError(f"bc_right = {bc_right!r}; choose one of {sorted(FAR_BOUNDARIES)}")
+    face = -1 if support is None else int(support)
+    if support is not None and not 0 < face < n:
+        raise ValueError(f"support = {support!r} must be a face inside the grid, 0 < support "
+                         f"< {n} (the end-wall and the far end are walls of their own)")
+    if not (np.isfinite(gravity) and abs(gravity) <= 100.0):
+        raise ValueError(f"gravity = {gravity!r} m/s2 must lie in [-100, 100]")
     phi = skeleton.phi_array()
     ref = skeleton.reference
     if not (np.all(phi > 0.0) and ref < skeleton.phi_max and np.all(phi < skeleton.phi_max)):
@@ -233,12 +290,12 @@ def run(rho, u, p, dx, t_end, *, skeleton: Skeleton, solid_v=None, solid_T=None,
                        field_stride=field_stride, field_t0=field_t0, field_dt=field_dt,
                        field_cells=field_cells)
     samples = grid.probe_array(len(probe_cells))
-    wall = np.zeros((3, grid.n_samples))
+    wall = np.zeros((5, grid.n_samples))
     field_p = grid.field_array()
     field_e = grid.field_array()
-    impulse = np.zeros(4)
-    (status, steps, t, bad, chokes, contacts), compile_s, wall_s = run_loop(kernel.advance, dict(
-        q0=q0, q1=q1, q2=q2, s0=s0, s1=s1, s2=s2, n_solid=ns, dx=float(dx), t_stop=float(t_end),
+    impulse = np.zeros(8)
+    (status, steps, t, bad, chokes), compile_s, wall_s = run_loop(kernel.advance, dict(
+        q0=q0, q1=q1, q2=q2, s0=s0, s1=s1, s2=s2, dx=float(dx), t_stop=float(t_end),
         cfl=float(numerics.cfl), gamma=gamma, r_gas=r_gas, k_gas=float(transport.k),
         visc=transport.kernel_viscosity(), flux=FLUX_CODES[numerics.flux],
         order=int(numerics.order), limiter=LIMITER_CODES[numerics.limiter],
@@ -247,50 +304,55 @@ def run(rho, u, p, dx, t_end, *, skeleton: Skeleton, solid_v=None, solid_T=None,
         drag=DRAG_CODES[model.drag], heat=HEAT_CODES[model.heat_exchange],
         ergun_a=float(model.ergun_A), ergun_b=float(model.ergun_B),
         nusselt=NUSSELT_CODES[model.nusselt_floor], bc_right=BC_CODES[bc_right],
-        max_sub=int(max_sub), probe_cell=np.asarray(probe_cells, dtype=np.int64),
+        max_sub=int(max_sub), gravity=float(gravity), support=face,
+        probe_cell=np.asarray(probe_cells, dtype=np.int64),
         probe_weight=np.asarray(probe_weights, dtype=float), samples=samples,
         wall_samples=wall, field_p=field_p, field_eps=field_e, max_steps=int(max_steps),
         skip_uniform=bool(skip_uniform), impulse=impulse, **grid.loop_args))
 
-    eps = np.ones(n)
-    eps[:ns] = 1.0 - s0
-    v = s1 / (skeleton.rho_p * s0)
+    occupied = s0 > 0.0
+    eps = 1.0 - s0
+    v = np.where(occupied, s1 / (skeleton.rho_p * np.where(occupied, s0, 1.0)), 0.0)
     modulus = skeleton.rho_p * skeleton.wave_speed ** 2
-    energy = q2.copy()
-    energy[:ns] -= 0.5 * s1 * v + np.array(
+    energy = q2 - 0.5 * s1 * v - np.array(
         [kernel.elastic_energy(f, ref, skeleton.phi_max, modulus) for f in s0])
     rho_f = q0 / eps
     u_f = q1 / q0
     p_f = (gamma - 1.0) * (energy / eps - 0.5 * rho_f * u_f ** 2)
     if status != kernel.STATUS_OK:
-        _raise(status, t, steps, bad, dx, ns, rho_f, u_f, p_f, s0, v, skeleton, max_steps, t_end)
+        _raise(status, t, steps, bad, dx, s0, rho_f, u_f, p_f, v, skeleton, max_steps, t_end)
     sigma = np.array([kernel.stress(f, ref, skeleton.phi_max, modulus) for f in s0])
+    solid_t = np.where(occupied, s2 / (skeleton.rho_p * skeleton.solid_cp *
+                                       np.where(occupied, s0, 1.0)), np.nan)
     return DeformableResult(
-        rho=rho_f, u=u_f, p=p_f, phi=s0.copy(), v=v, solid_T=s2 / (skeleton.rho_p *
-        skeleton.solid_cp * s0), sigma=sigma, conserved=(q0, q1, q2, s0, s1, s2),
-        samples=samples, wall=wall, sample_times=grid.sample_times(),
+        rho=rho_f, u=u_f, p=p_f, phi=s0.copy(), v=v, solid_T=solid_t, sigma=sigma,
+        conserved=(q0, q1, q2, s0, s1, s2),
+        samples=samples, wall=wall[:3].copy(), sample_times=grid.sample_times(),
         field=field_p, field_eps=field_e, field_times=grid.field_times(),
         field_x=grid.field_x(dx, n), steps=int(steps),
-        substeps=int(impulse[3]), impulse=impulse[:3].copy(), lid_contacts=int(contacts),
-        chokes=int(chokes), wall_time_s=wall_s, compile_s=compile_s)
+        substeps=int(impulse[3]), impulse=impulse[[0, 1, 2, 4]].copy(),
+        faces=wall[3:].copy(), max_bed_porosity=float(impulse[5]),
+        chokes=int(chokes), wall_time_s=wall_s, compile_s=compile_s,
+        extra={"void_merges": int(impulse[6])})
 
 
-def _raise(status, t, steps, bad, dx, ns, rho, u, p, phi, v, skeleton, max_steps, t_end):
+def _raise(status, t, steps, bad, dx, phi, rho, u, p, v, skeleton, max_steps, t_end):
     if status == kernel.STATUS_MAX_STEPS:
         raise SimulationError(f"max_steps = {max_steps} reached at t = {t:.6e} s of {t_end:.6e} s")
     if status == kernel.STATUS_JUMP_UNSUPPORTED:
-        raise SimulationError(f"supersonic flow at the layer surface (face {bad}, x = "
+        raise SimulationError(f"supersonic flow at a porosity jump (face {bad}, x = "
                               f"{bad * dx:.6g} m) at t = {t:.6e} s: the well-balanced jump solver "
                               f"handles subsonic and choked entry only")
-    where = f"in cell {bad} (x = {(bad + 0.5) * dx:.6g} m, {'layer' if bad < ns else 'gas'})"
+    grains = phi[bad] != 0.0
+    where = f"in cell {bad} (x = {(bad + 0.5) * dx:.6g} m, {'grains' if grains else 'gas'})"
     if status == kernel.STATUS_PACKING:
         raise SimulationError(
             f"packing out of range at t = {t:.6e} s (step {steps}) {where}: solid fraction "
-            f"1 - eps = {phi[bad]:.6g} left (0, {skeleton.phi_max:g}) (eps must stay in (0, 1) "
+            f"1 - eps = {phi[bad]:.6g} left (0, {skeleton.phi_max:g}) (eps must stay in (0, 1] "
             f"and the packing below the stress law's limit); grain velocity {v[bad]:.6g} m/s, "
             f"gas p = {p[bad]:.6g} Pa; try a smaller numerics.cfl or a stiffer skeleton")
     solid = (f", solid fraction {phi[bad]:.6g}, grain velocity {v[bad]:.6g} m/s"
-             if bad < ns else "")
+             if grains else "")
     raise SimulationError(
         f"non-physical state at t = {t:.6e} s (step {steps}) {where}: rho = {rho[bad]:.6g} "
         f"kg/m3, u = {u[bad]:.6g} m/s, p = {p[bad]:.6g} Pa{solid}; try a smaller numerics.cfl "
@@ -305,31 +367,60 @@ READS = euler.READS + ("model.skeleton", "model.skeleton_wave_speed")
 
 ASSUMPTIONS = (
     "Deformable skeleton: BEYOND THE PAPER (its section 3.1 model without assumptions 9-10; "
-    "the paper computes a rigid layer). Intergranular stress law of shockbed.numerics.skeleton "
+    "the paper computes a rigid layer). Intergranular stress law of shockbed.numerics.grains "
     "with an ASSUMED dry-skeleton wave speed (model.skeleton_wave_speed, attribute "
-    "skeleton_wave_speed_m_s), limit packing 0.64; grains cannot rise above the initial "
-    "surface (a lid when they move up); gravity pre-stress left out; probe positions G, T1, T2 "
-    "assumed (only T3 = 18 mm above T4 is in the paper); ambient p1, T1 assumed; solid heat "
-    "capacities assumed (not in the paper); Ergun B = 1.8 (text) although eq. [14] implies 4.0; "
-    "consistent energy source."
+    "skeleton_wave_speed_m_s), limit packing model.skeleton_phi_max; the skeleton bears no "
+    "tension; both faces of the bed are free surfaces (no lid), held by the end-wall or the "
+    "support grid only where gravity presses the grains on them; gravity acts on the grains "
+    "(geometry.gravity_m_s2, the gravity pre-stress in the initial state); the gas neglects "
+    "gravity (rho g L / p = 1.2e-4 per m of tube for air at 1 bar and 293 K, "
+    "attribute gas_gravity_ratio for this tube); Ergun drag and the paper's heat exchange at "
+    "every porosity (attribute max_bed_porosity says how far the bed loosened); probe "
+    "positions G, T1, T2 assumed (only T3 = 18 mm above T4 is in the paper); ambient p1, T1 "
+    "assumed; solid heat capacities assumed (not in the paper); Ergun B = 1.8 (text) although "
+    "eq. [14] implies 4.0; consistent energy source."
 )
+
+#: where the grid lies for each ``geometry.support``: None, the bed's near or far face
+SUPPORTS = ("end-wall", "near face", "far face", "none")
 
 
 @dataclass
 class Setup:
-    """A scene's tube with its grains: the rigid level's setup and the skeleton."""
+    """A scene's tube with its grains: the rigid level's setup, the skeleton, gravity, grid."""
 
     tube: euler.Setup
     skeleton: Skeleton
+    gravity: float = 0.0
+    support: int | None = None      # face of the support grid (None: no grid)
 
 
 def build(scene: Scene) -> Setup:
-    """The rigid level's grid, initial gas state and probes, and the grains of the layer."""
+    """The rigid level's grid, initial gas state and probes, and the grains of the layer.
+
+    The grains fill cells n_gap .. n_gap + n_layer - 1 of the tube, at rest
+    under ``geometry.gravity_m_s2`` on what ``geometry.support`` names: their
+    packing is the loop's discrete hydrostatic equilibrium
+    (:func:`hydrostatic_packing`), the intergranular stress rising from 0 at
+    the free face to the weight rho_c g L at the support.
+    """
     tube = euler.build(scene)
     material, d_mm, eps, solid_cp = scene.layer.props
-    return Setup(tube=tube, skeleton=Skeleton(tube.n_layer, 1.0 - eps, d_mm * 1e-3,
-                                              material.rho_p, solid_cp,
-                                              scene.model.skeleton_wave_speed))
+    n_gap = int(getattr(tube, "n_gap", 0))
+    geo = scene.geometry
+    where = geo.support
+    support = {"near face": n_gap, "far face": n_gap + tube.n_layer}.get(where)
+    if support is not None and not 0 < support < tube.n:
+        support = None        # the grid would lie on the end-wall or the far end: a wall
+    gravity = float(geo.gravity_m_s2)
+    phi_max = float(scene.model.skeleton_phi_max)
+    c_s = scene.model.skeleton_wave_speed
+    phi = hydrostatic_packing(tube.n_layer, 1.0 - eps, material.rho_p, c_s,
+                              gravity if where != "none" else 0.0, tube.dx, phi_max)
+    return Setup(tube=tube, skeleton=Skeleton(tube.n_layer, phi, d_mm * 1e-3, material.rho_p,
+                                              solid_cp, c_s, phi0=1.0 - eps, phi_max=phi_max,
+                                              first=n_gap),
+                 gravity=gravity, support=support)
 
 
 def solve(setup: Setup, progress=None) -> ProbeRun:
@@ -347,11 +438,15 @@ def solve(setup: Setup, progress=None) -> ProbeRun:
     names, _, _, xs, _ = tube.probes
     euler.announce(tube, progress, f", deformable skeleton c_s = {skel.wave_speed:g} m/s")
     res = run(*tube.state, dx, t_hit + out.t_end_ms * 1e-3, skeleton=skel,
-              max_sub=SCENE_MAX_SUB, **euler.run_arguments(tube))
+              max_sub=SCENE_MAX_SUB, gravity=setup.gravity, support=setup.support,
+              **euler.run_arguments(tube))
     field, fields = None, {}
     if out.field:
         field = (res.field_times - t_hit, res.field_x, res.field)
         fields = {"porosity_field": res.field_eps}
+    left, right, grid, weight = (float(x) for x in res.impulse)
+    p1 = float(tube.state[2][-1])
+    rho1 = float(tube.state[0][-1])
     attrs = {
         **euler.run_attrs(tube, res),
         "model_level": "deformable skeleton, beyond the paper (its section 3.1 model without "
@@ -361,9 +456,25 @@ def solve(setup: Setup, progress=None) -> ProbeRun:
         "skeleton_wave_speed_note": "ASSUMED dry-skeleton wave speed at the initial packing "
                                     "(not in the paper)",
         "skeleton_phi_max": float(skel.phi_max),
-        "grain_steps": int(res.substeps), "lid_contact_steps": int(res.lid_contacts),
+        "grain_steps": int(res.substeps),
+        "gravity_m_s2": float(setup.gravity),
+        "support": scene.geometry.support,
+        "support_face_m": float(setup.support * dx) if setup.support is not None else -1.0,
+        "gravity_prestress_Pa": float(kernel.stress(float(np.max(skel.phi_array())),
+                                                    skel.reference, skel.phi_max,
+                                                    skel.rho_p * skel.wave_speed ** 2)),
+        "gas_gravity_ratio": abs(setup.gravity) * rho1 * tube.n * dx / p1,
+        "impulse_end_wall_N_s_m2": left, "impulse_far_end_N_s_m2": right,
+        "impulse_grid_N_s_m2": grid, "impulse_gravity_N_s_m2": weight,
+        "impulse_note": "time integrals per area of the mixture momentum in through the end-wall "
+                        "and out at the far end, the grid's push on the grains and gravity's "
+                        "pull: the mixture momentum changes by end_wall - far_end + grid + "
+                        "gravity",
+        "max_bed_porosity": float(res.max_bed_porosity),
+        "void_merges": int(res.extra["void_merges"]),
         "assumptions": ASSUMPTIONS,
     }
     times = (tube.first + np.arange(res.samples.shape[2])) * sample_dt
     return ProbeRun(names, xs, times, res.samples, attrs, field,
-                    series={"wall_stress": res.wall[0]}, fields=fields)
+                    series={"wall_stress": res.wall[0], "layer_faces": res.faces.T},
+                    fields=fields)

@@ -136,6 +136,7 @@ class Setup:
     first: float                  # index of the first sample
     field_kw: dict                # the pressure-field arguments of run()
     extra: dict                   # attributes of the tube (shock tube: driver)
+    n_gap: int = 0                # gas cells between the end-wall and the layer's first cell
 
 
 def build(scene: Scene) -> Setup:

@@ -1,0 +1,443 @@
+"""The grains' part of the deformable-skeleton loop: stress law, free surfaces, walls, gravity.
+
+The grains live on the whole gas grid: a cell with phi = 0 is gas, and the
+loops run over a window of the occupied cells plus one empty cell on each
+side (recomputed every grain step; grains advance at most one cell per step).
+
+Faces, for the grains (face f between cells f-1 and f):
+
+- both cells occupied: MUSCL-Hancock face states and a local Lax-Friedrichs
+  flux of (phi, rho_p phi v, E_s) with the intergranular stress;
+- one cell occupied, the other empty: a free surface.  Zero traction, and
+  the fluxes are upwinded from the occupied side (only what the grains'
+  own velocity carries crosses, so a bed at rest does not spread);
+- the end-wall (f = 0), a closed far end and the support grid: a wall that
+  pushes and does not pull (the traction max(g1, 0) of the mirror state, no
+  volume flux).  The grid holds grains on either side; gas passes it.
+
+Gravity (g > 0 toward the end-wall, the grains only) is written as the flux
+of the weight W_f = rho_p g dx sum_{j >= f} phi_j of the grains beyond face
+f: the momentum flux is P_f = (stress and momentum flux) - W_f, whose
+difference is -rho_p phi_i g dx.  A compressed cell reconstructs the
+deviation D = sigma - W from the discrete hydrostatic state (constant at
+rest) instead of phi, and its face packings are the inverse of the stress
+law at W_f + D_f (hydrostatic reconstruction).  At rest D is constant to
+round-off, so the face states on both sides of a face agree, the
+Lax-Friedrichs dissipation vanishes and the flux differences cancel: a
+bed at rest under gravity stays at rest, to round-off of sigma(phi).
+The work of gravity is -rho_p g dt (G_i + G_{i+1}) / 2 per cell with G the
+volume fluxes at the cell's faces: with the grains' potential energy
+rho_p g phi x it is exactly conserved (summation by parts).
+
+A cell whose packing falls below :data:`PHI_VOID` (its grains have all
+but left) gives them to its fuller neighbour (mass, momentum and thermal
+energy; the kinetic energy the merge loses heats the grains): it is gas
+again, with phi = 0 exactly.
+"""
+
+import math
+
+from ._jit import inline_kernel, kernel
+from .finite_volume import BC_WALL, NG, STATUS_NONPHYSICAL, STATUS_OK
+from .reconstruction import limited_slope
+
+STATUS_PACKING = 4   # phi left [0, phi_max): eps left (0, 1] or packed beyond the law's limit
+
+#: a packing below this (and above 0) is merged into the neighbour cell: gas again
+PHI_VOID = 1.0e-9
+
+
+# -- the stress law -----------------------------------------------------------------------
+
+@inline_kernel
+def stress(phi, phi0, phi_max, modulus):
+    """Intergranular stress sigma(phi) in Pa; ``modulus`` = rho_p c_s^2."""
+    x = phi - phi0
+    return modulus * x * (phi_max - phi0) / (phi_max - phi) if x > 0.0 else 0.0
+
+
+@inline_kernel
+def stress_inverse(s, phi0, phi_max, modulus):
+    """The packing of stress ``s`` (phi0 for s <= 0): the inverse of :func:`stress`."""
+    if s <= 0.0:
+        return phi0
+    span = phi_max - phi0
+    return phi0 + s * span / (modulus * span + s)
+
+
+@inline_kernel
+def stress_slope(phi, phi0, phi_max, modulus):
+    """d sigma / d phi (0 when loose); rho_p c_s^2 at phi0 on the compressed side."""
+    r = (phi_max - phi0) / (phi_max - phi)
+    return modulus * r * r if phi > phi0 else 0.0
+
+
+@inline_kernel
+def elastic_energy(phi, phi0, phi_max, modulus):
+    """Elastic energy per mixture volume, rho_p phi e_s(phi), in J/m^3.
+
+    e_s = int_phi0^phi sigma / (rho_p phi'^2) dphi' in closed form, written
+    with log1p so that the O(x^2) result of O(x) terms keeps its digits.
+    """
+    x = phi - phi0
+    if x <= 0.0:
+        return 0.0
+    span = phi_max - phi0
+    c = span / (phi_max * phi_max)
+    f = c * (math.log1p(x / phi0) - math.log1p(-x / span)) - x / (phi_max * phi)
+    return modulus * span * f * phi
+
+
+@inline_kernel
+def skeleton_speed(phi, phi0, phi_max, wave_speed):
+    """Small-strain wave speed of the dry skeleton sqrt(sigma'/rho_p) at phi."""
+    return wave_speed * (phi_max - phi0) / (phi_max - phi) if phi > phi0 else 0.0
+
+
+@inline_kernel
+def signal_speed(phi, phi0, phi_max, wave_speed):
+    """Grain signal speed for the time step: the compression wave's.
+
+    A loose packing has no wave of its own, but one step can compress it; a
+    speed of 0 there would let the first compression run at the gas's time
+    step with a stiff skeleton (unstable).
+    """
+    return wave_speed * (phi_max - phi0) / (phi_max - max(phi, phi0))
+
+
+# -- the window, primitives and ghosts ------------------------------------------------------
+
+@kernel
+def occupied_range(s0, lo, hi):
+    """(first, last + 1) of the cells lo..hi-1 with grains; (0, 0) if none."""
+    first = -1
+    last = -1
+    for i in range(lo, hi):
+        if s0[i] != 0.0:
+            if first < 0:
+                first = i
+            last = i
+    if first < 0:
+        return 0, 0
+    return first, last + 1
+
+
+@kernel
+def grain_primitives(s0, s1, s2, ph, vs, sg, tps, lo, hi, rho_p, solid_cp, phi0, phi_max,
+                     modulus, wave_speed):
+    """Grain primitives of cells lo..hi-1 (phi = 0: no grains). Returns (status, bad, speed)."""
+    s_solid = 0.0
+    for i in range(lo, hi):
+        phi = s0[i]
+        k = i + NG
+        if phi == 0.0:
+            ph[k] = 0.0
+            vs[k] = 0.0
+            sg[k] = 0.0
+            tps[k] = 0.0
+            continue
+        if not (phi > 0.0 and phi < phi_max):
+            return STATUS_PACKING, i, s_solid
+        m_s = rho_p * phi
+        v = s1[i] / m_s
+        if not math.isfinite(v):
+            return STATUS_NONPHYSICAL, i, s_solid
+        ph[k] = phi
+        vs[k] = v
+        sg[k] = stress(phi, phi0, phi_max, modulus)
+        tps[k] = s2[i] / (m_s * solid_cp)
+        s_solid = max(s_solid, abs(v) + signal_speed(phi, phi0, phi_max, wave_speed))
+    return STATUS_OK, -1, s_solid
+
+
+@kernel
+def grain_ghosts(ph, vs, sg, tps, n, bc_right):
+    """Ghost grains: a mirror at the end-wall; at the far end a mirror (wall) or a copy."""
+    sign = -1.0 if bc_right == BC_WALL else 1.0
+    for g in range(NG):
+        inner = NG + g
+        ghost = NG - 1 - g
+        ph[ghost], vs[ghost], sg[ghost], tps[ghost] = ph[inner], -vs[inner], sg[inner], tps[inner]
+        inner = NG + n - 1 - g if bc_right == BC_WALL else NG + n - 1
+        ghost = NG + n + g
+        ph[ghost], vs[ghost], sg[ghost], tps[ghost] = ph[inner], sign * vs[inner], sg[inner], \
+            tps[inner]
+
+
+@kernel
+def hydrostatic_weight(s0, wf, lo, hi, wdx):
+    """Weight of the grains beyond each face lo..hi, wf[f] = wdx sum_{j >= f} phi_j (Pa).
+
+    ``wdx`` = rho_p g dx; the same sum builds the initial equilibrium.
+    """
+    wf[hi] = 0.0
+    for f in range(hi - 1, lo - 1, -1):
+        wf[f] = wf[f + 1] + wdx * s0[f]
+
+
+@kernel
+def grain_slopes(ph, vs, sg, wf, dph, dvs, dev, ddev, lo, hi, n, order, limiter, gravity,
+                 support):
+    """Limited slopes of phi and v (and of D = sigma - W under gravity) in cells lo..hi-1.
+
+    A cell next to an empty cell or the grid is flat (first order at a free
+    surface).  Under gravity ``dev`` gets D of every occupied cell and its
+    mirror at the end-wall's ghost.
+    """
+    if gravity != 0.0:
+        for i in range(lo, hi):
+            k = i + NG
+            dev[k] = sg[k] - 0.5 * (wf[i] + wf[i + 1]) if ph[k] > 0.0 else 0.0
+        if lo == 0:
+            dev[NG - 1] = dev[NG]
+        if hi == n:
+            dev[NG + n] = dev[NG + n - 1]
+    for i in range(lo, hi):
+        k = i + NG
+        flat = order == 1 or ph[k] == 0.0 or ph[k - 1] == 0.0 or ph[k + 1] == 0.0 \
+            or i == support or i + 1 == support
+        if flat:
+            dph[k] = 0.0
+            dvs[k] = 0.0
+            ddev[k] = 0.0
+        else:
+            dph[k] = limited_slope(limiter, ph[k] - ph[k - 1], ph[k + 1] - ph[k])
+            dvs[k] = limited_slope(limiter, vs[k] - vs[k - 1], vs[k + 1] - vs[k])
+            ddev[k] = limited_slope(limiter, dev[k] - dev[k - 1], dev[k + 1] - dev[k]) \
+                if gravity != 0.0 else 0.0
+
+
+@kernel
+def merge_void(q2, s0, s1, s2, ph, vs, sg, tps, lo, hi, n, rho_p, phi0, phi_max, modulus,
+               support):
+    """Give the grains of a nearly empty cell (phi < PHI_VOID) to its fuller neighbour.
+
+    Mass, momentum and thermal energy move; the mixture energy keeps the
+    grains' mechanical energy of both cells before and after, the part the
+    merge loses (two velocities made one) heats the grains.  Returns merges.
+    """
+    merges = 0
+    for i in range(lo, hi):
+        phi = s0[i]
+        if not (phi > 0.0 and phi < PHI_VOID):
+            continue
+        j = -1
+        best = PHI_VOID
+        if i > 0 and i != support and s0[i - 1] >= best:
+            j, best = i - 1, s0[i - 1]
+        if i + 1 < n and i + 1 != support and s0[i + 1] >= best:
+            j = i + 1
+        if j < 0:
+            continue
+        e_i = 0.5 * s1[i] * s1[i] / (rho_p * phi) + elastic_energy(phi, phi0, phi_max, modulus)
+        e_old = 0.5 * s1[j] * s1[j] / (rho_p * s0[j]) + elastic_energy(s0[j], phi0, phi_max,
+                                                                        modulus)
+        s0[j] += phi
+        s1[j] += s1[i]
+        e_new = 0.5 * s1[j] * s1[j] / (rho_p * s0[j]) + elastic_energy(s0[j], phi0, phi_max,
+                                                                        modulus)
+        q2[i] -= e_i
+        q2[j] += e_new - e_old
+        s2[j] += s2[i] + (e_old + e_i - e_new)
+        s0[i] = 0.0
+        s1[i] = 0.0
+        s2[i] = 0.0
+        k = i + NG
+        ph[k], vs[k], sg[k], tps[k] = 0.0, 0.0, 0.0, 0.0
+        merges += 1
+    return merges
+
+
+# -- one grain step -------------------------------------------------------------------------
+
+@inline_kernel
+def _lf(al, bl, ar, br, rho_p, phi0, phi_max, modulus, wave_speed):
+    """Local Lax-Friedrichs fluxes (volume, momentum + stress, mechanical energy) of a face."""
+    sl = stress(al, phi0, phi_max, modulus)
+    sr = stress(ar, phi0, phi_max, modulus)
+    # the face's own wave speeds (0 when loose, so that grains at rest stay so)
+    s = max(abs(bl) + skeleton_speed(al, phi0, phi_max, wave_speed),
+            abs(br) + skeleton_speed(ar, phi0, phi_max, wave_speed))
+    ml = rho_p * al * bl
+    mr = rho_p * ar * br
+    el = rho_p * al * 0.5 * bl * bl + elastic_energy(al, phi0, phi_max, modulus)
+    er = rho_p * ar * 0.5 * br * br + elastic_energy(ar, phi0, phi_max, modulus)
+    g0 = 0.5 * (al * bl + ar * br) - 0.5 * s * (ar - al)
+    g1 = 0.5 * (ml * bl + sl + mr * br + sr) - 0.5 * s * (mr - ml)
+    g2 = 0.5 * (bl * (el + sl) + br * (er + sr)) - 0.5 * s * (er - el)
+    return g0, g1, g2
+
+
+@inline_kernel
+def _upwind(a, b, rho_p, phi0, phi_max, modulus):
+    """Free-surface fluxes of the occupied side's state (a, b) when it moves out: no traction."""
+    return a * b, rho_p * a * b * b, b * (rho_p * a * 0.5 * b * b
+                                          + elastic_energy(a, phi0, phi_max, modulus))
+
+
+@kernel
+def grain_face_states(ph, vs, sg, wf, dph, dvs, dev, ddev, dpg, pl, vl, pr, vr, lo, hi, half,
+                      rho_p, phi0, phi_max, modulus, gravity, dx):
+    """Hancock face states (phi, v) at the lower (pl, vl) and upper (pr, vr) face of each cell.
+
+    A compressed cell under gravity takes its face packings from the
+    hydrostatic reconstruction of D = sigma - W (see the module notes).
+    """
+    for i in range(lo, hi):
+        k = i + NG
+        phi, v, dphi, dv = ph[k], vs[k], dph[k], dvs[k]
+        if phi == 0.0:
+            pl[i], pr[i], vl[i], vr[i] = 0.0, 0.0, 0.0, 0.0
+            continue
+        if gravity != 0.0 and phi > phi0:
+            dd = ddev[k]
+            a0 = stress_inverse(wf[i] + (dev[k] - 0.5 * dd), phi0, phi_max, modulus)
+            b0 = stress_inverse(wf[i + 1] + (dev[k] + 0.5 * dd), phi0, phi_max, modulus)
+            dphi = b0 - a0
+            cphi = half * (v * dphi + phi * dv)
+            cv = half * (v * dv + dd / (rho_p * phi) + dpg[i] / rho_p)
+            a = a0 - cphi
+            b = b0 - cphi
+        else:
+            cphi = half * (v * dphi + phi * dv)
+            cv = half * (v * dv + stress_slope(phi, phi0, phi_max, modulus) * dphi / (rho_p * phi)
+                         + dpg[i] / rho_p) + half * gravity * dx
+            a = phi - 0.5 * dphi - cphi
+            b = phi + 0.5 * dphi - cphi
+        if a > 0.0 and b > 0.0 and a < phi_max and b < phi_max:
+            pl[i], pr[i] = a, b
+            vl[i], vr[i] = v - 0.5 * dv - cv, v + 0.5 * dv - cv
+        else:
+            pl[i], pr[i] = phi, phi
+            vl[i], vr[i] = v - cv, v - cv
+
+
+@kernel
+def grain_fluxes(ph, tps, pl, vl, pr, vr, wf, gl0, gl1, gr1, gl2, gl3, phf, lo, hi, n,
+                 rho_p, solid_cp, phi0, phi_max, modulus, wave_speed, bc_right, support):
+    """Fluxes of faces lo..hi: volume, momentum minus the weight (seen by the left cell in
+    ``gl1``, by the right one in ``gr1``: they differ at the grid), mechanical and thermal
+    energy, and the face packing the gas sees."""
+    for f in range(lo, hi + 1):
+        occ_l = f > 0 and ph[f - 1 + NG] > 0.0
+        occ_r = f < n and ph[f + NG] > 0.0
+        g0, g1, h1, g2 = 0.0, 0.0, 0.0, 0.0
+        face = 0.0
+        tl, tr = 0.0, 0.0
+        if f == 0 or f == support or (f == n and bc_right == BC_WALL):
+            # a wall: the mirror state's traction, pushing only; no volume flux
+            if occ_l:
+                a, b = pr[f - 1], vr[f - 1]
+                _, t, _ = _lf(a, b, a, -b, rho_p, phi0, phi_max, modulus, wave_speed)
+                g1 = max(t, 0.0)
+                face = a
+            if occ_r:
+                a, b = pl[f], vl[f]
+                _, t, _ = _lf(a, -b, a, b, rho_p, phi0, phi_max, modulus, wave_speed)
+                h1 = max(t, 0.0)
+                face = a if not occ_l else 0.5 * (face + a)
+        elif f == n:
+            # transmissive far end: the grains leave with their own flux
+            if occ_l:
+                a, b = pr[f - 1], vr[f - 1]
+                g0, g1, g2 = _lf(a, b, a, b, rho_p, phi0, phi_max, modulus, wave_speed)
+                h1 = g1
+                face = a
+                tl = tps[f - 1 + NG]
+                tr = tl
+        elif occ_l and occ_r:
+            al, bl, ar, br = pr[f - 1], vr[f - 1], pl[f], vl[f]
+            g0, g1, g2 = _lf(al, bl, ar, br, rho_p, phi0, phi_max, modulus, wave_speed)
+            h1 = g1
+            face = 0.5 * (al + ar)
+            tl, tr = tps[f - 1 + NG], tps[f + NG]
+        elif occ_l:
+            a, b = pr[f - 1], vr[f - 1]
+            if b > 0.0:
+                g0, g1, g2 = _upwind(a, b, rho_p, phi0, phi_max, modulus)
+            h1 = g1
+            face = a
+            tl = tps[f - 1 + NG]
+            tr = tl
+        elif occ_r:
+            a, b = pl[f], vl[f]
+            if b < 0.0:
+                g0, g1, g2 = _upwind(a, b, rho_p, phi0, phi_max, modulus)
+            h1 = g1
+            face = a
+            tr = tps[f + NG]
+            tl = tr
+        w = wf[f]
+        gl0[f] = g0
+        gl1[f] = g1 - w
+        gr1[f] = h1 - w
+        gl2[f] = g2
+        gl3[f] = rho_p * solid_cp * g0 * (tl if g0 > 0.0 else tr)
+        phf[f] = face
+
+
+@kernel
+def grain_update(q2, s0, s1, s2, ph, vs, gl0, gl1, gr1, gl2, gl3, phf, pf, pc, gcls, gfl, gfr,
+                 lo, hi, c, dx, rho_p, phi0, phi_max, modulus, gravity):
+    """Advance the grains of cells lo..hi-1 by one grain step (c = dt/dx) from the face fluxes.
+
+    The gas-pressure force follows the face's class at the gas step's start
+    (``gcls``: 1 porous face, -phi p_x with the face pressures shared by both
+    cells; 2 porosity jump, the forces ``gfl``/``gfr`` on the left/right
+    cell's grains; 0 none).  The grains' mechanical energy: what the stress
+    flux, the gas-pressure work and gravity should have given a cell minus
+    what its new (phi, v) hold moves from E to the grains' thermal energy.
+    """
+    work = -c * dx * rho_p * gravity * 0.5
+    for i in range(lo, hi):
+        k = i + NG
+        if ph[k] == 0.0 and gl0[i] == 0.0 and gl0[i + 1] == 0.0:
+            continue
+        old = rho_p * ph[k] * 0.5 * vs[k] * vs[k] + elastic_energy(ph[k], phi0, phi_max, modulus)
+        lower = 0.0
+        if gcls[i] == 1:
+            lower = phf[i] * (pf[i] - pc[i])
+        elif gcls[i] == 2:
+            lower = gfr[i]
+        upper = 0.0
+        if gcls[i + 1] == 1:
+            upper = -phf[i + 1] * (pf[i + 1] - pc[i])
+        elif gcls[i + 1] == 2:
+            upper = gfl[i + 1]
+        push = c * (lower + upper)
+        s0[i] -= c * (gl0[i + 1] - gl0[i])
+        s1[i] -= c * (gl1[i + 1] - gr1[i]) - push
+        s2[i] -= c * (gl3[i + 1] - gl3[i])
+        lift = work * (gl0[i] + gl0[i + 1])
+        q2[i] += lift
+        phi = s0[i]
+        if not phi > 0.0:
+            continue
+        v = s1[i] / (rho_p * phi)
+        new = rho_p * phi * 0.5 * v * v + elastic_energy(phi, phi0, phi_max, modulus)
+        heat = -c * (gl2[i + 1] - gl2[i]) + 0.5 * (vs[k] + v) * push + lift - (new - old)
+        q2[i] -= heat
+        s2[i] += heat
+
+
+@kernel
+def accumulate(gl0, gl1, gr1, gl2, phf, pf, wf, gcls, phf_sum, ef_sum, lo, hi, n, support,
+               weight, sums):
+    """Add one grain step's face porosity and energy flux (with the gas-pressure work p_f phi v)
+    to the gas step's sums.
+
+    ``sums`` gets the grains' traction on the end-wall and at the far end,
+    the grid's net push (flux into its right cell minus out of its left) and
+    the gravity force -W at the window's lowest face (all grains lie beyond it).
+    """
+    for f in range(lo, hi + 1):
+        phf_sum[f] += weight * phf[f]
+        # the gas pressure of a face is known where the face had grains at the gas step's start
+        ef_sum[f] += weight * (gl2[f] + (pf[f] * gl0[f] if gcls[f] != 0 else 0.0))
+    if lo == 0:
+        sums[0] += weight * (gr1[0] + wf[0])
+    if hi == n:
+        sums[1] += weight * (gl1[n] + wf[n])
+    if 0 < support < n and lo <= support <= hi:
+        sums[2] += weight * (gr1[support] - gl1[support])
+    sums[3] -= weight * wf[lo]
