@@ -204,18 +204,20 @@ def _gas_nozzle_terms(r, u, p, ph, vs, dph, dvs, rlf, plf, rrf, prf, gcls, lo, h
 
 
 @kernel
-def _wallface_states(rlf, ulf, plf, rrf, urf, prf, n, ends, bc_right):
-    """Ghost face states at the end-wall and the far end when grains touch them.
+def _wallface_states(rlf, ulf, plf, rrf, urf, prf, n, ends, gcls, bc_right):
+    """Ghost face states at the end-wall and a closed far end: the mirror of the end cell's.
 
-    The moving-porosity terms change the face states of the end cell, so
-    the ghost's must be its mirror again, or gas would cross the wall.
+    The moving-porosity terms and the first-order cells of a porosity jump
+    change the face states of the end cell, so the ghost's must be its mirror
+    again, or gas would cross the wall.  A transmissive far end copies the
+    cell's when grains touch it.
     """
-    if ends & 1:
-        rrf[NG - 1], urf[NG - 1], prf[NG - 1] = rlf[NG], -ulf[NG], plf[NG]
-    if ends & 2:
-        k = NG + n - 1
-        sign = -1.0 if bc_right == BC_WALL else 1.0
-        rlf[k + 1], ulf[k + 1], plf[k + 1] = rrf[k], sign * urf[k], prf[k]
+    rrf[NG - 1], urf[NG - 1], prf[NG - 1] = rlf[NG], -ulf[NG], plf[NG]
+    k = NG + n - 1
+    if bc_right == BC_WALL:
+        rlf[k + 1], ulf[k + 1], plf[k + 1] = rrf[k], -urf[k], prf[k]
+    elif ends & 2 or gcls[n - 1] == FACE_JUMP:
+        rlf[k + 1], ulf[k + 1], plf[k + 1] = rrf[k], urf[k], prf[k]
 
 
 @kernel
@@ -693,7 +695,7 @@ def advance(q0, q1, q2, s0, s1, s2, dx, t_stop, cfl, gamma, r_gas, k_gas, visc,
         ends = _classify(ph, gcls, r, u, p, rlf, ulf, plf, rrf, urf, prf, lo, hi, n)
         _gas_nozzle_terms(r, u, p, ph, vs, work[0], work[1], rlf, plf, rrf, prf, gcls, lo, hi,
                           0.5 * c, gamma)
-        _wallface_states(rlf, ulf, plf, rrf, urf, prf, n, ends, bc_right)
+        _wallface_states(rlf, ulf, plf, rrf, urf, prf, n, ends, gcls, bc_right)
         status, bad, jstat = _coupling(r, u, p, ph, rlf, ulf, plf, rrf, urf, prf, gcls, dpg, pc,
                                        pf, jl, jr, gfl, gfr, lo, hi, order, limiter, gamma)
         if status != 0:

@@ -1,0 +1,101 @@
+"""Free surfaces on the deformable level: a bed anywhere, both faces free, conservation across
+moving faces, the bed's face positions.
+
+A bed thrown across a gap in a closed box (walls both ends, drag and heat
+exchange on) keeps gas mass, grain mass, total momentum (the wall impulses
+and gravity's counted) and total energy (the grains' potential energy
+counted) to round-off while its faces move, its trailing cells drain (the
+void merges) and its leading face hits the far wall.
+"""
+
+import numpy as np
+import pytest
+
+from shockbed import gas
+from shockbed.models.deformable import Skeleton, initial_conserved, run
+from shockbed.scene import Model
+
+P0, T0 = 1.0e5, 293.0
+RHO0 = P0 / (gas.R_AIR * T0)
+RHO_P, CP_S, D = 960.0, 775.0, 1.67e-3     # N2's grains
+N, DX, FIRST, N_LAYER = 240, 1e-3, 60, 40
+
+
+def _thrown(gravity, speed, model=Model(), t_end=8e-3):
+    skel = Skeleton(N_LAYER, 0.54, D, RHO_P, CP_S, 200.0, first=FIRST)
+    rho, p = np.full(N, RHO0), np.full(N, P0)
+    q = initial_conserved(rho, 0.0, p, skel, speed, T0)
+    res = run(rho, np.zeros(N), p, DX, t_end, skeleton=skel, solid_v=speed, solid_T=T0,
+              gravity=gravity, bc_right="wall", model=model, sample_dt=1e-4)
+    return q, res
+
+
+@pytest.mark.parametrize("gravity, speed", [(0.0, 20.0), (9.81, 20.0), (-9.81, -20.0)])
+def test_a_bed_thrown_across_a_gap_conserves_everything_to_round_off(gravity, speed):
+    q, res = _thrown(gravity, speed)
+    e = res.conserved
+    x = (np.arange(N) + 0.5) * DX
+    potential = lambda phi: RHO_P * gravity * np.sum(phi * x) * DX
+    energy = lambda c: (c[2].sum() + c[5].sum()) * DX + potential(c[3])
+    momentum = lambda c: (c[1].sum() + c[4].sum()) * DX
+    assert res.steps > 3000
+    assert abs(e[0].sum() / q[0].sum() - 1) < 1e-14 and abs(e[3].sum() / q[3].sum() - 1) < 1e-14
+    left, right, grid, weight = res.impulse
+    assert grid == 0.0
+    scale = abs(left) + abs(right)
+    assert abs(momentum(e) - momentum(q) - (left - right + weight)) < 1e-14 * scale
+    assert abs(momentum(e) - momentum(q)) > 0.1 * abs(momentum(q))     # the walls did act
+    if gravity != 0.0:
+        assert abs(weight) > 1e-3 * abs(momentum(q))
+    assert abs(energy(e) / energy(q) - 1) < 1e-14
+    # the faces moved with the grains, and the leading face met a wall
+    near, far = res.faces
+    assert near[0] == FIRST * DX and far[0] == (FIRST + N_LAYER) * DX
+    if speed > 0:
+        assert far[-1] == N * DX and near[-1] > near[0] + 0.05
+    else:
+        assert near[-1] == 0.0 and far[-1] < far[0] - 0.03
+    assert res.extra["void_merges"] > 0 and np.all(e[3] >= 0.0)
+
+
+def test_an_offset_bed_without_gravity_stays_exactly_at_rest_and_does_not_spread():
+    # strong packing gradients, loose (no stress), gas on both sides: both faces are
+    # porosity jumps at rest and free surfaces of grains at rest
+    n, first = 200, 70
+    k = np.arange(50)
+    phi = 0.45 + 0.05 * np.sin(0.4 * k) + 0.03 * (k < 20)
+    skel = Skeleton(50, phi, D, RHO_P, CP_S, 200.0, phi0=0.54, first=first)
+    res = run(np.full(n, RHO0), np.zeros(n), np.full(n, P0), 1e-3, 2e-3, skeleton=skel,
+              solid_T=T0, sample_dt=1e-4)
+    assert res.steps > 500
+    # round-off only (as on the end-wall, test_deformable): p = (gamma-1) E / eps rounds
+    # differently in each cell; what round-off carries across a free face merges back
+    assert np.max(np.abs(res.u)) < 1e-10 and np.max(np.abs(res.v)) < 1e-11
+    assert np.max(np.abs(res.phi[first:first + 50] - phi)) < 1e-15
+    assert np.all(res.phi[:first] == 0.0) and np.all(res.phi[first + 50:] == 0.0)
+    near, far = res.faces
+    assert near == pytest.approx(np.full(near.size, first * 1e-3), rel=1e-12)
+    assert far == pytest.approx(np.full(far.size, (first + 50) * 1e-3), rel=1e-12)
+
+
+def test_face_positions_interpolate_where_phi_crosses_half_the_packing():
+    # a bed of phi0 = 0.5 with a half-filled cell each side: the faces lie in those cells
+    n, first = 60, 20
+    phi = np.array([0.125] + [0.5] * 10 + [0.375])
+    skel = Skeleton(12, phi, D, RHO_P, CP_S, 200.0, phi0=0.5, first=first)
+    res = run(np.full(n, RHO0), np.zeros(n), np.full(n, P0), 1e-3, 1e-5, skeleton=skel,
+              solid_T=T0, sample_dt=1e-6, model=Model(drag="none", heat_exchange="none"))
+    near, far = res.faces[:, 0]
+    # near: between cell 20 (0.125) and cell 21 (0.5); far: between 31 (0.375) and 32 (0)
+    assert near == pytest.approx((20.5 + (0.25 - 0.125) / 0.375) * 1e-3, rel=1e-12)
+    assert far == pytest.approx((31.5 + (0.375 - 0.25) / 0.375) * 1e-3, rel=1e-12)
+
+
+def test_grains_outside_the_grid_are_refused_with_the_cells():
+    with pytest.raises(ValueError, match=r"skeleton cells 50 .. 59 .* must lie in the grid's "
+                                         r"cells 0 .. 54"):
+        run(np.full(55, RHO0), np.zeros(55), np.full(55, P0), 1e-3, 1e-4,
+            skeleton=Skeleton(10, 0.54, D, RHO_P, CP_S, first=50))
+    with pytest.raises(ValueError, match=r"support = 55 must be a face inside the grid"):
+        run(np.full(55, RHO0), np.zeros(55), np.full(55, P0), 1e-3, 1e-4,
+            skeleton=Skeleton(10, 0.54, D, RHO_P, CP_S), support=55)
