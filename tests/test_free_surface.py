@@ -73,9 +73,12 @@ def test_an_offset_bed_without_gravity_stays_exactly_at_rest_and_does_not_spread
     assert np.max(np.abs(res.u)) < 1e-10 and np.max(np.abs(res.v)) < 1e-11
     assert np.max(np.abs(res.phi[first:first + 50] - phi)) < 1e-15
     assert np.all(res.phi[:first] == 0.0) and np.all(res.phi[first + 50:] == 0.0)
+    # the faces stay where phi crosses 0.27 (half of phi0) next to the empty cells
     near, far = res.faces
-    assert near == pytest.approx(np.full(near.size, first * 1e-3), rel=1e-12)
-    assert far == pytest.approx(np.full(far.size, (first + 50) * 1e-3), rel=1e-12)
+    at_near = (first - 0.5 + 0.27 / phi[0]) * 1e-3
+    at_far = (first + 49.5 + (phi[-1] - 0.27) / phi[-1]) * 1e-3
+    assert near == pytest.approx(np.full(near.size, at_near), rel=1e-12)
+    assert far == pytest.approx(np.full(far.size, at_far), rel=1e-12)
 
 
 def test_face_positions_interpolate_where_phi_crosses_half_the_packing():
