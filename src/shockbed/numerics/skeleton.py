@@ -485,7 +485,7 @@ def _grain_steps(q2, s0, s1, s2, ph, vs, sg, tps, work, faces, pf, pc, dpg, gcls
 @kernel
 def advance(q0, q1, q2, s0, s1, s2, dx, t_stop, cfl, gamma, r_gas, k_gas, visc,
             flux, order, limiter, d, rho_p, solid_cp, phi0, phi_max, wave_speed,
-            drag, heat, ergun_a, ergun_b, nusselt, bc_right, max_sub, gravity, support,
+            drag, heat, ergun_a, ergun_b, nusselt, bc_right, max_sub, g_grains, support,
             probe_cell, probe_weight, sample_t0, sample_dt, samples, wall_samples,
             field_stride, field_t0, field_dt, field_p, field_eps, max_steps, skip_uniform,
             impulse):
@@ -519,7 +519,7 @@ def advance(q0, q1, q2, s0, s1, s2, dx, t_stop, cfl, gamma, r_gas, k_gas, visc,
         BC_WALL or BC_TRANSMISSIVE at the far end (the grains' too).
     max_sub : int
         Largest number of grain sub-cycles per gas step.
-    gravity : float
+    g_grains : float
         Acceleration of gravity on the grains, m/s^2, positive toward the end-wall.
     support : int
         Face of the support grid (holds grains, passes gas); -1: none.
@@ -708,7 +708,7 @@ def advance(q0, q1, q2, s0, s1, s2, dx, t_stop, cfl, gamma, r_gas, k_gas, visc,
         status, bad, ulo, uhi, merges = _grain_steps(
             q2, s0, s1, s2, ph, vs, sg, tps, work, faces, pf, pc, dpg, gcls, gfl, gfr, phf_sum,
             ef_sum, sums, lo, hi, n, n_sub, c, dx, order, limiter, rho_p, solid_cp, phi0,
-            phi_max, modulus, wave_speed, gravity, support, bc_right)
+            phi_max, modulus, wave_speed, g_grains, support, bc_right)
         if status != STATUS_OK:
             return status, steps, t, bad, chokes
         impulse[3] += n_sub
