@@ -102,3 +102,36 @@ def test_grains_outside_the_grid_are_refused_with_the_cells():
     with pytest.raises(ValueError, match=r"support = 55 must be a face inside the grid"):
         run(np.full(55, RHO0), np.zeros(55), np.full(55, P0), 1e-3, 1e-4,
             skeleton=Skeleton(10, 0.54, D, RHO_P, CP_S), support=55)
+
+
+def test_a_thin_free_bed_in_a_drag_dominated_flow_accelerates_as_a_body():
+    # a 5 mm bed of fine grains (0.2 mm: Darcy time 15 us) off the walls, a pressure drop of
+    # 0.2 bar across it, gravity on, no grid: from 0.1 to 0.2 ms the grains' mean velocity
+    # grows as (p below - p above) / (mass per area) - g, with p from the run's own field
+    # just outside the bed (the gas's momentum in the bed and its rho u^2 make the rest)
+    n, dx, first, n_layer, dp, g = 800, 0.25e-3, 400, 20, 2e4, 9.81
+    x = (np.arange(n) + 0.5) * dx
+    near, far = first * dx, (first + n_layer) * dx
+    p = np.where(x < near, P0 + dp, np.where(x > far, P0, P0 + dp * (far - x) / (far - near)))
+    rho = p / (gas.R_AIR * T0)
+    skel = Skeleton(n_layer, 0.54, 0.2e-3, RHO_P, CP_S, 200.0, first=first)
+    args = dict(skeleton=skel, solid_T=T0, gravity=g, bc_right="wall")
+    t1, t2, step = 0.1e-3, 0.2e-3, 2e-6
+    res = run(rho, np.zeros(n), p, dx, t2, field_stride=1, field_dt=step, sample_dt=step,
+              **args)
+    speed = []
+    for t in (t1, t2):
+        s = run(rho, np.zeros(n), p, dx, t, **args).conserved
+        speed.append(s[4].sum() / (RHO_P * s[3].sum()))
+    mass = RHO_P * skel.phi_array().sum() * dx
+    times = res.field_times
+    span = (times >= t1 - 1e-12) & (times <= t2 + 1e-12)
+    push = res.field[span, first - 1] - res.field[span, first + n_layer]
+    force = np.trapezoid(push, times[span]) / (t2 - t1)
+    measured = (speed[1] - speed[0]) / (t2 - t1)
+    assert measured == pytest.approx(force / mass - g, rel=0.02)
+    assert measured > 1e3
+    # both faces moved with it (the far one 0.14 mm, the near one 0.10 mm: the drag packs
+    # the bed toward its far face)
+    moved = res.faces[:, -1] - np.array([near, far])
+    assert np.all(moved > 0.3 * dx)
