@@ -427,10 +427,13 @@ def _porosity_values(out, ph, stride):
 
 @kernel
 def _bed_porosity(ph, lo, hi, half_packing, largest):
-    """Largest porosity of the cells inside the bed's faces (phi >= half the packing)."""
+    """Largest porosity inside the bed: cells whose packing and both neighbours' are at least
+    half the reference packing (the smeared faces left out)."""
     for i in range(lo, hi):
-        phi = ph[i + NG]
-        if phi >= half_packing and 1.0 - phi > largest:
+        k = i + NG      # (cell 0's left neighbour is its mirror ghost)
+        phi = ph[k]
+        if phi >= half_packing and ph[k - 1] >= half_packing and ph[k + 1] >= half_packing \
+                and 1.0 - phi > largest:
             largest = 1.0 - phi
     return largest
 
