@@ -135,3 +135,38 @@ def test_a_thin_free_bed_in_a_drag_dominated_flow_accelerates_as_a_body():
     # the bed toward its far face)
     moved = res.faces[:, -1] - np.array([near, far])
     assert np.all(moved > 0.3 * dx)
+
+
+def test_the_dense_to_dilute_closures_are_ergun_below_the_blend_and_continuous():
+    from shockbed.numerics import sources as so
+    rho, mu, d, w, cp, k_gas = 1.2, 1.8e-5, 0.45e-3, 30.0, 1005.0, 0.026
+    log_mu = np.log(mu)
+    for eps in (0.39, 0.4, 0.46, 0.6, so.BLEND_START):
+        # the same operations: bit-identical to the Ergun path and the paper's heat exchange
+        assert so.blended_drag_rates(rho, mu, eps, d, w, so.DRAG_ERGUN, 180.0, 1.8) == \
+            so.drag_rates(rho, mu, eps, d, so.DRAG_ERGUN, 180.0, 1.8)
+        assert so.blended_heat_conductance(rho, w, log_mu, eps, d, cp, k_gas) == \
+            so.heat_conductance(rho, w, log_mu, eps, d, cp, k_gas)
+    # continuous at both ends of the blend
+    for edge in (so.BLEND_START, so.BLEND_END):
+        lo = so.blended_drag_rates(rho, mu, edge - 1e-9, d, w, so.DRAG_ERGUN, 180.0, 1.8)
+        hi = so.blended_drag_rates(rho, mu, edge + 1e-9, d, w, so.DRAG_ERGUN, 180.0, 1.8)
+        # the rate of du/dt = -(alpha + beta |w|) w
+        assert lo[0] + lo[1] * w == pytest.approx(hi[0] + hi[1] * w, rel=1e-6)
+        assert so.blended_heat_conductance(rho, w, log_mu, edge - 1e-9, d, cp, k_gas) == \
+            pytest.approx(so.blended_heat_conductance(rho, w, log_mu, edge + 1e-9, d, cp, k_gas),
+                          rel=1e-6)
+    # Wen & Yu beyond: K w / (eps rho) = (3/4) C_d phi |w| w eps^-2.65 / d
+    eps = 0.9
+    re = eps * rho * w * d / mu
+    cd = 24.0 / re * (1.0 + 0.15 * re ** 0.687)
+    alpha, beta = so.blended_drag_rates(rho, mu, eps, d, w, so.DRAG_ERGUN, 180.0, 1.8)
+    assert beta == 0.0
+    assert alpha * w == pytest.approx(0.75 * cd * (1 - eps) * w * w * eps ** -2.65 / d,
+                                      rel=1e-12)
+    # Gunn at eps = 0.9
+    pr = cp * mu / k_gas
+    nu = (7 - 10 * eps + 5 * eps ** 2) * (1 + 0.7 * re ** 0.2 * pr ** (1 / 3)) \
+        + (1.33 - 2.4 * eps + 1.2 * eps ** 2) * re ** 0.7 * pr ** (1 / 3)
+    assert so.blended_heat_conductance(rho, w, log_mu, eps, d, cp, k_gas) == \
+        pytest.approx(6 * (1 - eps) / d * nu * k_gas / d, rel=1e-12)

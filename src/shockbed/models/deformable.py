@@ -29,7 +29,7 @@ from ..numerics import skeleton as kernel
 from ..numerics.finite_volume import BC_CODES
 from ..numerics.fluxes import FLUX_CODES
 from ..numerics.reconstruction import LIMITER_CODES
-from ..numerics.sources import DRAG_CODES, HEAT_CODES, NUSSELT_CODES
+from ..numerics.sources import BLEND_START, DRAG_CODES, HEAT_CODES, NUSSELT_CODES
 from ..scene import (DEFAULT_SKELETON_WAVE_SPEED, SKELETON_PHI_MAX, Model, Numerics, Scene,
                      check_deformable)
 from . import euler
@@ -333,7 +333,7 @@ def run(rho, u, p, dx, t_end, *, skeleton: Skeleton, solid_v=None, solid_T=None,
         substeps=int(impulse[3]), impulse=impulse[[0, 1, 2, 4]].copy(),
         faces=wall[3:].copy(), max_bed_porosity=float(impulse[5]),
         chokes=int(chokes), wall_time_s=wall_s, compile_s=compile_s,
-        extra={"void_merges": int(impulse[6])})
+        extra={"void_merges": int(impulse[6]), "blend_time_s": float(impulse[7])})
 
 
 def _raise(status, t, steps, bad, dx, phi, rho, u, p, v, skeleton, max_steps, t_end):
@@ -373,9 +373,11 @@ ASSUMPTIONS = (
     "tension; both faces of the bed are free surfaces (no lid), held by the end-wall or the "
     "support grid only where gravity presses the grains on them; gravity acts on the grains "
     "(geometry.gravity_m_s2, the gravity pre-stress in the initial state); the gas neglects "
-    "gravity (rho g L / p = 1.2e-4 per m of tube for air at 1 bar and 293 K, "
-    "attribute gas_gravity_ratio for this tube); Ergun drag and the paper's heat exchange at "
-    "every porosity (attribute max_bed_porosity says how far the bed loosened); probe "
+    "gravity (rho g L / p = g L / (R T) = 1.2e-4 per m of tube for air at 293 K, "
+    "attribute gas_gravity_ratio for this tube); drag and heat exchange: Ergun and the "
+    "paper's correlation up to eps = 0.7, blended into Wen & Yu and Gunn by eps = 0.8 "
+    "(attributes max_bed_porosity, drag_blend_time_s: how far and how long the bed left "
+    "Ergun's range); probe "
     "positions G, T1, T2 assumed (only T3 = 18 mm above T4 is in the paper); ambient p1, T1 "
     "assumed; solid heat capacities assumed (not in the paper); Ergun B = 1.8 (text) although "
     "eq. [14] implies 4.0; consistent energy source."
@@ -471,6 +473,11 @@ def solve(setup: Setup, progress=None) -> ProbeRun:
                         "pull: the mixture momentum changes by end_wall - far_end + grid + "
                         "gravity",
         "max_bed_porosity": float(res.max_bed_porosity),
+        "drag_blend_start_porosity": float(BLEND_START),
+        "drag_blend_time_s": float(res.extra["blend_time_s"]),
+        "drag_closure": "Ergun (ergun_A, ergun_B) up to eps = 0.7, blended linearly into Wen & "
+                        "Yu (1966) by eps = 0.8 (Gidaspow 1994); heat exchange: the paper's "
+                        "Colburn correlation blended into Gunn (1978) over the same range",
         "void_merges": int(res.extra["void_merges"]),
         "assumptions": ASSUMPTIONS,
     }

@@ -70,9 +70,9 @@ from .grains import (PHI_VOID, STATUS_PACKING, accumulate, elastic_energy, grain
                      skeleton_speed, stress, stress_inverse, stress_slope)
 from .porosity_jump import well_balanced_fluxes
 from .reconstruction import limited_slope
-from .sources import (DRAG_NONE, HEAT_ISOTHERMAL, HEAT_NONE, SOURCES_EXACT, drag_factors,
-                      drag_rates, drag_step, equilibrium_temperature, exchange_temperatures,
-                      heat_conductance, log_viscosity_law)
+from .sources import (BLEND_START, DRAG_NONE, HEAT_ISOTHERMAL, HEAT_NONE, SOURCES_EXACT,
+                      blended_drag_rates, blended_heat_conductance, drag_factors, drag_step,
+                      equilibrium_temperature, exchange_temperatures, log_viscosity_law)
 from .finite_volume import (BC_TRANSMISSIVE, BC_WALL, NG, STATUS_JUMP_UNSUPPORTED,
                             STATUS_MAX_STEPS, STATUS_NONPHYSICAL, STATUS_OK, disturbed_extent,
                             face_fluxes, face_states, field_values, fill_ghosts, interpolate,
@@ -319,6 +319,9 @@ def _apply_sources(q0, q1, q2, s0, s1, s2, lo, hi, h, d, rho_p, solid_cp, phi0, 
                    modulus, drag, heat, ergun_a, ergun_b, gamma, r_gas, k_gas, nusselt, visc):
     """Drag(h/2) heat(h) drag(h/2) in the grain-carrying cells of lo..hi-1, on w = u - v.
 
+    The closures are the dense-to-dilute blends of ``sources`` (Ergun and the
+    paper's heat exchange, exactly, up to eps = ``sources.BLEND_START``).
+
     Drag: the gas velocity relaxes towards the grains' (frozen over the
     step) by the exact solution of dw/dt = -(alpha + beta |w|) w with frozen
     coefficients, and the grains receive the opposite momentum (they answer
@@ -349,7 +352,8 @@ def _apply_sources(q0, q1, q2, s0, s1, s2, lo, hi, h, d, rho_p, solid_cp, phi0, 
         log_mu = log_viscosity_law(temp, visc[0], visc[1], visc[2], visc[3], visc[4])
         decay, reach, beta = 1.0, 0.0, 0.0
         if drag != DRAG_NONE:
-            alpha, beta = drag_rates(rho, math.exp(log_mu), eps, d, drag, ergun_a, ergun_b)
+            alpha, beta = blended_drag_rates(rho, math.exp(log_mu), eps, d, u - v, drag,
+                                             ergun_a, ergun_b)
             decay, reach = drag_factors(alpha, half)
             dm = m_g * (v + drag_step(u - v, beta, decay, reach)) - q1[i]
             q1[i] += dm
@@ -364,7 +368,7 @@ def _apply_sources(q0, q1, q2, s0, s1, s2, lo, hi, h, d, rho_p, solid_cp, phi0, 
             if heat == HEAT_ISOTHERMAL:
                 t_new = equilibrium_temperature(temp, tp, cg, solid_capacity)
             else:
-                k = heat_conductance(rho, u - v, log_mu, eps, d, cp, k_gas, nusselt)
+                k = blended_heat_conductance(rho, u - v, log_mu, eps, d, cp, k_gas, nusselt)
                 t_new, _ = exchange_temperatures(temp, tp, cg, solid_capacity, k, h,
                                                  SOURCES_EXACT)
             dq = cg * (t_new - temp)
@@ -540,7 +544,8 @@ def advance(q0, q1, q2, s0, s1, s2, dx, t_stop, cfl, gamma, r_gas, k_gas, visc,
         (8,): accumulates the time integrals of the momentum flux through the
         end-wall and the far end (mixture), the grid's push on the grains and
         (slot 4) gravity's force; slot 3 counts grain steps, slot 5 gets the
-        largest porosity inside the bed, slot 6 the void merges.
+        largest porosity inside the bed, slot 6 the void merges, slot 7 the time
+        during which the bed's interior was looser than ``sources.BLEND_START``.
 
     Returns
     -------
@@ -654,7 +659,8 @@ def advance(q0, q1, q2, s0, s1, s2, dx, t_stop, cfl, gamma, r_gas, k_gas, visc,
             interpolate(field_p[next_field], fprev, fnow, frac)
             interpolate(field_eps[next_field], feprev, fenow, frac)
             next_field += 1
-        impulse[5] = _bed_porosity(ph, lo, hi, half_packing, impulse[5])
+        loosest = _bed_porosity(ph, lo, hi, half_packing, 0.0)
+        impulse[5] = max(impulse[5], loosest)
         if t >= t_stop:
             break
         if steps >= max_steps:
@@ -716,6 +722,8 @@ def advance(q0, q1, q2, s0, s1, s2, dx, t_stop, cfl, gamma, r_gas, k_gas, visc,
             return status, steps, t, bad, chokes
         impulse[3] += n_sub
         impulse[6] += merges
+        if loosest > BLEND_START:
+            impulse[7] += dt
 
         # gas fluxes: plain ones everywhere, weighted by the face porosity in the layer
         face_fluxes(rlf, ulf, plf, rrf, urf, prf, f0, f1, f2, m + 1, n, 0, 1.0, flux, 0, gamma)

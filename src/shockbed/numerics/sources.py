@@ -180,3 +180,67 @@ def equilibrium_temperature(tg, tp, cg, cs):
     conserved exactly (the isothermal-gas level).
     """
     return (cg * tg + cs * tp) / (cg + cs)
+
+
+# -- dense-to-dilute closures (the deformable level: a bed that expands) ---------------------
+#
+# Gidaspow (1994, Multiphase Flow and Fluidization, Academic Press, ch. 5) takes Ergun below
+# eps = 0.8 and Wen & Yu (1966, Chem. Eng. Prog. Symp. Ser. 62: 100) above; the switch is a
+# jump.  Here the two are blended linearly in eps over [BLEND_START, BLEND_END] (the blend's
+# width is an assumption), so that the closure is continuous and is today's Ergun, with the
+# same operations, at every packing below BLEND_START (Table 1: eps 0.39-0.46).  The heat
+# exchange blends the paper's Colburn correlation into Gunn's (1978, Int. J. Heat Mass
+# Transfer 21: 467), valid for eps 0.35-1, over the same range.
+
+BLEND_START = 0.7
+BLEND_END = 0.8
+
+
+@kernel
+def blend_weight(eps):
+    """Weight of the dilute closure: 0 up to BLEND_START, 1 from BLEND_END, linear between."""
+    if eps <= BLEND_START:
+        return 0.0
+    if eps >= BLEND_END:
+        return 1.0
+    return (eps - BLEND_START) / (BLEND_END - BLEND_START)
+
+
+@kernel
+def blended_drag_rates(rho, mu, eps, d, w, drag, ergun_a, ergun_b):
+    """:func:`drag_rates` blended into Wen & Yu's above BLEND_START (``w`` the slip velocity).
+
+    Wen & Yu: K = (3/4) C_d eps rho |w| phi eps^-2.65 / d with C_d Re = 24 (1 + 0.15
+    Re^0.687) below Re = 1000 and 0.44 Re above, Re = eps rho |w| d / mu; per gas mass
+    a linear rate alpha = (3/4) C_d Re mu phi eps^-3.65 / (rho d^2), Re frozen over the
+    step as the other coefficients (Stokes' C_d Re = 24 with Darcy drag).
+    """
+    alpha, beta = drag_rates(rho, mu, eps, d, drag, ergun_a, ergun_b)
+    if drag == DRAG_NONE or eps <= BLEND_START:
+        return alpha, beta
+    s = blend_weight(eps)
+    cd_re = 24.0
+    if drag == DRAG_ERGUN:
+        re = eps * rho * abs(w) * d / mu
+        cd_re = 24.0 * (1.0 + 0.15 * re ** 0.687) if re < 1000.0 else 0.44 * re
+    alpha_wy = 0.75 * cd_re * mu * (1.0 - eps) * eps ** -3.65 / (rho * d * d)
+    return (1.0 - s) * alpha + s * alpha_wy, (1.0 - s) * beta
+
+
+@kernel
+def blended_heat_conductance(rho, w, log_mu, eps, d, cp, k_gas, nusselt=NUSSELT_NONE):
+    """:func:`heat_conductance` blended into Gunn's (1978) above BLEND_START.
+
+    Gunn: Nu = (7 - 10 eps + 5 eps^2)(1 + 0.7 Re^0.2 Pr^(1/3)) + (1.33 - 2.4 eps
+    + 1.2 eps^2) Re^0.7 Pr^(1/3), Re = eps rho |w| d / mu; K = Nu k / d 6 phi / d.
+    """
+    k = heat_conductance(rho, w, log_mu, eps, d, cp, k_gas, nusselt)
+    if eps <= BLEND_START:
+        return k
+    s = blend_weight(eps)
+    mu = math.exp(log_mu)
+    re = eps * rho * abs(w) * d / mu
+    pr3 = (cp * mu / k_gas) ** (1.0 / 3.0)
+    nu = (7.0 - 10.0 * eps + 5.0 * eps * eps) * (1.0 + 0.7 * re ** 0.2 * pr3) \
+        + (1.33 - 2.4 * eps + 1.2 * eps * eps) * re ** 0.7 * pr3
+    return (1.0 - s) * k + s * 6.0 * (1.0 - eps) / d * nu * k_gas / d
