@@ -6,16 +6,19 @@ grains, and the skeleton carries the intergranular stress of
 :func:`shockbed.numerics.skeleton.stress` when compressed beyond its initial
 packing; its stiffness is the ASSUMED dry-skeleton wave speed
 ``model.skeleton_wave_speed`` (:data:`shockbed.scene.DEFAULT_SKELETON_WAVE_SPEED`).
-The equations, the energy balance and the scheme are in the docstring of
-:mod:`shockbed.numerics.skeleton`.  Selected by ``model.skeleton =
-"deformable"``.
+The bed may lie anywhere on the grid, both its faces are free surfaces,
+gravity acts on the grains, and the end-wall or a support grid holds them.
+The equations, the energy balance and the scheme are in the docstrings of
+:mod:`shockbed.numerics.skeleton` and :mod:`shockbed.numerics.grains`.
+Selected by ``model.skeleton = "deformable"``.
 
 Two parts, as the rigid level's: :func:`run` advances any 1D problem with
 the compiled loop (arrays in, arrays out; the verification tests call it
 directly), and :func:`build` and :func:`solve` set up a scene's tube (the
 rigid level's grid, initial gas state and probes) and run it.  Besides the
 probe traces a run returns the end-wall stress T5 = p + sigma
-(``wall_stress``) and, with field output, the porosity field.
+(``wall_stress``), the bed's face positions (``layer_faces``) and, with field
+output, the porosity field.
 """
 
 from __future__ import annotations
@@ -262,26 +265,8 @@ def run(rho, u, p, dx, t_end, *, skeleton: Skeleton, solid_v=None, solid_T=None,
     check_deformable(model, numerics)
     rho = np.array(rho, dtype=float)
     n = rho.size
-    ns = int(skeleton.n_cells)
-    first = int(skeleton.first)
-    if not (1 <= ns and 0 <= first and first + ns <= n):
-        raise ValueError(f"skeleton cells {first} .. {first + ns - 1} (first = {first}, "
-                         f"n_cells = {ns}) must lie in the grid's cells 0 .. {n - 1}")
-    if bc_right not in FAR_BOUNDARIES:
-        raise ValueError(f"bc_right = {bc_right!r}; choose one of {sorted(FAR_BOUNDARIES)}")
-    face = -1 if support is None else int(support)
-    if support is not None and not 0 < face < n:
-        raise ValueError(f"support = {support!r} must be a face inside the grid, 0 < support "
-                         f"< {n} (the end-wall and the far end are walls of their own)")
-    if not (np.isfinite(gravity) and abs(gravity) <= 100.0):
-        raise ValueError(f"gravity = {gravity!r} m/s2 must lie in [-100, 100]")
-    phi = skeleton.phi_array()
+    face = _check_run(n, skeleton, bc_right, gravity, support)
     ref = skeleton.reference
-    if not (np.all(phi > 0.0) and ref < skeleton.phi_max and np.all(phi < skeleton.phi_max)):
-        raise ValueError(f"skeleton packing 1 - eps = {ref:.4g} must lie in (0, phi_max = "
-                         f"{skeleton.phi_max:g}) (the stress law's limit packing)")
-    if not skeleton.wave_speed > 0.0:
-        raise ValueError(f"skeleton.wave_speed = {skeleton.wave_speed!r} must be > 0 m/s")
     q0, q1, q2, s0, s1, s2 = initial_conserved(rho, u, p, skeleton, solid_v, solid_T, gamma,
                                                r_gas)
 
@@ -334,6 +319,31 @@ def run(rho, u, p, dx, t_end, *, skeleton: Skeleton, solid_v=None, solid_T=None,
         faces=wall[3:].copy(), max_bed_porosity=float(impulse[5]),
         chokes=int(chokes), wall_time_s=wall_s, compile_s=compile_s,
         extra={"void_merges": int(impulse[6]), "blend_time_s": float(impulse[7])})
+
+
+def _check_run(n, skeleton, bc_right, gravity, support):
+    """Refuse bad arguments of :func:`run` (ValueError naming them); the grid face of the grid."""
+    ns = int(skeleton.n_cells)
+    first = int(skeleton.first)
+    if not (1 <= ns and 0 <= first and first + ns <= n):
+        raise ValueError(f"skeleton cells {first} .. {first + ns - 1} (first = {first}, "
+                         f"n_cells = {ns}) must lie in the grid's cells 0 .. {n - 1}")
+    if bc_right not in FAR_BOUNDARIES:
+        raise ValueError(f"bc_right = {bc_right!r}; choose one of {sorted(FAR_BOUNDARIES)}")
+    face = -1 if support is None else int(support)
+    if support is not None and not 0 < face < n:
+        raise ValueError(f"support = {support!r} must be a face inside the grid, 0 < support "
+                         f"< {n} (the end-wall and the far end are walls of their own)")
+    if not (np.isfinite(gravity) and abs(gravity) <= 100.0):
+        raise ValueError(f"gravity = {gravity!r} m/s2 must lie in [-100, 100]")
+    phi = skeleton.phi_array()
+    ref = skeleton.reference
+    if not (np.all(phi > 0.0) and ref < skeleton.phi_max and np.all(phi < skeleton.phi_max)):
+        raise ValueError(f"skeleton packing 1 - eps = {ref:.4g} must lie in (0, phi_max = "
+                         f"{skeleton.phi_max:g}) (the stress law's limit packing)")
+    if not skeleton.wave_speed > 0.0:
+        raise ValueError(f"skeleton.wave_speed = {skeleton.wave_speed!r} must be > 0 m/s")
+    return face
 
 
 def _raise(status, t, steps, bad, dx, phi, rho, u, p, v, skeleton, max_steps, t_end):
