@@ -39,7 +39,8 @@ from . import euler
 from .common import ProbeRun, SimulationError, run_loop, sample_grid
 
 #: the level's entry points, and the solver of any 1D problem below them
-__all__ = ["LEVEL", "READS", "Setup", "build", "solve", "PHI_MAX", "Skeleton", "hydrostatic_packing",
+__all__ = ["LEVEL", "READS", "Setup", "build", "solve", "PHI_MAX", "Skeleton",
+           "hydrostatic_packing",
            "DeformableResult", "initial_conserved", "run"]
 
 #: limit packing of the stress law (random close packing, cited in :mod:`shockbed.scene`)

@@ -219,17 +219,20 @@ def merge_void(q2, s0, s1, s2, ph, vs, sg, tps, lo, hi, n, rho_p, phi0, phi_max,
     merges = 0
     for i in range(lo, hi):
         phi = s0[i]
-        if not (phi > 0.0 and phi < PHI_VOID):
+        if phi == 0.0 or phi >= PHI_VOID:
             continue
+        # the fuller neighbour (not across the grid); a dust cell with a fuller neighbour,
+        # even a dusty one, always merges, so that dust does not drift off as a cloud
         j = -1
-        best = PHI_VOID
-        if i > 0 and i != support and s0[i - 1] >= best:
+        best = abs(phi)
+        if i > 0 and i != support and s0[i - 1] > best:
             j, best = i - 1, s0[i - 1]
-        if i + 1 < n and i + 1 != support and s0[i + 1] >= best:
+        if i + 1 < n and i + 1 != support and s0[i + 1] > best:
             j = i + 1
-        if j < 0:
+        if j < 0 or not s0[j] + phi > 0.0:
             continue
-        e_i = 0.5 * s1[i] * s1[i] / (rho_p * phi) + elastic_energy(phi, phi0, phi_max, modulus)
+        e_i = (0.5 * s1[i] * s1[i] / (rho_p * phi) if phi > 0.0 else 0.0) \
+            + elastic_energy(phi, phi0, phi_max, modulus)
         e_old = 0.5 * s1[j] * s1[j] / (rho_p * s0[j]) + elastic_energy(s0[j], phi0, phi_max,
                                                                         modulus)
         s0[j] += phi
@@ -313,11 +316,15 @@ def grain_face_states(ph, vs, sg, wf, dph, dvs, dev, ddev, dpg, pl, vl, pr, vr, 
 
 
 @kernel
-def grain_fluxes(ph, tps, pl, vl, pr, vr, wf, gl0, gl1, gr1, gl2, gl3, phf, lo, hi, n,
+def grain_fluxes(ph, tps, pl, vl, pr, vr, wf, gl0, gl1, gr1, gl2, gl3, phf, lo, hi, n, c,
                  rho_p, solid_cp, phi0, phi_max, modulus, wave_speed, bc_right, support):
     """Fluxes of faces lo..hi: volume, momentum minus the weight (seen by the left cell in
     ``gl1``, by the right one in ``gr1``: they differ at the grid), mechanical and thermal
-    energy, and the face packing the gas sees."""
+    energy, and the face packing the gas sees.
+
+    A free surface passes grains only if the step (c = dt/dx) would bring more than
+    PHI_VOID into the empty cell: round-off motion of a surface at rest seeds no dust.
+    """
     for f in range(lo, hi + 1):
         occ_l = f > 0 and ph[f - 1 + NG] > 0.0
         occ_r = f < n and ph[f + NG] > 0.0
@@ -353,7 +360,7 @@ def grain_fluxes(ph, tps, pl, vl, pr, vr, wf, gl0, gl1, gr1, gl2, gl3, phf, lo, 
             tl, tr = tps[f - 1 + NG], tps[f + NG]
         elif occ_l:
             a, b = pr[f - 1], vr[f - 1]
-            if b > 0.0:
+            if b * a * c > PHI_VOID:
                 g0, g1, g2 = _upwind(a, b, rho_p, phi0, phi_max, modulus)
             h1 = g1
             face = a
@@ -361,7 +368,7 @@ def grain_fluxes(ph, tps, pl, vl, pr, vr, wf, gl0, gl1, gr1, gl2, gl3, phf, lo, 
             tr = tl
         elif occ_r:
             a, b = pl[f], vl[f]
-            if b < 0.0:
+            if -b * a * c > PHI_VOID:
                 g0, g1, g2 = _upwind(a, b, rho_p, phi0, phi_max, modulus)
             h1 = g1
             face = a

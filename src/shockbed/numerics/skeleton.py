@@ -479,7 +479,8 @@ def _grain_steps(q2, s0, s1, s2, ph, vs, sg, tps, work, faces, pf, pc, dpg, gcls
         grain_face_states(ph, vs, sg, wf, dph, dvs, dev, ddev, dpg, pl, vl, pr, vr, lo, hi,
                           0.5 * c_sub, rho_p, phi0, phi_max, modulus, gravity, dx)
         grain_fluxes(ph, tps, pl, vl, pr, vr, wf, gl0, gl1, gr1, gl2, gl3, phf, lo, hi, n,
-                     rho_p, solid_cp, phi0, phi_max, modulus, wave_speed, bc_right, support)
+                     c_sub, rho_p, solid_cp, phi0, phi_max, modulus, wave_speed, bc_right,
+                     support)
         grain_update(q2, s0, s1, s2, ph, vs, gl0, gl1, gr1, gl2, gl3, phf, pf, pc, gcls, gfl,
                      gfr, lo, hi, c_sub, dx, rho_p, phi0, phi_max, modulus, gravity)
         accumulate(gl0, gl1, gr1, gl2, phf, pf, wf, gcls, phf_sum, ef_sum, lo, hi, n, support,
