@@ -339,7 +339,9 @@ def _apply_sources(q0, q1, q2, s0, s1, s2, lo, hi, h, d, rho_p, solid_cp, phi0, 
     half = 0.5 * h
     for i in range(lo, hi):
         phi = s0[i]
-        if phi == 0.0:
+        if phi < PHI_VOID:
+            # no grains, or dust: the exchange would be a round-off of the gas's momentum
+            # and energy, too large for so few grains (velocities of 1e12 m/s were seen)
             continue
         eps = 1.0 - phi
         m_g = q0[i]
