@@ -123,3 +123,24 @@ def test_a_scene_builds_its_bed_at_rest_on_what_holds_it():
     # a denser law limit reaches the kernel
     dense = deformable.build(Scene().with_overrides({**base, "model.skeleton_phi_max": 0.66}))
     assert dense.skeleton.phi_max == 0.66
+
+
+def test_build_places_the_bed_after_the_gap_and_its_grid_where_the_scene_says(monkeypatch):
+    import dataclasses
+
+    base = {"layer.material": "N4", "layer.depth_mm": 37.0, "numerics.cells_per_mm": 2.0,
+            "model.skeleton": "deformable"}
+    # negative gravity on the end-wall: the grid at the far face holds the bed, whose stress
+    # vanishes at the near face (the end-wall is on top)
+    hung = deformable.build(Scene().with_overrides({**base, "geometry.gravity_m_s2": -G}))
+    n_layer = hung.tube.n_layer
+    assert hung.support == n_layer and hung.gravity == -G
+    phi = hung.skeleton.phi_array()
+    assert phi[0] < phi[-1] and np.all(np.diff(phi) > 0.0)
+    # an offset tube (the rigid level's euler.Setup.n_gap): grains at n_gap .. n_gap + n_layer - 1
+    real = deformable.euler.build
+    monkeypatch.setattr(deformable.euler, "build",
+                        lambda scene: dataclasses.replace(real(scene), n_gap=40))
+    offset = deformable.build(Scene().with_overrides({**base, "geometry.gravity_m_s2": -G}))
+    assert offset.skeleton.first == 40 and offset.support == 40 + n_layer
+    assert offset.skeleton.cells == slice(40, 40 + n_layer)
