@@ -60,16 +60,13 @@ def test_the_rigid_shot_puts_the_bed_on_whole_cells_and_t0_at_its_lower_face():
     assert setup.t_hit == pytest.approx(0.350 / w, rel=1e-12)
 
 
-def test_the_deformable_shot_is_refused_with_a_clear_message_until_that_level_can():
+def test_a_level_that_cannot_compute_an_offset_layer_refuses_it_clearly(monkeypatch):
     from shockbed.models import deformable
-    scene = bench.lifted_bed_scene("deformable")
-    if getattr(deformable, "OFFSET", False):
-        pytest.skip("the deformable level computes a bed off the end-wall")
+    monkeypatch.setattr(deformable, "OFFSET", False)
     with pytest.raises(ValueError, match=r"geometry.layer_offset_mm = 3130: the deformable "
-                                         r"level computes a layer on the end-wall only"):
-        simulate(scene)
-    assert "lifted_bed_deformable" not in bench.default_cases()
-    assert "lifted_bed" in bench.default_cases()
+                                         r"level computes a layer on the end-wall only \(offset "
+                                         r"0\); the levels that compute a layer off it: euler"):
+        simulate(bench.lifted_bed_scene("deformable"))
 
 
 @pytest.fixture(scope="module")

@@ -148,18 +148,6 @@ CASES = {"sod": _sod_case, "full": lambda: _full(1), "full_4x": lambda: _full(4)
          "lifted_bed_deformable": lambda: _lifted_bed_case("deformable")}
 
 
-def default_cases() -> list[str]:
-    """The cases ``shockbed bench`` runs without ``--case``: all that the levels can run.
-
-    ``lifted_bed_deformable`` needs the deformable level to compute a bed off the
-    end-wall (its module's ``OFFSET``); until then it runs only when asked for (and
-    stops with the level's message).
-    """
-    from .models import deformable
-    return [name for name in CASES
-            if name != "lifted_bed_deformable" or getattr(deformable, "OFFSET", False)]
-
-
 # ------------------------------------------------------------------ PyClaw
 def _import_pyclaw():
     """``(pyclaw, riemann)``, imported so that PyClaw leaves no files behind.
@@ -321,7 +309,7 @@ def main(cases=None, repeat=3, pyclaw=None):
     list of dict
         The printed lines.
     """
-    names = cases or default_cases()
+    names = cases or list(CASES)
     unknown = set(names) - set(CASES)
     if unknown:
         raise ValueError(f"unknown bench case(s) {sorted(unknown)}; valid: {sorted(CASES)}")

@@ -69,7 +69,12 @@ def probe_dataset(names, xs, time, samples, attrs, field=None, series=None,
         coords["x"] = ("x", field[1])
         data["pressure_field"] = (("time_field", "x"), field[2])
     for name, values in (series or {}).items():
-        data[name] = (("time",), np.asarray(values))
+        values = np.asarray(values)
+        if values.ndim == 2:        # (time, face): the bed's near and far face
+            coords["face"] = ("face", ["near", "far"])
+            data[name] = (("time", "face"), values)
+        else:
+            data[name] = (("time",), values)
     for name, values in (fields or {}).items():
         data[name] = (("time_field", "x"), np.asarray(values))
     ds = xr.Dataset(data, coords=coords)
@@ -92,7 +97,8 @@ def simulate(scene: Scene, progress=None) -> xr.Dataset:
     xarray.Dataset
         ``pressure``, ``temperature``, ``velocity`` (probe, time) and, if
         ``scene.output.field``, ``pressure_field`` (time_field, x); at the
-        deformable level also ``wall_stress`` (time) and, with the field,
+        deformable level also ``wall_stress`` (time), ``layer_faces`` (time,
+        face) and, with the field,
         ``porosity_field``; provenance in the attributes.
 
     Raises
@@ -101,15 +107,15 @@ def simulate(scene: Scene, progress=None) -> xr.Dataset:
         If the level cannot continue the run.
     ValueError
         If the scene's layer is off the end-wall and its level cannot compute that
-        (a level module declares ``OFFSET = True`` when it can).
+        (each level module declares whether it can: ``OFFSET``).
     """
     level = LEVELS[scene.model.level]
     offset = scene.geometry.layer_offset_mm
-    if offset > 0.0 and not getattr(level, "OFFSET", False):
+    if offset > 0.0 and not level.OFFSET:
+        able = ", ".join(sorted(name for name, mod in LEVELS.items() if mod.OFFSET))
         raise ValueError(f"geometry.layer_offset_mm = {offset:g}: the {level.LEVEL} level "
-                         f"computes a layer on the end-wall only (offset 0); a level that "
-                         f"computes a layer off it declares OFFSET = True (the rigid level "
-                         f"does: model.skeleton = 'rigid', model.equations = 'euler')")
+                         f"computes a layer on the end-wall only (offset 0); the levels that "
+                         f"compute a layer off it: {able}")
     result = level.solve(level.build(scene), progress)
     attrs = base_attrs(scene)
     attrs.update(result.attrs)

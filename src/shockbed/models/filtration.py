@@ -591,6 +591,9 @@ def column_trace(times, history, distance, state2, state1, shock_speed, gamma=ga
 # ------------------------------------------------------------------ the level
 LEVEL = "filtration"
 
+#: the filtration level computes a layer on the end-wall only (its pressure equation has no gap)
+OFFSET = False
+
 #: the scene fields this level reads (a section name: all its fields)
 READS = ("ms", "layer", "ambient", "probes", "geometry.tube", "geometry.shock_offset_mm",
          "model.drag", "model.heat_exchange", "model.ergun_A", "model.ergun_B",
