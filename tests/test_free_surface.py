@@ -73,10 +73,11 @@ def test_an_offset_bed_without_gravity_stays_exactly_at_rest_and_does_not_spread
     assert np.max(np.abs(res.u)) < 1e-10 and np.max(np.abs(res.v)) < 1e-11
     assert np.max(np.abs(res.phi[first:first + 50] - phi)) < 1e-15
     assert np.all(res.phi[:first] == 0.0) and np.all(res.phi[first + 50:] == 0.0)
-    # the faces stay where phi crosses 0.27 (half of phi0) next to the empty cells
+    # the faces stay where phi crosses half the densest packing next to the empty cells
     near, far = res.faces
-    at_near = (first - 0.5 + 0.27 / phi[0]) * 1e-3
-    at_far = (first + 49.5 + (phi[-1] - 0.27) / phi[-1]) * 1e-3
+    half = 0.5 * phi.max()
+    at_near = (first - 0.5 + half / phi[0]) * 1e-3
+    at_far = (first + 49.5 + (phi[-1] - half) / phi[-1]) * 1e-3
     assert near == pytest.approx(np.full(near.size, at_near), rel=1e-12)
     assert far == pytest.approx(np.full(far.size, at_far), rel=1e-12)
 

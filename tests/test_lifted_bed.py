@@ -93,6 +93,24 @@ def test_the_coarse_rigid_lifted_bed_reflects_at_g_and_transmits_to_d(coarse_lif
     assert d[t < 1.5e-3].max() == pytest.approx(1.0e5, rel=1e-9)   # not yet reached
 
 
+def test_the_free_bed_is_lifted_against_gravity_and_its_faces_stay_defined():
+    """The deformable shot on a coarse grid: the pressure step across the bed (2 bar) is
+    some 600 times its weight per area (rho_c g L = 0.32 kPa), so the flow lifts it off its
+    grid toward the (upper) end-wall and expands it; the faces follow it throughout."""
+    ds = simulate(bench.lifted_bed_scene("deformable").with_overrides(
+        {"numerics.cells_per_mm": 1.0, "output.t_end_ms": 8.0}))
+    faces = ds["layer_faces"].values * 1e3            # mm, (time, face)
+    after = ds["time"].values >= 0.0
+    assert np.all(np.isfinite(faces[after]))
+    near, far = faces[:, 0], faces[:, 1]
+    assert near[0] == pytest.approx(3130.0) and far[0] == pytest.approx(3150.0)
+    # lifted: both faces move toward the end-wall (x decreasing), the bed expands
+    assert far[-1] < 3150.0 - 1.0 and near[-1] < near[0] - 50.0
+    assert far[-1] - near[-1] > 1.2 * 20.0
+    # it expanded past Ergun's range: more than 1 % of its grains, for some time
+    assert ds.attrs["dilute_grain_share_max"] > 0.01 and ds.attrs["dilute_time_s"] > 0.0
+
+
 def _fake_deformable(ds):
     """A synthetic deformable run: the rigid traces scaled, faces moving 1 mm per ms."""
     out = ds.copy()

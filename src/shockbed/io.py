@@ -30,11 +30,13 @@ VARIABLES = {
     "pressure_field": ("Pa", "absolute gas pressure in the tube", "air_pressure"),
     "wall_stress": ("Pa", "total normal stress on the end-wall, gas pressure plus "
                           "intergranular stress (T5, the unscreened transducer)", None),
+    "wall_porosity": ("1", "porosity (gas volume fraction) of the granular bed in the cell at "
+                           "the end-wall (1 when the grains have left it)", None),
     "porosity_field": ("1", "porosity (gas volume fraction) in the tube", None),
     "face": ("1", "face of the granular bed: near (nearest the end-wall) or far", None),
     "layer_faces": ("m", "distance from the end-wall of the granular bed's near and far face "
-                         "(where the solid fraction crosses half the initial packing, "
-                         "interpolated linearly between cell centres)", None),
+                         "(where the solid fraction crosses half the bed's densest packing "
+                         "of the moment, interpolated linearly between cell centres)", None),
 }
 
 

@@ -97,8 +97,8 @@ def simulate(scene: Scene, progress=None) -> xr.Dataset:
     xarray.Dataset
         ``pressure``, ``temperature``, ``velocity`` (probe, time) and, if
         ``scene.output.field``, ``pressure_field`` (time_field, x); at the
-        deformable level also ``wall_stress`` (time), ``layer_faces`` (time,
-        face) and, with the field,
+        deformable level also ``wall_stress``, ``wall_porosity`` (time),
+        ``layer_faces`` (time, face) and, with the field,
         ``porosity_field``; provenance in the attributes.
 
     Raises

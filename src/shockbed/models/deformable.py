@@ -154,7 +154,7 @@ class DeformableResult:
     impulse: np.ndarray            # momentum in through the end-wall, out at the far end, the
                                    # grid's push on the grains, gravity's (all per area, N s/m2)
     faces: np.ndarray              # (2, n_samples): the bed's near and far face, m
-    max_bed_porosity: float        # largest porosity inside the bed's faces
+    dilute_share: float            # largest share of the grain volume past Ergun's range
     chokes: int
     wall_time_s: float
     compile_s: float = 0.0
@@ -317,7 +317,7 @@ def run(rho, u, p, dx, t_end, *, skeleton: Skeleton, solid_v=None, solid_T=None,
         field=field_p, field_eps=field_e, field_times=grid.field_times(),
         field_x=grid.field_x(dx, n), steps=int(steps),
         substeps=int(impulse[3]), impulse=impulse[[0, 1, 2, 4]].copy(),
-        faces=wall[3:].copy(), max_bed_porosity=float(impulse[5]),
+        faces=wall[3:].copy(), dilute_share=float(impulse[5]),
         chokes=int(chokes), wall_time_s=wall_s, compile_s=compile_s,
         extra={"void_merges": int(impulse[6]), "blend_time_s": float(impulse[7])})
 
@@ -390,8 +390,8 @@ ASSUMPTIONS = (
     "gravity (rho g L / p = g L / (R T) = 1.2e-4 per m of tube for air at 293 K, "
     "attribute gas_gravity_ratio for this tube); drag and heat exchange: Ergun and the "
     "paper's correlation up to eps = 0.7, blended into Wen & Yu and Gunn by eps = 0.8 "
-    "(attributes max_bed_porosity, drag_blend_time_s: how far and how long the bed left "
-    "Ergun's range); probe "
+    "(attributes dilute_grain_share_max, dilute_time_s: how much of the bed left Ergun's "
+    "range, and for how long); probe "
     "positions G, T1, T2 assumed (only T3 = 18 mm above T4 is in the paper); ambient p1, T1 "
     "assumed; solid heat capacities assumed (not in the paper); Ergun B = 1.8 (text) although "
     "eq. [14] implies 4.0; consistent energy source."
@@ -486,9 +486,9 @@ def solve(setup: Setup, progress=None) -> ProbeRun:
                         "and out at the far end, the grid's push on the grains and gravity's "
                         "pull: the mixture momentum changes by end_wall - far_end + grid + "
                         "gravity",
-        "max_bed_porosity": float(res.max_bed_porosity),
+        "dilute_grain_share_max": float(res.dilute_share),
         "drag_blend_start_porosity": float(BLEND_START),
-        "drag_blend_time_s": float(res.extra["blend_time_s"]),
+        "dilute_time_s": float(res.extra["blend_time_s"]),
         "drag_closure": "Ergun (ergun_A, ergun_B) up to eps = 0.7, blended linearly into Wen & "
                         "Yu (1966) by eps = 0.8 (Gidaspow 1994); heat exchange: the paper's "
                         "Colburn correlation blended into Gunn (1978) over the same range",
@@ -497,5 +497,6 @@ def solve(setup: Setup, progress=None) -> ProbeRun:
     }
     times = (tube.first + np.arange(res.samples.shape[2])) * sample_dt
     return ProbeRun(names, xs, times, res.samples, attrs, field,
-                    series={"wall_stress": res.wall[0], "layer_faces": res.faces.T},
+                    series={"wall_stress": res.wall[0], "wall_porosity": res.wall[2],
+                            "layer_faces": res.faces.T},
                     fields=fields)

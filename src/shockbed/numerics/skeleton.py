@@ -82,6 +82,10 @@ __all__ = ["PHI_VOID", "STATUS_PACKING", "advance", "elastic_energy", "signal_sp
            "skeleton_speed", "stress", "stress_inverse", "stress_slope"]
 
 #: face classes of the gas (:func:`_classify`)
+#: the bed "left Ergun's range" while more than this share of its grain volume was looser
+#: than ``sources.BLEND_START`` (a moving face's smeared cells hold less)
+DILUTE_SHARE = 0.01
+
 FACE_PLAIN = 0
 FACE_POROUS = 1
 FACE_JUMP = 2
@@ -389,22 +393,28 @@ def _apply_sources(q0, q1, q2, s0, s1, s2, lo, hi, h, d, rho_p, solid_cp, phi0, 
 # -- sampling ---------------------------------------------------------------------------------
 
 @kernel
-def _wall_values(out, p, sg, ph, lo, hi, n, dx, half_packing):
+def _wall_values(out, p, sg, ph, lo, hi, n, dx):
     """End-wall values and the bed's faces.
 
     T5 = p + sigma of the end-wall cell, sigma, its porosity; the near and
-    the far face: where phi crosses ``half_packing`` (half the reference
-    packing) first from the end-wall and first from the far end, linearly
+    the far face: where phi crosses half the bed's densest packing of the
+    moment (the half-maximum edge: a dense bed's faces where phi crosses
+    about phi0 / 2, and still the edges of a bed expanded far below that)
+    first from the end-wall and first from the far end, linearly
     interpolated between cell centres (a face on a wall is at the wall; NaN
     without grains).
     """
     out[0] = p[NG] + sg[NG]
     out[1] = sg[NG]
     out[2] = 1.0 - ph[NG]
+    densest = 0.0
+    for i in range(lo, hi):
+        densest = max(densest, ph[i + NG])
+    half_packing = 0.5 * densest
     near = math.nan
     far = math.nan
     for i in range(lo, hi):
-        if ph[i + NG] >= half_packing:
+        if densest > 0.0 and ph[i + NG] >= half_packing:
             if i == 0:
                 near = 0.0
             else:
@@ -412,7 +422,7 @@ def _wall_values(out, p, sg, ph, lo, hi, n, dx, half_packing):
                 near = (i - 0.5 + (half_packing - a) / (ph[i + NG] - a)) * dx
             break
     for i in range(hi - 1, lo - 1, -1):
-        if ph[i + NG] >= half_packing:
+        if densest > 0.0 and ph[i + NG] >= half_packing:
             if i == n - 1:
                 far = n * dx
             else:
@@ -432,16 +442,16 @@ def _porosity_values(out, ph, stride):
 
 
 @kernel
-def _bed_porosity(ph, lo, hi, half_packing, largest):
-    """Largest porosity inside the bed: cells whose packing and both neighbours' are at least
-    half the reference packing (the smeared faces left out)."""
+def _dilute_share(ph, lo, hi, eps_start):
+    """Share of the grain volume in cells looser than ``eps_start`` (past Ergun's range)."""
+    total = 0.0
+    dilute = 0.0
     for i in range(lo, hi):
-        k = i + NG      # (cell 0's left neighbour is its mirror ghost)
-        phi = ph[k]
-        if phi >= half_packing and ph[k - 1] >= half_packing and ph[k + 1] >= half_packing \
-                and 1.0 - phi > largest:
-            largest = 1.0 - phi
-    return largest
+        phi = ph[i + NG]
+        total += phi
+        if 1.0 - phi > eps_start:
+            dilute += phi
+    return dilute / total if total > 0.0 else 0.0
 
 
 # -- the loop ---------------------------------------------------------------------------------
@@ -547,8 +557,9 @@ def advance(q0, q1, q2, s0, s1, s2, dx, t_stop, cfl, gamma, r_gas, k_gas, visc,
         (8,): accumulates the time integrals of the momentum flux through the
         end-wall and the far end (mixture), the grid's push on the grains and
         (slot 4) gravity's force; slot 3 counts grain steps, slot 5 gets the
-        largest porosity inside the bed, slot 6 the void merges, slot 7 the time
-        during which the bed's interior was looser than ``sources.BLEND_START``.
+        largest share of the grain volume in cells looser than
+        ``sources.BLEND_START`` (past Ergun's range), slot 6 the void merges,
+        slot 7 the time during which that share exceeded :data:`DILUTE_SHARE`.
 
     Returns
     -------
@@ -587,7 +598,6 @@ def advance(q0, q1, q2, s0, s1, s2, dx, t_stop, cfl, gamma, r_gas, k_gas, visc,
     ef_sum = np.zeros(n + 1)
     sums = np.zeros(4)
     modulus = rho_p * wave_speed * wave_speed
-    half_packing = 0.5 * phi0
     has_sources = drag != DRAG_NONE or heat != HEAT_NONE
     n_probes = probe_cell.shape[0]
     n_samples = samples.shape[2]
@@ -652,7 +662,7 @@ def advance(q0, q1, q2, s0, s1, s2, dx, t_stop, cfl, gamma, r_gas, k_gas, visc,
             frac = sample_fraction(next_sample, sample_t0, sample_dt, t_prev, t)
             sample_probes(samples, next_sample, probe_cell, probe_weight, r, u, p, r_gas, frac,
                           prev, now)
-            _wall_values(wnow, p, sg, ph, lo, hi, n, dx, half_packing)
+            _wall_values(wnow, p, sg, ph, lo, hi, n, dx)
             interpolate(wall_samples[:, next_sample], wprev, wnow, frac)
             next_sample += 1
         while sample_due(next_field, n_field_t, field_t0, field_dt, t):
@@ -662,14 +672,14 @@ def advance(q0, q1, q2, s0, s1, s2, dx, t_stop, cfl, gamma, r_gas, k_gas, visc,
             interpolate(field_p[next_field], fprev, fnow, frac)
             interpolate(field_eps[next_field], feprev, fenow, frac)
             next_field += 1
-        loosest = _bed_porosity(ph, lo, hi, half_packing, 0.0)
-        impulse[5] = max(impulse[5], loosest)
+        dilute = _dilute_share(ph, lo, hi, BLEND_START)
+        impulse[5] = max(impulse[5], dilute)
         if t >= t_stop:
             break
         if steps >= max_steps:
             return STATUS_MAX_STEPS, steps, t, -1, chokes
         probe_values(prev, probe_cell, probe_weight, r, u, p, r_gas)
-        _wall_values(wprev, p, sg, ph, lo, hi, n, dx, half_packing)
+        _wall_values(wprev, p, sg, ph, lo, hi, n, dx)
         field_values(fprev, p, field_stride)
         _porosity_values(feprev, ph, field_stride)
         t_prev = t
@@ -725,7 +735,7 @@ def advance(q0, q1, q2, s0, s1, s2, dx, t_stop, cfl, gamma, r_gas, k_gas, visc,
             return status, steps, t, bad, chokes
         impulse[3] += n_sub
         impulse[6] += merges
-        if loosest > BLEND_START:
+        if dilute > DILUTE_SHARE:
             impulse[7] += dt
 
         # gas fluxes: plain ones everywhere, weighted by the face porosity in the layer
