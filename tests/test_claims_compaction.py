@@ -225,6 +225,20 @@ def test_each_claim_reports_its_other_readings_and_whether_they_differ():
         in rows["C3"]["notes"]
 
 
+def test_the_increments_reading_says_when_the_rigid_model_passes_it_too():
+    df = pair_rows()
+    df["T4_T3_increment_ratio"] = 2.5
+    rigid = rigid_rows()
+    rigid["T4_T3_increment_ratio"] = 1.2
+    rigid.loc[(rigid["material"] == "N2") & (rigid["depth_mm"] == 22.0), "T4_T3_increment_ratio"] = 2.3
+    notes = rows_of(df, rigid)["X1"]["notes"]
+    assert ("the rigid model's max 2.30 (N2 L=22): this reading does not single out the "
+            "compaction wave") in notes
+    rigid["T4_T3_increment_ratio"] = 1.2
+    assert "rigid model's max 1.20 (N2 L=22)" in rows_of(df, rigid)["X1"]["notes"]
+    assert "single out" not in rows_of(df, rigid)["X1"]["notes"]
+
+
 def test_c3_ten_percent_reading_can_differ():
     df = pair_rows({("N2", 138.0, "slope_on_reference_Pa_s"): 1.07e8})
     row = rows_of(df)["C3"]

@@ -84,30 +84,46 @@ def check_X1(rigid: pd.DataFrame, deformable: pd.DataFrame | None = None) -> dic
     best = float(r.loc[k, "T4_T3_ratio_max"])
     ok = best >= X1_RATIO
     mat, depth = r.loc[k, "material"], r.loc[k, "depth_mm"]
-    notes = [f"deformable max {best:.2f} ({mat} L={depth:g})", _x1_increments(deformable, ok),
-             rigid_note]
+    notes = [f"deformable max {best:.2f} ({mat} L={depth:g})",
+             _x1_increments(deformable, rigid, ok), rigid_note]
     return ledger_row("X1", _ratio_text(r), test, outcome_of(ok),
                       "; ".join(n for n in notes if n),
                       headline=f"max {best:.2f} ({mat} {depth:g} mm)")
 
 
-def _x1_increments(deformable: pd.DataFrame, ok: bool) -> str:
-    """X1's increments reading (dT4 over the T4 spike against dT3 over the same interval)
-    for the notes; empty without the column."""
-    if "T4_T3_increment_ratio" not in deformable:
-        return ""
-    r = deformable[deformable["material"].isin(["N2", "N4"])
-                   & (deformable["depth_mm"].astype(float) > T3_MM)]
+def _x1_largest_increment(table: pd.DataFrame | None):
+    """(largest T4_T3_increment_ratio of N2/N4 with T3 in the layer, its row) or (NaN, None)."""
+    if table is None or "T4_T3_increment_ratio" not in table:
+        return math.nan, None
+    r = table[table["material"].isin(["N2", "N4"]) & (table["depth_mm"].astype(float) > T3_MM)]
     r = r.dropna(subset=["T4_T3_increment_ratio"])
     if r.empty:
-        return "increments reading: no N2/N4 run with a T4 spike"
+        return math.nan, None
     k = r["T4_T3_increment_ratio"].astype(float).idxmax()
-    best = float(r.loc[k, "T4_T3_increment_ratio"])
+    return float(r.loc[k, "T4_T3_increment_ratio"]), r.loc[k]
+
+
+def _x1_increments(deformable: pd.DataFrame, rigid: pd.DataFrame | None, ok: bool) -> str:
+    """X1's increments reading (dT4 over the T4 spike against dT3 over the same interval)
+    for the notes, with the rigid model's value beside it; empty without the column."""
+    if "T4_T3_increment_ratio" not in deformable:
+        return ""
+    best, row = _x1_largest_increment(deformable)
+    if row is None:
+        return "increments reading: no N2/N4 run with a T4 spike"
     ok_i = best >= X1_RATIO
-    return (f"increments reading (rise of T4 over its spike, from 10 % of its first maximum "
+    text = (f"increments reading (rise of T4 over its spike, from 10 % of its first maximum "
             f"to the maximum, against T3's rise over the same interval): max {best:.2f} "
-            f"({r.loc[k, 'material']} L={r.loc[k, 'depth_mm']:g}), {outcome_of(ok_i)}"
+            f"({row['material']} L={row['depth_mm']:g}), {outcome_of(ok_i)}"
             + (" (the same verdict)" if ok_i == ok else " (differs)"))
+    rigid_best, rigid_row = _x1_largest_increment(
+        production_runs(rigid) if rigid is not None else None)
+    if rigid_row is not None:
+        text += (f"; the rigid model's max {rigid_best:.2f} ({rigid_row['material']} "
+                 f"L={rigid_row['depth_mm']:g})"
+                 + (": this reading does not single out the compaction wave"
+                    if rigid_best >= X1_RATIO else ""))
+    return text
 
 
 # ------------------------------------------------- compaction (deformable level)
@@ -175,7 +191,8 @@ def check_C1(deformable: pd.DataFrame) -> dict:
                              + (" (the same verdict)" if ok_f == ok else " (differs)"))
             else:
                 notes.append(f"arrivals at {frac} % of p5 - p1: a wave does not rise so far "
-                             f"(N2 {fmt(e2)} s, N4 {fmt(e4)} s)")
+                             f"within the record (delay N2 {fmt(e2 * 1e3, '+.3f')} ms, N4 "
+                             f"{fmt(e4 * 1e3, '+.3f')} ms)")
     if early:
         notes.append(f"the compaction front reaches the end-wall before the transmitted wave "
                      f"in {', '.join(early)}")

@@ -13,6 +13,7 @@ import numpy as np
 import xarray as xr
 
 from ..constants import TEST_TIME_S
+from .skeleton import ARRIVAL_FRACTION
 from .signals import (QUASI_STEADY_WINDOW, first_crossing, first_maximum, float_attr, has_probe,
                       moving_mean, moving_median, probe_trace)
 
@@ -162,7 +163,9 @@ def increment_ratio(ds: xr.Dataset, num: str = "T4", den: str = "T3",
     Claim X1's second reading ("a sharp pressure rise ... more than twice larger than
     that measured at the same time by T3"): the spike runs from when ``num``'s
     overpressure first reaches :data:`SPIKE_START` of its first maximum
-    (:func:`~.signals.first_maximum`, over 0 <= t <= t_end) to that maximum.
+    (:func:`~.signals.first_maximum`, over 0 <= t <= t_end, from when ``num``'s
+    overpressure first reaches the arrival level of
+    :data:`~.skeleton.ARRIVAL_FRACTION` of p5 - p1) to that maximum.
 
     Parameters
     ----------
@@ -177,7 +180,7 @@ def increment_ratio(ds: xr.Dataset, num: str = "T4", den: str = "T3",
     -------
     float
         d num / d den over the spike; inf when ``den`` does not rise over it; NaN when
-        either probe is absent or ``num`` never rises.
+        either probe is absent or ``num`` never arrives.
     """
     if not (has_probe(ds, num) and has_probe(ds, den)):
         return math.nan
@@ -187,9 +190,16 @@ def increment_ratio(ds: xr.Dataset, num: str = "T4", den: str = "T3",
     p1 = float_attr(ds, "p1", float(pn[0]))
     keep = (t >= 0.0) & (t <= t_end)
     t, pn, pd_ = t[keep], pn[keep], pd_[keep]
-    first, _, _, k_top = first_maximum(t, pn - p1, SPIKE_DROP, 1.0)
+    # the spike is sought once ``num`` has arrived (round-off wiggles of a state at rest
+    # before the waves come have maxima too)
+    arrived = np.flatnonzero(pn - p1 >= ARRIVAL_FRACTION * (float_attr(ds, "p5") - p1))
+    if not arrived.size:
+        return math.nan
+    k0 = int(arrived[0])
+    first, _, _, k_top = first_maximum(t[k0:], pn[k0:] - p1, SPIKE_DROP, 1.0)
     if k_top < 0:
         return math.nan
+    k_top += k0
     t_a = first_crossing(t, pn - p1, SPIKE_START * first)
     if not math.isfinite(t_a) or t_a >= t[k_top]:
         return math.nan

@@ -39,9 +39,9 @@ def run_metrics(ds: xr.Dataset, test_time: float = TEST_TIME_S) -> dict:
         limiter) followed by: ms, p1, p5, t_R, reflection_found, test_time_complete,
         rise_time_s, max_rate_after_R_Pa_s, max_drop_frac (G trace); linear_end_s,
         linear_truncated (T4); min_rise_time_T123_s (S1); dp_T3_max_Pa, dp_T4_max_Pa
-        (S2, 0 <= t <= test_time); T4_T3_ratio_max (X1); and, for a deformable run
-        only, the columns of :func:`skeleton_metrics` and ``T4_T3_increment_ratio`` (X1's
-        increments reading; a rigid run's row is unchanged).  A run whose scene dropped some of the paper's five probes (``probes.T4_mm =
+        (S2, 0 <= t <= test_time); T4_T3_ratio_max and T4_T3_increment_ratio (X1's two
+        readings); and, for a deformable run only, the columns of
+        :func:`skeleton_metrics` (a rigid run's row has none of them).  A run whose scene dropped some of the paper's five probes (``probes.T4_mm =
         none``) has NaN in the columns that need them and one more column,
         ``probes_dropped`` (their names; :func:`dropped_probes`), which a run with
         all five does not have.
@@ -91,7 +91,8 @@ def run_metrics(ds: xr.Dataset, test_time: float = TEST_TIME_S) -> dict:
         "dp_T3_max_Pa": max_overpressure(ds, "T3", test_time),
         "dp_T4_max_Pa": max_overpressure(ds, "T4", test_time),
         "T4_T3_ratio_max": overpressure_ratio(ds, "T4", "T3", test_time),
-        **_deformable_columns(ds, test_time),
+        "T4_T3_increment_ratio": increment_ratio(ds, "T4", "T3", test_time),
+        **skeleton_metrics(ds, test_time),
         **({"probes_dropped": " ".join(dropped)} if (dropped := dropped_probes(ds)) else {}),
     }
 
@@ -115,16 +116,6 @@ def dropped_probes(ds: xr.Dataset) -> list[str]:
     if not isinstance(probes, dict):
         return []
     return [p for p in PAPER_PROBE_NAMES if f"{p}_mm" not in probes]
-
-
-def _deformable_columns(ds: xr.Dataset, test_time: float) -> dict:
-    """A deformable run's own columns: :func:`skeleton_metrics` and X1's increments
-    reading (:func:`~.in_layer.increment_ratio`); ``{}`` for a rigid run, whose row
-    stays as it was."""
-    columns = skeleton_metrics(ds, test_time)
-    if columns:
-        columns["T4_T3_increment_ratio"] = increment_ratio(ds, "T4", "T3", test_time)
-    return columns
 
 
 def metrics_table(datasets: Iterable[xr.Dataset], test_time: float = TEST_TIME_S) -> pd.DataFrame:
