@@ -176,3 +176,14 @@ def test_against_the_rigid_run_excess_effect_and_meeting():
     arrive = T[np.argmax(rise - P1 >= 0.05 * (P5 - P1))]
     crossing = 1.2e-3 - 2e-4 * math.sqrt(math.log(4.0))
     assert arrive < crossing and out["T4_meets_reference_s"] == pytest.approx(crossing, abs=2e-6)
+
+
+def test_the_first_maximum_is_sought_after_t5_arrives_not_in_round_off_before():
+    """A layer at rest before the waves: T5 - p1 wiggles at 1e-9 Pa (or sits at the gravity
+    pre-stress); a 10 % "drop" of such a wiggle must not end the first maximum at t = 0."""
+    t4 = P1 + (P5 - P1) * np.clip((T - 0.5e-3) / 1e-3, 0.0, 1.0)
+    for before in (1e-9 * np.sin(T / 1e-5), 3e3 * np.ones_like(T)):
+        t5 = np.where(T < 0.8e-3, P1 + before, t4 + 2e5 * np.clip((T - 0.8e-3) / 1e-4, 0, 1))
+        t5[T > 1.5e-3] = t4[T > 1.5e-3]                 # the pulse ends at 1.5 ms
+        m = metrics.skeleton_metrics(_record(T, t4, t5))
+        assert m["T5_max_time_s"] > 0.8e-3 and m["T5_max_Pa"] > P1 + 2e5

@@ -52,7 +52,9 @@ def skeleton_metrics(ds: xr.Dataset, test_time: float = TEST_TIME_S,
         sample then wanders from one depth to the next; the onset of the first maximum,
         the compaction wave's arrival in force, does not. The largest sample over the
         test time and its instant are kept as ``T5_global_max_Pa`` and
-        ``T5_global_max_time_s``.
+        ``T5_global_max_time_s``. Both are sought from T5's arrival (T5 - p1 first
+        reaching ``arrival_fraction`` of p5 - p1): before it a layer at rest holds T5 -
+        p1 at its gravity pre-stress, or at round-off, whose wiggles have maxima too.
     arrival_fraction : float
         A wave arrives when its rise first reaches this fraction of p5 - p1: the
         transmitted wave in T4 - p1, the compaction front in the intergranular stress
@@ -80,12 +82,16 @@ def skeleton_metrics(ds: xr.Dataset, test_time: float = TEST_TIME_S,
     p1 = float_attr(ds, "p1", float(p4[0]))
     scale = arrival_fraction * (float_attr(ds, "p5") - p1)
     test = (t >= 0.0) & (t <= test_time)
-    first, onset, k, k_first = first_maximum(t[test], t5[test] - p1, peak_drop, peak_fraction)
+    # the maximum is sought once T5 has arrived: before, a layer at rest holds T5 - p1 at
+    # its gravity pre-stress or at round-off, whose wiggles have "maxima" too
+    arrived = test & (t >= first_crossing(t, t5 - p1, scale))
+    first, onset, k, k_first = first_maximum(t[arrived], t5[arrived] - p1, peak_drop,
+                                             peak_fraction)
     t4_arrival = first_crossing(t, p4 - p1, scale)
     front = first_crossing(t, t5 - p4, scale)
     late = (t >= late_window[0]) & (t <= late_window[1])
     complete = late.any() and t[-1] >= late_window[1] - 0.5 * float(t[1] - t[0])
-    peak_at = float(t[test][k_first]) if k_first >= 0 else math.nan
+    peak_at = float(t[arrived][k_first]) if k_first >= 0 else math.nan
     wall_eps = None
     if "wall_porosity" in ds.variables:
         _, wall_eps = uniform_grid(t_all[keep], np.asarray(ds["wall_porosity"].values,
@@ -99,8 +105,8 @@ def skeleton_metrics(ds: xr.Dataset, test_time: float = TEST_TIME_S,
     return {
         "T5_max_Pa": p1 + first,
         "T5_max_time_s": onset,
-        "T5_global_max_Pa": float(t5[test][k]) if k >= 0 else math.nan,
-        "T5_global_max_time_s": float(t[test][k]) if k >= 0 else math.nan,
+        "T5_global_max_Pa": float(t5[arrived][k]) if k >= 0 else math.nan,
+        "T5_global_max_time_s": float(t[arrived][k]) if k >= 0 else math.nan,
         "T4_arrival_s": t4_arrival,
         "compaction_arrival_s": front,
         "compaction_delay_s": front - t4_arrival,
