@@ -214,6 +214,23 @@ compaction_study:
   # stiffer skeleton, towards the rigid limit
   wave_speeds_m_s: [50, 100, 200, 400, 800, 1600]
 
+# Issue 18, the convergence study (target convergence_study, not in `all`: cost): the
+# deformable level's readings (first T5 maximum, compaction-front arrival, T4/T3, T4 rate
+# over the rigid section, wall-cell packing, claim margins C1 and C2) on each grid, their
+# observed order and whether the production grid (2 cells/mm, model_studies.cells_per_mm)
+# is within tolerance of the finest. Outputs results/studies/convergence{,_runs}.csv and
+# convergence.md. Logic: shockbed.studies.convergence.
+convergence_study:
+  cells_per_mm: [1.0, 2.0, 4.0, 8.0]
+  production_cells_per_mm: 2.0
+  materials: [N2, N4]           # C1 reads N2 and N4 at 138 mm
+  depths_mm: [37, 138]
+  wave_speeds_m_s: [50, 200, 800, 1600]
+  # named sets of deformable-level scene overrides; the dissipative defaults (model.wall_friction,
+  # model.skeleton_law, model.compaction_viscosity) are one more entry once the level has them
+  option_sets:
+    - {name: elastic, overrides: {}}
+
 # `snakemake smoke`: merged over the sections above (lists replaced), outputs under
 # results/smoke/. A coarse grid that exercises every rule in well under two minutes.
 smoke:
@@ -260,3 +277,9 @@ smoke:
     materials: [N2, N4]
     depths_mm: [37, 138]
     wave_speeds_m_s: [200, 1600]
+  convergence_study:
+    cells_per_mm: [0.5, 1.0, 2.0]
+    production_cells_per_mm: 1.0
+    materials: [N2, N4]
+    depths_mm: [138]
+    wave_speeds_m_s: [200]
