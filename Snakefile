@@ -4,6 +4,7 @@ The one entry point. Targets:
   all            every production output under results/ (the default)
   smoke          the same on a coarse grid under results/smoke/ (CI; 1-2 min on 2 cores)
   compaction_study  claims C1-C4, X1 against the skeleton stiffness (not in all: cost)
+  convergence_study  the deformable readings on 1-8 cells/mm, observed orders (not in all: cost)
   fig02 .. fig13 one production figure and only what it needs
   experiment     one's own experiment: --config experiment=config/experiments/NAME.yaml
   timing         results/benchmarks.csv: the benchmark files of all's jobs summed by rule
@@ -28,6 +29,7 @@ include: "workflow/rules/figures.smk"
 include: "workflow/rules/studies_numerics.smk"
 include: "workflow/rules/studies_model.smk"
 include: "workflow/rules/studies_compaction.smk"
+include: "workflow/rules/studies_convergence.smk"
 include: "workflow/rules/experiment.smk"
 
 
@@ -61,6 +63,13 @@ rule compaction_study:
     """Claims C1-C4 and X1 against the skeleton stiffness (results/studies/compaction.csv)."""
     input:
         study_comp.targets(CONFIGS["results"], "results"),
+    localrule: True
+
+
+rule convergence_study:
+    """The deformable level's readings against the grid (results/studies/convergence.csv)."""
+    input:
+        study_conv.targets(CONFIGS["results"], "results"),
     localrule: True
 
 

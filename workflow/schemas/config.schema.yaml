@@ -402,6 +402,43 @@ $defs:
         minItems: 1
         uniqueItems: true
 
+  convergence_study:
+    description: the deformable level's readings on each grid, their observed order, and
+      whether the production grid is converged (shockbed.studies.convergence)
+    type: object
+    additionalProperties: false
+    properties:
+      cells_per_mm:
+        description: the grids, increasing; at least three (the observed order)
+        type: array
+        items: {type: number, minimum: 0.05, maximum: 100}
+        minItems: 3
+        uniqueItems: true
+      production_cells_per_mm:
+        description: the grid whose convergence is judged (one of cells_per_mm, not the finest)
+        type: number
+        minimum: 0.05
+        maximum: 100
+      materials: {$ref: "#/$defs/materials"}
+      depths_mm: {$ref: "#/$defs/depths"}
+      wave_speeds_m_s:
+        description: model.skeleton_wave_speed values (m/s), as the scene allows them
+        type: array
+        items: {type: number, minimum: 1, maximum: 1.0e+6}
+        minItems: 1
+        uniqueItems: true
+      option_sets:
+        description: named sets of deformable-level scene overrides (dotted scene fields)
+        type: array
+        minItems: 1
+        items:
+          type: object
+          additionalProperties: false
+          required: [name, overrides]
+          properties:
+            name: {type: string, pattern: "^[A-Za-z_][A-Za-z0-9_]*$"}
+            overrides: {type: object}
+
   depths:
     type: array
     items: {$ref: "#/$defs/depth"}
@@ -467,6 +504,11 @@ properties:
     allOf:
       - {$ref: "#/$defs/compaction_study"}
       - required: [cells_per_mm, materials, depths_mm, wave_speeds_m_s]
+  convergence_study:
+    allOf:
+      - {$ref: "#/$defs/convergence_study"}
+      - required: [cells_per_mm, production_cells_per_mm, materials, depths_mm,
+                   wave_speeds_m_s, option_sets]
   smoke:
     description: overrides for `snakemake smoke` (merged over the sections above)
     type: object
@@ -483,3 +525,4 @@ properties:
       shock_tube: {$ref: "#/$defs/shock_tube"}
       uncertainty: {$ref: "#/$defs/uncertainty"}
       compaction_study: {$ref: "#/$defs/compaction_study"}
+      convergence_study: {$ref: "#/$defs/convergence_study"}
