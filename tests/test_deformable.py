@@ -328,6 +328,32 @@ def test_very_stiff_skeleton_reproduces_the_rigid_traces_with_drag_and_heat():
     assert mean < 1e-5 and largest < 2e-3
 
 
+def _rigid_gap(a, b):
+    """Largest and mean difference of G, T3, T4 between two rigid runs, in p5 - p1."""
+    scale = b.attrs["p5"] - b.attrs["p1"]
+    gaps = [np.abs(a.pressure.sel(probe=pr).values - b.pressure.sel(probe=pr).values) / scale
+            for pr in ("G", "T3", "T4")]
+    return max(g.max() for g in gaps), max(g.mean() for g in gaps)
+
+
+def test_the_rigid_limit_gap_is_below_the_rigid_schemes_own_front_resolution():
+    # why the 1e-3 gap at the steep fronts does not close: it is a difference of two
+    # discretisations of the drag and heat sources at a front (drag alone gives 1.3e-3,
+    # heat alone 1.0e-3, neither 1e-5), and the rigid scheme's own traces move more at
+    # the fronts under a change of the same order, CFL 0.8 -> 0.78 (2.5 % shorter
+    # steps): 4.0e-3, 6.9e-3, 5.4e-3 at 1, 2, 4 cells/mm, never shrinking, while the
+    # mean gap is 1e-5 (a front's position within a 2 us sample shifts by a fraction of
+    # a cell's crossing time, the pointwise error of a captured front is O(1) there)
+    scene = Scene().with_overrides(RIGID_LIMIT)
+    rigid = simulate(scene)
+    own_largest, own_mean = _rigid_gap(simulate(scene.with_overrides({"numerics.cfl": 0.78})),
+                                       rigid)
+    largest, mean = _trace_gap(scene, 2e5)
+    assert own_largest > 3e-3                        # the scheme's own front resolution
+    assert largest < 0.5 * own_largest, (largest, own_largest)
+    assert mean < own_mean, (mean, own_mean)
+
+
 def test_bad_packing_stops_the_run_with_time_cell_and_state():
     # grains hitting the end-wall at 100 m/s pack beyond the law's limit within a step
     n = 200
