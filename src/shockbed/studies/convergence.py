@@ -23,9 +23,10 @@ section) on each grid of ``cells_per_mm`` and keeps, per run:
   wave speed, ``model.skeleton_wave_speed``) and of the 2 us sample.
 
 :func:`convergence_table` then gives, per reading and case, the values on each grid,
-the observed order from the three finest grids, log2 |f_2h - f_4h| / |f_h - f_2h|, and
+the observed order from the three finest grids, log2 |f_4h - f_2h| / |f_2h - f_h|, and
 against the finest, log2 |f_4h - f_h| / |f_2h - f_h| (h the finest spacing, 8 cells/mm
-in the production config), and whether the 2 cells/mm value is within the reading's
+in the production config; biased up by the finest grid's own error: log2 3 = 1.58 for a
+first-order sequence, log2 5 = 2.32 for a second-order one), and whether the 2 cells/mm value is within the reading's
 tolerance (:data:`TOLERANCES`) of the finest grid's.
 
 Outputs (:func:`targets`): ``{root}/studies/convergence_runs.csv`` (one row per run),
@@ -37,6 +38,7 @@ from __future__ import annotations
 
 import math
 import time
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -230,7 +232,8 @@ def c1_margins(runs: pd.DataFrame, depth_mm: float = DEEP_DEPTH_MM) -> pd.DataFr
 
 
 def _observed_orders(values: list[float]) -> tuple[float, float]:
-    """(order from the three finest, order of the second-finest against the finest...)."""
+    """(order from the three finest grids, order of the third- against the second-finest
+    grid's error taken against the finest)."""
     f = np.asarray(values, dtype=float)
     if f.size < 3 or not np.all(np.isfinite(f[-3:])):
         return math.nan, math.nan
@@ -281,9 +284,15 @@ def convergence_table(runs: pd.DataFrame, production: float) -> pd.DataFrame:
                    **{f"at_{n:g}": v for n, v in zip(grids, vals)},
                    "order_three_finest": three, "order_against_finest": against,
                    "error_production": err, "tolerance": tol,
-                   "converged": bool(err <= tol) if math.isfinite(err) else False,
+                   "converged": ("yes" if err <= tol else "no") if math.isfinite(err)
+                   else "n/a",
                    "finest_cells_per_mm": finest}
             if reading.endswith("margin_s"):
+                # the claim's verdict on each grid: the margin's sign
+                signs = {math.copysign(1.0, v) for v in vals if math.isfinite(v)}
+                row["verdict_same_on_all_grids"] = (("yes" if len(signs) == 1 else "no")
+                                                    if all(map(math.isfinite, vals))
+                                                    else "n/a")
                 for n, v in zip(grids, vals):
                     row[f"dx_over_c_s_{n:g}"] = v / (1e-3 / n / c)
                     row[f"samples_{n:g}"] = v / SAMPLE_S
@@ -292,11 +301,12 @@ def convergence_table(runs: pd.DataFrame, production: float) -> pd.DataFrame:
 
 
 def headline(table: pd.DataFrame) -> pd.DataFrame:
-    """Per option set and reading: cases converged at the production grid, of how many,
-    and the median observed orders."""
-    g = table.groupby(["option_set", "reading"], sort=False)
+    """Per option set and reading: cases converged at the production grid, of the cases
+    with a value on every grid, and the median observed orders."""
+    t = table.assign(_yes=table["converged"] == "yes", _known=table["converged"] != "n/a")
+    g = t.groupby(["option_set", "reading"], sort=False)
     return pd.DataFrame({
-        "converged": g["converged"].sum().astype(int), "cases": g["converged"].size(),
+        "converged": g["_yes"].sum().astype(int), "cases": g["_known"].sum().astype(int),
         "median_order_three_finest": g["order_three_finest"].median(),
         "median_order_against_finest": g["order_against_finest"].median()}).reset_index()
 
@@ -311,6 +321,13 @@ def _fmt(v: float, unit: str) -> str:
     if unit == "Pa/s":
         return f"{v:.4g}"
     return f"{v:.3f}"
+
+
+def cost(runs: pd.DataFrame) -> pd.DataFrame:
+    """Summed compiled-loop wall time (s) of the runs per skeleton, stiffness and grid."""
+    r = runs.assign(c_s_m_s=runs["c_s_m_s"].fillna(0.0))
+    return (r.groupby(["skeleton", "c_s_m_s", "cells_per_mm"])["wall_s"].sum()
+            .unstack("cells_per_mm"))
 
 
 def markdown(table: pd.DataFrame) -> str:
@@ -335,7 +352,9 @@ def markdown(table: pd.DataFrame) -> str:
         lines.append("| " + " | ".join(
             [r["option_set"], f"{r['material']} {r['depth_mm']:g}", f"{r['c_s_m_s']:g}",
              r["reading"], *vals, f"{r['order_three_finest']:.2f}",
-             f"{r['order_against_finest']:.2f}", "yes" if r["converged"] else "NO"]) + " |")
+             f"{r['order_against_finest']:.2f}", r["converged"] + (
+                 f" (verdict same on all grids: {r['verdict_same_on_all_grids']})"
+                 if r["reading"].endswith("margin_s") else "")]) + " |")
     return "\n".join(lines) + "\n"
 
 
@@ -346,9 +365,9 @@ def combine(case_csvs, production: float, out_table, out_runs, out_md) -> pd.Dat
     write_csv(runs, out_runs)
     table = convergence_table(runs, float(production))
     write_csv(table, out_table)
-    text = markdown(table)
-    from pathlib import Path
-
+    text = (markdown(table) + "\nCost: compiled-loop wall time (s) summed over the cases, "
+            "per stiffness (0: the rigid model) and grid (cells/mm)\n\n"
+            + cost(runs).to_markdown(floatfmt=".1f") + "\n")
     Path(out_md).write_text(text)
     print(text)
     return table
