@@ -12,16 +12,6 @@ for _cfg in CONFIGS.values():
         study_conv.check(_cfg)
 
 
-def convergence_cases(wildcards):
-    return [f"{wildcards.root}/studies/convergence/{o}_{m}_L{int(d):03d}.csv"
-            for o, m, d in study_conv.cases(cfg(wildcards))]
-
-
-def convergence_case_spec(wildcards):
-    return canonical_json(study_conv.spec_case(cfg(wildcards), wildcards.option_set,
-                                               wildcards.material, wildcards.depth))
-
-
 rule convergence_case:
     """One option set, material and depth: the rigid model and the deformable level at every
     stiffness, on every grid (run_metrics rows, against_reference, wall readings, cost)."""
@@ -41,7 +31,8 @@ rule convergence_case:
     params:
         study="convergence",
         task="case",
-        spec=convergence_case_spec,
+        spec=lambda wildcards: canonical_json(study_conv.spec_case(
+            cfg(wildcards), wildcards.option_set, wildcards.material, wildcards.depth)),
     threads: 1
     resources:
         runtime=60,
@@ -53,7 +44,7 @@ rule convergence_case:
 rule convergence_combine:
     """The convergence table (one row per reading and case), its markdown copy, the runs."""
     input:
-        cases=convergence_cases,
+        cases=lambda wildcards: study_conv.case_files(cfg(wildcards), wildcards.root),
         code=study_combine_code("convergence"),
     output:
         table="{root}/studies/convergence.csv",

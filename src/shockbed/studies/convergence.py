@@ -396,6 +396,11 @@ def cases(cfg: dict) -> list[tuple[str, str, str]]:
             for d in cs["depths_mm"]]
 
 
+def case_files(cfg: dict, root: str) -> list[str]:
+    """The per-case run tables of a variant (the inputs of the combine step)."""
+    return [f"{root}/studies/convergence/{o}_{m}_L{int(d):03d}.csv" for o, m, d in cases(cfg)]
+
+
 def targets(cfg: dict, root: str) -> list[str]:
     """Outputs of the convergence study of a variant."""
     return [f"{root}/studies/convergence.csv", f"{root}/studies/convergence_runs.csv",
