@@ -26,8 +26,9 @@ section) on each grid of ``cells_per_mm`` and keeps, per run:
 the observed order from the three finest grids, log2 |f_4h - f_2h| / |f_2h - f_h|, and
 against the finest, log2 |f_4h - f_h| / |f_2h - f_h| (h the finest spacing, 8 cells/mm
 in the production config; biased up by the finest grid's own error: log2 3 = 1.58 for a
-first-order sequence, log2 5 = 2.32 for a second-order one), and whether the 2 cells/mm value is within the reading's
-tolerance (:data:`TOLERANCES`) of the finest grid's.
+first-order sequence, log2 5 = 2.32 for a second-order one), and whether the
+production grid's value is within the reading's tolerance (:data:`TOLERANCES`) of the
+finest grid's.
 
 Outputs (:func:`targets`): ``{root}/studies/convergence_runs.csv`` (one row per run),
 ``{root}/studies/convergence.csv`` (one row per reading and case) and
