@@ -56,6 +56,7 @@ rule smoke:
         study_tube.targets(CONFIGS["results/smoke"], "results/smoke"),
         study_unc.targets(CONFIGS["results/smoke"], "results/smoke"),
         study_comp.targets(CONFIGS["results/smoke"], "results/smoke"),
+        study_conv.targets(CONFIGS["results/smoke"], "results/smoke"),
     localrule: True
 
 
