@@ -281,5 +281,5 @@ smoke:
     cells_per_mm: [0.5, 1.0, 2.0]
     production_cells_per_mm: 1.0
     materials: [N2, N4]
-    depths_mm: [138]
+    depths_mm: [37]
     wave_speeds_m_s: [200]
