@@ -111,12 +111,16 @@ DEFORMABLE_SCENE = {"layer.material": "N4", "layer.depth_mm": 138.0, "output.t_e
                     "numerics.cells_per_mm": 4.0}
 
 
-def _deformable_case():
+def _deformable_case(options=None):
     scene = Scene().with_overrides(DEFORMABLE_SCENE)
     rigid = simulate(scene).attrs["wall_time_s"]
-    ds = simulate(scene.with_overrides({"model.skeleton": "deformable"}))
+    ds = simulate(scene.with_overrides({"model.skeleton": "deformable", **(options or {})}))
     return ds.attrs["cells"], ds.attrs["steps"], ds.attrs["wall_time_s"], None, \
-        {"rigid_wall_s": rigid}
+        {"rigid_wall_s": rigid, **({"options": options} if options else {})}
+
+
+#: the deformable case with each dissipative option on (issue 18), at its proposed value
+DISSIPATIVE_OPTIONS = {"friction": {"model.wall_friction": 0.3}}
 
 
 #: the ``lifted_bed`` cases: the experiment of Rogue et al. (1998), a 4.5 m shock tube to
@@ -145,7 +149,9 @@ def _lifted_bed_case(shot):
 
 CASES = {"sod": _sod_case, "full": lambda: _full(1), "full_4x": lambda: _full(4),
          "deformable": _deformable_case, "lifted_bed": lambda: _lifted_bed_case("rigid"),
-         "lifted_bed_deformable": lambda: _lifted_bed_case("deformable")}
+         "lifted_bed_deformable": lambda: _lifted_bed_case("deformable"),
+         **{f"deformable_{name}": (lambda o=options: _deformable_case(o))
+            for name, options in DISSIPATIVE_OPTIONS.items()}}
 
 
 # ------------------------------------------------------------------ PyClaw

@@ -271,6 +271,33 @@ SKELETON_PHI_MAX_RANGE = (0.5, 0.7405)
 #: allowed ``model.skeleton_wave_speed`` (m/s); the top stands for the rigid limit
 SKELETON_WAVE_SPEED_RANGE = (1.0, 1.0e6)
 
+#: ``model.wall_friction`` default: 0, no side-wall friction (today's level bit for bit).
+#: The value proposed for the paper's grains on its tube's walls is
+#: :data:`PROPOSED_WALL_FRICTION` (docs/deformable.md), which the lead may make the default.
+DEFAULT_WALL_FRICTION = 0.0
+
+PROPOSED_WALL_FRICTION = 0.3
+"""Proposed side-wall friction coefficient mu_w: an ASSUMPTION, not in the paper.  Glass
+and ceramic beads on steel or aluminium walls give mu_w = 0.2-0.4 in shear-cell wall
+tests (Nedderman 1992, Statics and Kinematics of Granular Materials, Cambridge Univ.
+Press, ch. 3); the issue's range 0.2-0.5."""
+
+INTERNAL_FRICTION_ANGLE_DEG = 30.0
+"""Internal friction angle phi_f of the grains behind Janssen's K: an ASSUMPTION, not in the
+paper.  Loose sands and glass beads measure 25-35 degrees (Nedderman 1992, ch. 2)."""
+
+DEFAULT_JANSSEN_K = 1.0 - math.sin(math.radians(INTERNAL_FRICTION_ANGLE_DEG))
+"""Janssen's stress ratio K (wall-normal over axial stress), ``model.janssen_k``: Jaky's
+at-rest K0 = 1 - sin(phi_f) (Jaky 1944, J. Soc. Hungarian Architects and Engineers 78(22))
+of :data:`INTERNAL_FRICTION_ANGLE_DEG`, 0.5; ASSUMED."""
+
+#: allowed ``model.wall_friction`` and ``model.janssen_k``
+WALL_FRICTION_RANGE = (0.0, 2.0)
+JANSSEN_K_RANGE = (0.0, 1.0)
+
+#: ``geometry.tube_width_mm`` default: the paper's square 31 mm x 31 mm tube (its section 2)
+TUBE_WIDTH_MM = 31.0
+
 GRAVITY = 9.81
 """Acceleration of gravity, m/s^2, to three digits (standard gravity is 9.80665):
 ``geometry.gravity_m_s2``'s default, the paper's vertical tube with the layer lying on the
@@ -298,7 +325,12 @@ class Model:
     speed is ``skeleton_wave_speed`` in m/s; Euler equations and the
     consistent energy source only); ``skeleton_phi_max`` is the limit packing
     of its stress law (default :data:`SKELETON_PHI_MAX`; raise it for a denser
-    packing, e.g. 0.65 for well-shaken glass beads).  :attr:`level` names the
+    packing, e.g. 0.65 for well-shaken glass beads).  ``wall_friction`` is the
+    side-wall friction coefficient mu_w of the deformable grains (default 0:
+    none; :data:`PROPOSED_WALL_FRICTION` is the cited proposal) and
+    ``janssen_k`` Janssen's ratio K of wall-normal to axial stress (default
+    :data:`DEFAULT_JANSSEN_K`, Jaky's): the wall shear per volume is mu_w K
+    sigma 4 / ``geometry.tube_width_mm``.  :attr:`level` names the
     model level the options select.
     """
 
@@ -312,6 +344,8 @@ class Model:
     skeleton: str = "rigid"
     skeleton_wave_speed: float = DEFAULT_SKELETON_WAVE_SPEED
     skeleton_phi_max: float = SKELETON_PHI_MAX
+    wall_friction: float = DEFAULT_WALL_FRICTION
+    janssen_k: float = DEFAULT_JANSSEN_K
 
     def __post_init__(self):
         _check_choice("model.drag", self.drag, DRAG_CODES)
@@ -326,6 +360,8 @@ class Model:
                      *SKELETON_WAVE_SPEED_RANGE, unit="m/s")
         _check_range("model.skeleton_phi_max", self.skeleton_phi_max, *SKELETON_PHI_MAX_RANGE,
                      lo_open=True)
+        _check_range("model.wall_friction", self.wall_friction, *WALL_FRICTION_RANGE)
+        _check_range("model.janssen_k", self.janssen_k, *JANSSEN_K_RANGE, lo_open=True)
         if self.skeleton == "deformable":
             if self.equations != "euler":
                 raise ValueError(f"model.equations = {self.equations!r}: model.skeleton = "
@@ -504,6 +540,9 @@ class Geometry:
     upward and the end-wall is at the top.  Only grains that move feel it
     (``model.skeleton = "deformable"``); a layer off the end-wall rests on a
     permeable grid at the face gravity pulls it toward (:attr:`support`).
+    ``tube_width_mm`` is the side of the tube's square cross-section (the
+    paper's 31 mm): its perimeter over area, 4 / width, sets the side-wall
+    friction of moving grains (``model.wall_friction``).
     """
 
     column_mm: float = 1200.0
@@ -515,6 +554,7 @@ class Geometry:
     test_section_mm: float = MAX_DEPTH_MM
     layer_offset_mm: float = 0.0
     gravity_m_s2: float = GRAVITY
+    tube_width_mm: float = TUBE_WIDTH_MM
 
     def __post_init__(self):
         _check_range("geometry.column_mm", self.column_mm, 10.0, 1.0e5, unit="mm")
@@ -528,6 +568,7 @@ class Geometry:
         _check_range("geometry.test_section_mm", self.test_section_mm, 1.0, 1.0e5, unit="mm")
         _check_range("geometry.layer_offset_mm", self.layer_offset_mm, 0.0, 1.0e5, unit="mm")
         _check_range("geometry.gravity_m_s2", self.gravity_m_s2, -100.0, 100.0, unit="m/s2")
+        _check_range("geometry.tube_width_mm", self.tube_width_mm, 1.0, 1.0e4, unit="mm")
 
     @property
     def support(self) -> str:

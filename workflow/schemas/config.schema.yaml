@@ -83,6 +83,8 @@ $defs:
           skeleton: {type: string, enum: [rigid, deformable]}
           skeleton_wave_speed: {type: number, minimum: 1, maximum: 1.0e+6}
           skeleton_phi_max: {type: number, exclusiveMinimum: 0.5, maximum: 0.7405}
+          wall_friction: {type: number, minimum: 0, maximum: 2, description: "side-wall friction coefficient mu_w of the deformable grains"}
+          janssen_k: {type: number, exclusiveMinimum: 0, maximum: 1, description: "Janssen's ratio of wall-normal to axial stress"}
       numerics:
         type: object
         additionalProperties: false
@@ -119,6 +121,7 @@ $defs:
           test_section_mm: {type: number, minimum: 1, maximum: 1.0e+5, description: "mm from the end-wall, bounds the layer (offset included)"}
           layer_offset_mm: {type: number, minimum: 0, maximum: 1.0e+5, description: "mm, gap between the end-wall and the layer's near face"}
           gravity_m_s2: {type: number, minimum: -100, maximum: 100, description: "m/s2 along the tube axis, positive toward the end-wall"}
+          tube_width_mm: {type: number, minimum: 1, maximum: 1.0e+4, description: "mm, side of the square cross-section (side-wall friction)"}
 
   permeability_sweep:
     description: figure 3 / claim R1, log-spaced Carman-Kozeny f of synthetic layers

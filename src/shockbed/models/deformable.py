@@ -33,14 +33,14 @@ from ..numerics.finite_volume import BC_CODES
 from ..numerics.fluxes import FLUX_CODES
 from ..numerics.reconstruction import LIMITER_CODES
 from ..numerics.sources import BLEND_START, DRAG_CODES, HEAT_CODES, NUSSELT_CODES
-from ..scene import (DEFAULT_SKELETON_WAVE_SPEED, SKELETON_PHI_MAX, Model, Numerics, Scene,
-                     check_deformable)
+from ..scene import (DEFAULT_SKELETON_WAVE_SPEED, SKELETON_PHI_MAX, TUBE_WIDTH_MM, Model,
+                     Numerics, Scene, check_deformable)
 from . import euler
 from .common import ProbeRun, SimulationError, run_loop, sample_grid
 
 #: the level's entry points, and the solver of any 1D problem below them
 __all__ = ["LEVEL", "READS", "Setup", "build", "solve", "PHI_MAX", "Skeleton",
-           "hydrostatic_packing",
+           "hydrostatic_packing", "janssen_packing", "friction_rate",
            "DeformableResult", "initial_conserved", "run"]
 
 #: limit packing of the stress law (random close packing, cited in :mod:`shockbed.scene`)
@@ -130,6 +130,44 @@ def hydrostatic_packing(n_cells, phi0, rho_p, wave_speed, gravity, dx, phi_max=P
     return phi
 
 
+def janssen_packing(n_cells, phi0, rho_p, wave_speed, gravity, dx, fric, phi_max=PHI_MAX,
+                    mobilisation=1.0, iterations=60):
+    """Janssen's state: a bed at rest on the end-wall, side-wall friction fully mobilised.
+
+    The loop's own discrete equilibrium (:func:`shockbed.numerics.grains.grain_update`
+    and its static faces): the net force on every cell, -(D_{i+1} - D_i) with
+    D_i = sigma_i - (W_i + W_{i+1}) / 2 and D_n = 0 above the free top face,
+    equals the friction bound ``mobilisation`` x dx fric sigma_i pointing down:
+    D_i = (D_{i+1} - m (W_i + W_{i+1}) / 2) / (1 + m), m = ``mobilisation`` x
+    dx fric, from the top down, for the weights W of the packing, iterated to a
+    fixed point.  ``fric`` = mu_w K P/A (:func:`friction_rate`); 0 gives
+    :func:`hydrostatic_packing`'s state.  The continuous limit (first order in
+    dx) is Janssen's sigma(z) = rho_c g lambda (1 - exp(-z / lambda)), lambda =
+    1 / fric, z the depth below the free face.  Gravity must point to the end-wall.
+    """
+    if not gravity > 0.0:
+        raise ValueError(f"gravity = {gravity!r}: Janssen's state needs a bed on the end-wall "
+                         f"(gravity > 0)")
+    n = int(n_cells)
+    m = float(mobilisation) * float(fric) * dx
+    modulus = rho_p * wave_speed * wave_speed
+    wdx = rho_p * gravity * dx
+    phi = np.full(n, float(phi0))
+    w = np.zeros(n + 1)
+    for _ in range(iterations):
+        kernel.hydrostatic_weight(phi, w, 0, n, wdx)
+        mean = 0.5 * (w[:-1] + w[1:])
+        dev = np.zeros(n + 1)
+        for i in range(n - 1, -1, -1):
+            dev[i] = (dev[i + 1] - m * mean[i]) / (1.0 + m)
+        new = np.array([kernel.stress_inverse(x, phi0, phi_max, modulus)
+                        for x in dev[:n] + mean])
+        if np.array_equal(new, phi):
+            break
+        phi = new
+    return phi
+
+
 @dataclass
 class DeformableResult:
     """Final state, probe samples, end-wall samples and cost of one run."""
@@ -211,7 +249,7 @@ def initial_conserved(rho, u, p, skeleton: Skeleton, solid_v=None, solid_T=None,
 
 def run(rho, u, p, dx, t_end, *, skeleton: Skeleton, solid_v=None, solid_T=None,
         model: Model = Model(), numerics: Numerics = Numerics(), bc_right="transmissive",
-        gravity=0.0, support=None,
+        gravity=0.0, support=None, tube_width=TUBE_WIDTH_MM * 1e-3,
         probe_cells=(), probe_weights=(), sample_t0=0.0, sample_dt=None,
         field_stride=0, field_t0=0.0, field_dt=None, field_cells=None, max_steps=10_000_000,
         max_sub=64, gamma=gas.GAMMA, r_gas=gas.R_AIR, skip_uniform=True, transport=gas.AIR):
@@ -238,6 +276,10 @@ def run(rho, u, p, dx, t_end, *, skeleton: Skeleton, solid_v=None, solid_T=None,
     support : int, optional
         Face (0 < support < n) of a support grid: it holds grains on either
         side like a wall that pushes and does not pull; gas passes it.
+    tube_width : float
+        Side of the square cross-section in m (default the paper's 31 mm): the
+        side-wall friction per volume is ``model.wall_friction`` x
+        ``model.janssen_k`` x sigma x 4 / ``tube_width`` (:func:`friction_rate`).
     probe_cells, probe_weights, sample_t0, sample_dt :
         Gas probes as in :func:`shockbed.models.euler.run`; the end-wall values and the
         bed's faces are sampled on the same grid.
@@ -280,6 +322,7 @@ def run(rho, u, p, dx, t_end, *, skeleton: Skeleton, solid_v=None, solid_T=None,
     field_p = grid.field_array()
     field_e = grid.field_array()
     impulse = np.zeros(8)
+    dissipation = np.zeros(7)
     (status, steps, t, bad, chokes), compile_s, wall_s = run_loop(kernel.advance, dict(
         q0=q0, q1=q1, q2=q2, s0=s0, s1=s1, s2=s2, dx=float(dx), t_stop=float(t_end),
         cfl=float(numerics.cfl), gamma=gamma, r_gas=r_gas, k_gas=float(transport.k),
@@ -291,10 +334,12 @@ def run(rho, u, p, dx, t_end, *, skeleton: Skeleton, solid_v=None, solid_T=None,
         ergun_a=float(model.ergun_A), ergun_b=float(model.ergun_B),
         nusselt=NUSSELT_CODES[model.nusselt_floor], bc_right=BC_CODES[bc_right],
         max_sub=int(max_sub), g_grains=float(gravity), support=face,
+        fric=friction_rate(model, tube_width),
         probe_cell=np.asarray(probe_cells, dtype=np.int64),
         probe_weight=np.asarray(probe_weights, dtype=float), samples=samples,
         wall_samples=wall, field_p=field_p, field_eps=field_e, max_steps=int(max_steps),
-        skip_uniform=bool(skip_uniform), impulse=impulse, **grid.loop_args))
+        skip_uniform=bool(skip_uniform), impulse=impulse, dissipation=dissipation,
+        **grid.loop_args))
 
     occupied = s0 > 0.0
     eps = 1.0 - s0
@@ -319,7 +364,23 @@ def run(rho, u, p, dx, t_end, *, skeleton: Skeleton, solid_v=None, solid_T=None,
         substeps=int(impulse[3]), impulse=impulse[[0, 1, 2, 4]].copy(),
         faces=wall[3:].copy(), dilute_share=float(impulse[5]),
         chokes=int(chokes), wall_time_s=wall_s, compile_s=compile_s,
-        extra={"void_merges": int(impulse[6]), "blend_time_s": float(impulse[7])})
+        extra={"void_merges": int(impulse[6]), "blend_time_s": float(impulse[7]),
+               "friction_impulse": float(dissipation[0]), "friction_heat": float(dissipation[1]),
+               "compaction_heat_min": float(dissipation[2]),
+               "compaction_heat_negative": int(dissipation[3]),
+               "compaction_heat_min_relative": float(dissipation[4]),
+               "compaction_heat": float(dissipation[5]),
+               "compaction_heat_negative_sum": float(dissipation[6])})
+
+
+def friction_rate(model: Model, tube_width: float) -> float:
+    """Side-wall friction per unit volume and stress, mu_w K P/A = mu_w K 4 / width, in 1/m.
+
+    Janssen's length is its inverse, lambda = A / (P mu_w K).
+    """
+    if not (np.isfinite(tube_width) and tube_width > 0.0):
+        raise ValueError(f"tube_width = {tube_width!r} m must be > 0")
+    return float(model.wall_friction) * float(model.janssen_k) * 4.0 / float(tube_width)
 
 
 def _check_run(n, skeleton, bc_right, gravity, support):
@@ -377,7 +438,8 @@ LEVEL = "deformable"
 OFFSET = True
 
 #: the scene fields this level reads: the rigid level's and the skeleton's stiffness
-READS = euler.READS + ("model.skeleton", "model.skeleton_wave_speed")
+READS = euler.READS + ("model.skeleton", "model.skeleton_wave_speed", "model.skeleton_phi_max",
+                       "model.wall_friction", "model.janssen_k")
 
 ASSUMPTIONS = (
     "Deformable skeleton: BEYOND THE PAPER (its section 3.1 model without assumptions 9-10; "
@@ -439,6 +501,32 @@ def build(scene: Scene) -> Setup:
                  gravity=gravity, support=support)
 
 
+def _dissipation_attrs(scene: Scene, res: DeformableResult) -> dict:
+    """The run file's record of the skeleton's dissipation: friction and the compaction heat."""
+    x = res.extra
+    return {
+        "wall_friction": float(scene.model.wall_friction),
+        "janssen_k": float(scene.model.janssen_k),
+        "tube_width_mm": float(scene.geometry.tube_width_mm),
+        "wall_friction_note": "side-wall friction mu_w K sigma 4 / width per volume on moving "
+                              "grains, static Coulomb friction at rest; mu_w and K ASSUMED "
+                              "(docs/deformable.md; 0: none)",
+        "impulse_friction_N_s_m2": x["friction_impulse"],
+        "friction_heat_J_m2": x["friction_heat"],
+        "compaction_heat_min_J_m3": x["compaction_heat_min"],
+        "compaction_heat_min_relative": x["compaction_heat_min_relative"],
+        "compaction_heat_negative_count": x["compaction_heat_negative"],
+        "compaction_heat_J_m2": x["compaction_heat"],
+        "compaction_heat_negative_J_m2": x["compaction_heat_negative_sum"],
+        "compaction_heat_note": "H_c, the grains' mechanical energy the scheme dissipates in a "
+                                "cell and grain step (friction heat apart): its most negative "
+                                "value (J/m3), that relative to the energies it balances, "
+                                "the count of cells and steps below -1e-12 of them, its sum "
+                                "over cells and steps and that of its negative values (J/m2; "
+                                "the second law wants H_c >= 0)",
+    }
+
+
 def solve(setup: Setup, progress=None) -> ProbeRun:
     """Run a built scene to ``output.t_end_ms``: probe traces, ``wall_stress`` and fields.
 
@@ -455,7 +543,7 @@ def solve(setup: Setup, progress=None) -> ProbeRun:
     euler.announce(tube, progress, f", deformable skeleton c_s = {skel.wave_speed:g} m/s")
     res = run(*tube.state, dx, t_hit + out.t_end_ms * 1e-3, skeleton=skel,
               max_sub=SCENE_MAX_SUB, gravity=setup.gravity, support=setup.support,
-              **euler.run_arguments(tube))
+              tube_width=scene.geometry.tube_width_mm * 1e-3, **euler.run_arguments(tube))
     field, fields = None, {}
     if out.field:
         field = (res.field_times - t_hit, res.field_x, res.field)
@@ -485,7 +573,8 @@ def solve(setup: Setup, progress=None) -> ProbeRun:
         "impulse_note": "time integrals per area of the mixture momentum in through the end-wall "
                         "and out at the far end, the grid's push on the grains and gravity's "
                         "pull: the mixture momentum changes by end_wall - far_end + grid + "
-                        "gravity",
+                        "gravity + friction (impulse_friction_N_s_m2, the side walls' push "
+                        "on the grains)",
         "dilute_grain_share_max": float(res.dilute_share),
         "drag_blend_start_porosity": float(BLEND_START),
         "dilute_time_s": float(res.extra["blend_time_s"]),
@@ -493,6 +582,7 @@ def solve(setup: Setup, progress=None) -> ProbeRun:
                         "Yu (1966) by eps = 0.8 (Gidaspow 1994); heat exchange: the paper's "
                         "Colburn correlation blended into Gunn (1978) over the same range",
         "void_merges": int(res.extra["void_merges"]),
+        **_dissipation_attrs(scene, res),
         "assumptions": ASSUMPTIONS,
     }
     times = (tube.first + np.arange(res.samples.shape[2])) * sample_dt

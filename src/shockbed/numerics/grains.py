@@ -315,19 +315,79 @@ def grain_face_states(ph, vs, sg, wf, dph, dvs, dev, ddev, dpg, pl, vl, pr, vr, 
             vl[i], vr[i] = v - cv, v - cv
 
 
+@inline_kernel
+def _deviation(ph, sg, wf, i):
+    """D_i = sigma_i - (W_i + W_{i+1}) / 2 of an occupied cell (sigma without gravity)."""
+    return sg[i + NG] - 0.5 * (wf[i] + wf[i + 1])
+
+
 @kernel
-def grain_fluxes(ph, tps, pl, vl, pr, vr, wf, gl0, gl1, gr1, gl2, gl3, phf, lo, hi, n, c,
-                 rho_p, solid_cp, phi0, phi_max, modulus, wave_speed, bc_right, support):
+def _static_face(ph, sg, wf, gl0, gl1, gr1, gl2, gl3, phf, f, n, occ_l, occ_r, bc_right,
+                 support, gravity):
+    """Fluxes of a face whose grains the wall friction holds (at rest).
+
+    Nothing moves across it (no volume, energy or heat flux; the Hancock
+    predictor's O(dt) face velocities are left out), and it carries the
+    static stress W_f + D of a cell (between two cells the one farther from
+    the support, the far side for gravity >= 0; a wall or a closed end
+    pushes with W_f + D of its cell and does not pull; a free surface carries
+    none).  So a bed at rest whose cells the friction holds
+    (:func:`grain_update`) keeps every bit of its state: the discrete
+    equilibria are the profiles with |D_{i+1} - D_i| <= dx fric sigma_i
+    (gravity >= 0; :func:`shockbed.models.deformable.janssen_packing`).
+    """
+    w = wf[f]
+    g1, h1 = 0.0, 0.0
+    wall = f == 0 or f == support or (f == n and bc_right == BC_WALL)
+    if occ_l and occ_r and not wall:
+        # the D of the cell farther from what holds the bed: one-sided, so that the net
+        # force on a cell is -(D_{i+1} - D_i), compact (a mean of the two cells' D would
+        # leave every other cell's D free: a held checkerboard)
+        g1 = w + _deviation(ph, sg, wf, f if gravity >= 0.0 else f - 1)
+        h1 = g1
+        face = 0.5 * (ph[f - 1 + NG] + ph[f + NG])
+    else:
+        face = 0.0
+        if occ_l:
+            if wall or f == n:
+                g1 = w + _deviation(ph, sg, wf, f - 1)
+                g1 = max(g1, 0.0) if wall else g1
+            h1 = g1
+            face = ph[f - 1 + NG]
+        if occ_r:
+            h1 = max(w + _deviation(ph, sg, wf, f), 0.0) if wall else 0.0
+            if not wall:
+                g1 = h1
+            face = ph[f + NG] if not occ_l else 0.5 * (face + ph[f + NG])
+    gl0[f] = 0.0
+    gl1[f] = g1 - w
+    gr1[f] = h1 - w
+    gl2[f] = 0.0
+    gl3[f] = 0.0
+    phf[f] = face
+
+
+@kernel
+def grain_fluxes(ph, held, sg, tps, pl, vl, pr, vr, wf, gl0, gl1, gr1, gl2, gl3, phf, lo, hi, n,
+                 c, rho_p, solid_cp, phi0, phi_max, modulus, wave_speed, bc_right, support,
+                 fric, gravity):
     """Fluxes of faces lo..hi: volume, momentum minus the weight (seen by the left cell in
     ``gl1``, by the right one in ``gr1``: they differ at the grid), mechanical and thermal
     energy, and the face packing the gas sees.
 
     A free surface passes grains only if the step (c = dt/dx) would bring more than
     PHI_VOID into the empty cell: round-off motion of a surface at rest seeds no dust.
+    With wall friction (``fric`` > 0) a face whose grains the friction all held in
+    the last grain step (``held``, per cell as ``ph``) is static (:func:`_static_face`).
     """
     for f in range(lo, hi + 1):
         occ_l = f > 0 and ph[f - 1 + NG] > 0.0
         occ_r = f < n and ph[f + NG] > 0.0
+        if fric > 0.0 and (occ_l or occ_r) and not (occ_l and held[f - 1 + NG] == 0.0) \
+                and not (occ_r and held[f + NG] == 0.0):
+            _static_face(ph, sg, wf, gl0, gl1, gr1, gl2, gl3, phf, f, n, occ_l, occ_r,
+                         bc_right, support, gravity)
+            continue
         g0, g1, h1, g2 = 0.0, 0.0, 0.0, 0.0
         face = 0.0
         tl, tr = 0.0, 0.0
@@ -384,8 +444,8 @@ def grain_fluxes(ph, tps, pl, vl, pr, vr, wf, gl0, gl1, gr1, gl2, gl3, phf, lo, 
 
 
 @kernel
-def grain_update(q2, s0, s1, s2, ph, vs, gl0, gl1, gr1, gl2, gl3, phf, pf, pc, gcls, gfl, gfr,
-                 lo, hi, c, dx, rho_p, phi0, phi_max, modulus, gravity):
+def grain_update(q2, s0, s1, s2, ph, vs, sg, held, gl0, gl1, gr1, gl2, gl3, phf, pf, pc, gcls,
+                 gfl, gfr, lo, hi, c, dx, rho_p, phi0, phi_max, modulus, gravity, fric, diag):
     """Advance the grains of cells lo..hi-1 by one grain step (c = dt/dx) from the face fluxes.
 
     The gas-pressure force follows the face's class at the gas step's start
@@ -394,6 +454,21 @@ def grain_update(q2, s0, s1, s2, ph, vs, gl0, gl1, gr1, gl2, gl3, phf, pf, pc, g
     cell's grains; 0 none).  The grains' mechanical energy: what the stress
     flux, the gas-pressure work and gravity should have given a cell minus
     what its new (phi, v) hold moves from E to the grains' thermal energy.
+
+    Side-wall friction (``fric`` = mu_w K P/A, 1/m): an implicit projection of
+    the momentum the other forces give, rho_p phi v*, onto the Coulomb bound
+    J = dt fric sigma (sigma at the step's start): |rho_p phi v*| <= J sticks
+    (v = 0 exactly; ``held`` marks the cell, so that its faces are static in the
+    next step: the drag's impulse on a held bed in between is projected with
+    the rest), else |rho_p phi v| = |rho_p phi v*| - J.  The kinetic energy
+    it removes heats the grains with the compaction heat; the friction heat
+    is the friction impulse times the step's mean velocity.  ``diag``
+    accumulates the friction impulse per area (slot 0, N s/m2), the friction
+    heat per area (1, J/m2), and keeps the most negative compaction heat H_c
+    of a cell and step (2, J/m3), the count of cells and steps with H_c below
+    -1e-12 of the energies it balances (3), the most negative such
+    relative H_c (4), and the sums per area of H_c (5) and of its negative
+    values (6), J/m2.
     """
     work = -c * dx * rho_p * gravity * 0.5
     for i in range(lo, hi):
@@ -418,13 +493,40 @@ def grain_update(q2, s0, s1, s2, ph, vs, gl0, gl1, gr1, gl2, gl3, phf, pf, pc, g
         lift = work * (gl0[i] + gl0[i + 1])
         q2[i] += lift
         phi = s0[i]
+        held[k] = 0.0
         if not phi > 0.0:
             continue
+        rubbed = 0.0
+        free = 0.0
+        if fric > 0.0 and sg[k] > 0.0:
+            free = s1[i]
+            bound = c * dx * fric * sg[k]
+            s1[i] = 0.0 if abs(free) <= bound else free - math.copysign(bound, free)
+            held[k] = 1.0 if s1[i] == 0.0 else 0.0
+            diag[0] += (s1[i] - free) * dx
         v = s1[i] / (rho_p * phi)
+        if fric > 0.0 and sg[k] > 0.0:
+            # the friction's work with the step's mean velocity, as the gas force's below
+            rubbed = (free - s1[i]) * 0.5 * (vs[k] + v)
+            diag[1] += rubbed * dx
         new = rho_p * phi * 0.5 * v * v + elastic_energy(phi, phi0, phi_max, modulus)
         heat = -c * (gl2[i + 1] - gl2[i]) + 0.5 * (vs[k] + v) * push + lift - (new - old)
         q2[i] -= heat
         s2[i] += heat
+        h_c = heat - rubbed
+        diag[5] += h_c * dx
+        if h_c < diag[2]:
+            diag[2] = h_c
+        if h_c < 0.0:
+            diag[6] += h_c * dx
+            # (no product of the heat's sum used again: FMA contraction keeps its bits)
+            scale = abs(old) + abs(new) + c * (abs(gl2[i + 1]) + abs(gl2[i])) \
+                + abs(vs[k] + v) * abs(push) + abs(lift) + rubbed
+            rel = h_c / scale
+            if rel < -1e-12:
+                diag[3] += 1.0
+            if rel < diag[4]:
+                diag[4] = rel
 
 
 @kernel

@@ -459,10 +459,12 @@ def _dilute_share(ph, lo, hi, eps_start):
 @kernel
 def _grain_steps(q2, s0, s1, s2, ph, vs, sg, tps, work, faces, pf, pc, dpg, gcls, gfl, gfr,
                  phf_sum, ef_sum, sums, lo, hi, n, n_sub, c, dx, order, limiter, rho_p,
-                 solid_cp, phi0, phi_max, modulus, wave_speed, gravity, support, bc_right):
+                 solid_cp, phi0, phi_max, modulus, wave_speed, gravity, support, bc_right, fric,
+                 diag):
     """The grains' n_sub steps inside one gas step, the gas pressure frozen.
 
-    ``work`` (4, n + 2 NG): slopes of phi, v, the deviation D and its slope;
+    ``work`` (5, n + 2 NG): slopes of phi, v, the deviation D and its slope, the
+    cells the wall friction held in the last grain step;
     ``faces`` (13, n + 1): face states, fluxes and the weight.  Returns
     (status, bad cell, lowest and highest window bound met, merges).
     """
@@ -490,11 +492,12 @@ def _grain_steps(q2, s0, s1, s2, ph, vs, sg, tps, work, faces, pf, pc, dpg, gcls
                      support)
         grain_face_states(ph, vs, sg, wf, dph, dvs, dev, ddev, dpg, pl, vl, pr, vr, lo, hi,
                           0.5 * c_sub, rho_p, phi0, phi_max, modulus, gravity, dx)
-        grain_fluxes(ph, tps, pl, vl, pr, vr, wf, gl0, gl1, gr1, gl2, gl3, phf, lo, hi, n,
-                     c_sub, rho_p, solid_cp, phi0, phi_max, modulus, wave_speed, bc_right,
-                     support)
-        grain_update(q2, s0, s1, s2, ph, vs, gl0, gl1, gr1, gl2, gl3, phf, pf, pc, gcls, gfl,
-                     gfr, lo, hi, c_sub, dx, rho_p, phi0, phi_max, modulus, gravity)
+        grain_fluxes(ph, work[4], sg, tps, pl, vl, pr, vr, wf, gl0, gl1, gr1, gl2, gl3, phf, lo,
+                     hi, n, c_sub, rho_p, solid_cp, phi0, phi_max, modulus, wave_speed,
+                     bc_right, support, fric, gravity)
+        grain_update(q2, s0, s1, s2, ph, vs, sg, work[4], gl0, gl1, gr1, gl2, gl3, phf, pf,
+                     pc, gcls, gfl, gfr, lo, hi, c_sub, dx, rho_p, phi0, phi_max, modulus,
+                     gravity, fric, diag)
         accumulate(gl0, gl1, gr1, gl2, phf, pf, wf, gcls, phf_sum, ef_sum, lo, hi, n, support,
                    weight, sums)
         merges += merge_void(q2, s0, s1, s2, ph, vs, sg, tps, lo, hi, n, rho_p, phi0, phi_max,
@@ -505,10 +508,10 @@ def _grain_steps(q2, s0, s1, s2, ph, vs, sg, tps, work, faces, pf, pc, dpg, gcls
 @kernel
 def advance(q0, q1, q2, s0, s1, s2, dx, t_stop, cfl, gamma, r_gas, k_gas, visc,
             flux, order, limiter, d, rho_p, solid_cp, phi0, phi_max, wave_speed,
-            drag, heat, ergun_a, ergun_b, nusselt, bc_right, max_sub, g_grains, support,
+            drag, heat, ergun_a, ergun_b, nusselt, bc_right, max_sub, g_grains, support, fric,
             probe_cell, probe_weight, sample_t0, sample_dt, samples, wall_samples,
             field_stride, field_t0, field_dt, field_p, field_eps, max_steps, skip_uniform,
-            impulse):
+            impulse, dissipation):
     """Advance gas and grains from t = 0 to ``t_stop`` in place.
 
     Parameters
@@ -543,6 +546,8 @@ def advance(q0, q1, q2, s0, s1, s2, dx, t_stop, cfl, gamma, r_gas, k_gas, visc,
         Acceleration of gravity on the grains, m/s^2, positive toward the end-wall.
     support : int
         Face of the support grid (holds grains, passes gas); -1: none.
+    fric : float
+        Side-wall friction rate mu_w K P/A in 1/m (0: none; :func:`.grains.grain_update`).
     probe_cell, probe_weight, sample_t0, sample_dt, samples :
         Gas probes as in ``stepper.advance``; ``wall_samples`` (5, n_samples)
         gets T5 = p + sigma, sigma and the porosity of the end-wall cell and
@@ -560,6 +565,9 @@ def advance(q0, q1, q2, s0, s1, s2, dx, t_stop, cfl, gamma, r_gas, k_gas, visc,
         largest share of the grain volume in cells looser than
         ``sources.BLEND_START`` (past Ergun's range), slot 6 the void merges,
         slot 7 the time during which that share exceeded :data:`DILUTE_SHARE`.
+    dissipation : ndarray
+        (7,): the friction impulse and heat per area and the compaction-heat
+        diagnostics (:func:`.grains.grain_update`; slots 2 and 4 start at 0).
 
     Returns
     -------
@@ -584,7 +592,7 @@ def advance(q0, q1, q2, s0, s1, s2, dx, t_stop, cfl, gamma, r_gas, k_gas, visc,
     vs = np.zeros(ng)
     sg = np.zeros(ng)
     tps = np.zeros(ng)
-    work = np.zeros((4, ng))
+    work = np.zeros((5, ng))
     faces = np.zeros((11, n + 1))
     dpg = np.zeros(n)
     pc = np.zeros(n)
@@ -624,6 +632,9 @@ def advance(q0, q1, q2, s0, s1, s2, dx, t_stop, cfl, gamma, r_gas, k_gas, visc,
                                           modulus, wave_speed)
     if status != STATUS_OK:
         return status, 0, 0.0, bad, 0
+    for i in range(n):
+        # grains at rest at the start are held by the friction (if any) until a step moves them
+        work[4, i + NG] = 1.0 if s0[i] > 0.0 and s1[i] == 0.0 else 0.0
     s_far = abs(u[NG + n - 1]) + math.sqrt(gamma * p[NG + n - 1] / r[NG + n - 1])
     far0, far1, far2 = q0[n - 1], q1[n - 1], q2[n - 1]
     far_flux = far1 * u[NG + n - 1] + p[NG + n - 1]   # momentum flux of the far gas
@@ -730,7 +741,7 @@ def advance(q0, q1, q2, s0, s1, s2, dx, t_stop, cfl, gamma, r_gas, k_gas, visc,
         status, bad, ulo, uhi, merges = _grain_steps(
             q2, s0, s1, s2, ph, vs, sg, tps, work, faces, pf, pc, dpg, gcls, gfl, gfr, phf_sum,
             ef_sum, sums, lo, hi, n, n_sub, c, dx, order, limiter, rho_p, solid_cp, phi0,
-            phi_max, modulus, wave_speed, g_grains, support, bc_right)
+            phi_max, modulus, wave_speed, g_grains, support, bc_right, fric, dissipation)
         if status != STATUS_OK:
             return status, steps, t, bad, chokes
         impulse[3] += n_sub
