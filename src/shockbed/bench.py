@@ -116,7 +116,8 @@ def _deformable_case(options=None):
     rigid = simulate(scene).attrs["wall_time_s"]
     ds = simulate(scene.with_overrides({"model.skeleton": "deformable", **(options or {})}))
     return ds.attrs["cells"], ds.attrs["steps"], ds.attrs["wall_time_s"], None, \
-        {"rigid_wall_s": rigid, **({"options": options} if options else {})}
+        {"rigid_wall_s": rigid,
+         **({"options": " ".join(f"{k}={v}" for k, v in options.items())} if options else {})}
 
 
 #: the deformable case with each dissipative option on (issue 18), at its proposed value
