@@ -295,6 +295,9 @@ of :data:`INTERNAL_FRICTION_ANGLE_DEG`, 0.5; ASSUMED."""
 WALL_FRICTION_RANGE = (0.0, 2.0)
 JANSSEN_K_RANGE = (0.0, 1.0)
 
+#: allowed ``model.compaction_viscosity`` (Pa s); the issue's documented range is 1e2-1e4
+COMPACTION_VISCOSITY_RANGE = (0.0, 1.0e6)
+
 #: ``geometry.tube_width_mm`` default: the paper's square 31 mm x 31 mm tube (its section 2)
 TUBE_WIDTH_MM = 31.0
 
@@ -330,7 +333,10 @@ class Model:
     none; :data:`PROPOSED_WALL_FRICTION` is the cited proposal) and
     ``janssen_k`` Janssen's ratio K of wall-normal to axial stress (default
     :data:`DEFAULT_JANSSEN_K`, Jaky's): the wall shear per volume is mu_w K
-    sigma 4 / ``geometry.tube_width_mm``.  :attr:`level` names the
+    sigma 4 / ``geometry.tube_width_mm``.  ``compaction_viscosity`` mu_c (Pa s,
+    default 0: none) is the bulk viscosity of the grains' compaction,
+    tau = (mu_c phi / eps) v_x (Baer & Nunziato's relaxation with
+    incompressible grains).  :attr:`level` names the
     model level the options select.
     """
 
@@ -346,6 +352,7 @@ class Model:
     skeleton_phi_max: float = SKELETON_PHI_MAX
     wall_friction: float = DEFAULT_WALL_FRICTION
     janssen_k: float = DEFAULT_JANSSEN_K
+    compaction_viscosity: float = 0.0
 
     def __post_init__(self):
         _check_choice("model.drag", self.drag, DRAG_CODES)
@@ -362,6 +369,8 @@ class Model:
                      lo_open=True)
         _check_range("model.wall_friction", self.wall_friction, *WALL_FRICTION_RANGE)
         _check_range("model.janssen_k", self.janssen_k, *JANSSEN_K_RANGE, lo_open=True)
+        _check_range("model.compaction_viscosity", self.compaction_viscosity,
+                     *COMPACTION_VISCOSITY_RANGE, unit="Pa s")
         if self.skeleton == "deformable":
             if self.equations != "euler":
                 raise ValueError(f"model.equations = {self.equations!r}: model.skeleton = "

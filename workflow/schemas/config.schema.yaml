@@ -85,6 +85,7 @@ $defs:
           skeleton_phi_max: {type: number, exclusiveMinimum: 0.5, maximum: 0.7405}
           wall_friction: {type: number, minimum: 0, maximum: 2, description: "side-wall friction coefficient mu_w of the deformable grains"}
           janssen_k: {type: number, exclusiveMinimum: 0, maximum: 1, description: "Janssen's ratio of wall-normal to axial stress"}
+          compaction_viscosity: {type: number, minimum: 0, maximum: 1.0e+6, description: "Pa s, bulk viscosity of the grains' compaction"}
       numerics:
         type: object
         additionalProperties: false

@@ -322,7 +322,7 @@ def run(rho, u, p, dx, t_end, *, skeleton: Skeleton, solid_v=None, solid_T=None,
     field_p = grid.field_array()
     field_e = grid.field_array()
     impulse = np.zeros(8)
-    dissipation = np.zeros(7)
+    dissipation = np.zeros(8)
     (status, steps, t, bad, chokes), compile_s, wall_s = run_loop(kernel.advance, dict(
         q0=q0, q1=q1, q2=q2, s0=s0, s1=s1, s2=s2, dx=float(dx), t_stop=float(t_end),
         cfl=float(numerics.cfl), gamma=gamma, r_gas=r_gas, k_gas=float(transport.k),
@@ -334,7 +334,7 @@ def run(rho, u, p, dx, t_end, *, skeleton: Skeleton, solid_v=None, solid_T=None,
         ergun_a=float(model.ergun_A), ergun_b=float(model.ergun_B),
         nusselt=NUSSELT_CODES[model.nusselt_floor], bc_right=BC_CODES[bc_right],
         max_sub=int(max_sub), g_grains=float(gravity), support=face,
-        fric=friction_rate(model, tube_width),
+        fric=friction_rate(model, tube_width), mu_c=float(model.compaction_viscosity),
         probe_cell=np.asarray(probe_cells, dtype=np.int64),
         probe_weight=np.asarray(probe_weights, dtype=float), samples=samples,
         wall_samples=wall, field_p=field_p, field_eps=field_e, max_steps=int(max_steps),
@@ -370,7 +370,8 @@ def run(rho, u, p, dx, t_end, *, skeleton: Skeleton, solid_v=None, solid_T=None,
                "compaction_heat_negative": int(dissipation[3]),
                "compaction_heat_min_relative": float(dissipation[4]),
                "compaction_heat": float(dissipation[5]),
-               "compaction_heat_negative_sum": float(dissipation[6])})
+               "compaction_heat_negative_sum": float(dissipation[6]),
+               "viscous_heat": float(dissipation[7])})
 
 
 def friction_rate(model: Model, tube_width: float) -> float:
@@ -439,7 +440,7 @@ OFFSET = True
 
 #: the scene fields this level reads: the rigid level's and the skeleton's stiffness
 READS = euler.READS + ("model.skeleton", "model.skeleton_wave_speed", "model.skeleton_phi_max",
-                       "model.wall_friction", "model.janssen_k")
+                       "model.wall_friction", "model.janssen_k", "model.compaction_viscosity")
 
 ASSUMPTIONS = (
     "Deformable skeleton: BEYOND THE PAPER (its section 3.1 model without assumptions 9-10; "
@@ -520,6 +521,8 @@ def _dissipation_attrs(scene: Scene, res: DeformableResult) -> dict:
         "compaction_heat_min_relative": x["compaction_heat_min_relative"],
         "compaction_heat_negative_count": x["compaction_heat_negative"],
         "compaction_heat_J_m2": x["compaction_heat"],
+        "compaction_viscosity_Pa_s": float(scene.model.compaction_viscosity),
+        "viscous_heat_J_m2": x["viscous_heat"],
         "compaction_heat_negative_J_m2": x["compaction_heat_negative_sum"],
         "compaction_heat_note": "H_c, the grains' mechanical energy the scheme dissipates in a "
                                 "cell and grain step (friction heat apart): its most negative "

@@ -67,7 +67,7 @@ from ._jit import kernel
 from .grains import (PHI_VOID, STATUS_PACKING, accumulate, elastic_energy, grain_face_states,
                      grain_fluxes, grain_ghosts, grain_primitives, grain_slopes, grain_update,
                      hydrostatic_weight, merge_void, occupied_range, signal_speed,
-                     skeleton_speed, stress, stress_inverse, stress_slope)
+                     skeleton_speed, stress, stress_inverse, stress_slope, viscous_step)
 from .porosity_jump import well_balanced_fluxes
 from .reconstruction import limited_slope
 from .sources import (BLEND_START, DRAG_NONE, HEAT_ISOTHERMAL, HEAT_NONE, SOURCES_EXACT,
@@ -465,7 +465,8 @@ def _grain_steps(q2, s0, s1, s2, ph, vs, sg, tps, work, faces, pf, pc, dpg, gcls
 
     ``work`` (5, n + 2 NG): slopes of phi, v, the deviation D and its slope, the
     cells the wall friction held in the last grain step;
-    ``faces`` (13, n + 1): face states, fluxes and the weight.  Returns
+    ``faces`` (16, n + 1): face states, fluxes and the weight (0-10; 11-15 the
+    viscous solve's scratch, :func:`advance`).  Returns
     (status, bad cell, lowest and highest window bound met, merges).
     """
     dph, dvs, dev, ddev = work[0], work[1], work[2], work[3]
@@ -509,7 +510,7 @@ def _grain_steps(q2, s0, s1, s2, ph, vs, sg, tps, work, faces, pf, pc, dpg, gcls
 def advance(q0, q1, q2, s0, s1, s2, dx, t_stop, cfl, gamma, r_gas, k_gas, visc,
             flux, order, limiter, d, rho_p, solid_cp, phi0, phi_max, wave_speed,
             drag, heat, ergun_a, ergun_b, nusselt, bc_right, max_sub, g_grains, support, fric,
-            probe_cell, probe_weight, sample_t0, sample_dt, samples, wall_samples,
+            mu_c, probe_cell, probe_weight, sample_t0, sample_dt, samples, wall_samples,
             field_stride, field_t0, field_dt, field_p, field_eps, max_steps, skip_uniform,
             impulse, dissipation):
     """Advance gas and grains from t = 0 to ``t_stop`` in place.
@@ -548,6 +549,8 @@ def advance(q0, q1, q2, s0, s1, s2, dx, t_stop, cfl, gamma, r_gas, k_gas, visc,
         Face of the support grid (holds grains, passes gas); -1: none.
     fric : float
         Side-wall friction rate mu_w K P/A in 1/m (0: none; :func:`.grains.grain_update`).
+    mu_c : float
+        Compaction viscosity in Pa s (0: none; :func:`.grains.viscous_step`).
     probe_cell, probe_weight, sample_t0, sample_dt, samples :
         Gas probes as in ``stepper.advance``; ``wall_samples`` (5, n_samples)
         gets T5 = p + sigma, sigma and the porosity of the end-wall cell and
@@ -566,8 +569,9 @@ def advance(q0, q1, q2, s0, s1, s2, dx, t_stop, cfl, gamma, r_gas, k_gas, visc,
         ``sources.BLEND_START`` (past Ergun's range), slot 6 the void merges,
         slot 7 the time during which that share exceeded :data:`DILUTE_SHARE`.
     dissipation : ndarray
-        (7,): the friction impulse and heat per area and the compaction-heat
-        diagnostics (:func:`.grains.grain_update`; slots 2 and 4 start at 0).
+        (8,): the friction impulse and heat per area and the compaction-heat
+        diagnostics (:func:`.grains.grain_update`; slots 2 and 4 start at 0), the
+        viscous heat per area (slot 7).
 
     Returns
     -------
@@ -593,7 +597,7 @@ def advance(q0, q1, q2, s0, s1, s2, dx, t_stop, cfl, gamma, r_gas, k_gas, visc,
     sg = np.zeros(ng)
     tps = np.zeros(ng)
     work = np.zeros((5, ng))
-    faces = np.zeros((11, n + 1))
+    faces = np.zeros((16, n + 1))
     dpg = np.zeros(n)
     pc = np.zeros(n)
     pf = np.zeros(n + 1)
@@ -744,6 +748,11 @@ def advance(q0, q1, q2, s0, s1, s2, dx, t_stop, cfl, gamma, r_gas, k_gas, visc,
             phi_max, modulus, wave_speed, g_grains, support, bc_right, fric, dissipation)
         if status != STATUS_OK:
             return status, steps, t, bad, chokes
+        if mu_c > 0.0:
+            # the compaction viscosity once per gas step, implicit (no step limit)
+            vlo, vhi = _window(s0, ulo - 1, uhi + 1, n)
+            viscous_step(q2, s0, s1, s2, work[4], vlo, vhi, n, c, dx, rho_p, mu_c, support,
+                         bc_right, faces[11:16], dissipation, sums, 1.0)
         impulse[3] += n_sub
         impulse[6] += merges
         if dilute > DILUTE_SHARE:
