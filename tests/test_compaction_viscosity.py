@@ -59,7 +59,7 @@ def _front_ode(mu_c, xi):
     return out
 
 
-def _piston(mu_c, n, t_end=0.5e-3, length=0.2):
+def _piston(mu_c, n, t_end=0.5e-3, length=0.2, **kw):
     dx = length / n
     p = 1.0
     skel = Skeleton(n, PHI0, D, RHO_P, CP_S, C_S)
@@ -67,7 +67,7 @@ def _piston(mu_c, n, t_end=0.5e-3, length=0.2):
     rho = np.full(n, p / (gas.R_AIR * T0))
     q = initial_conserved(rho, 0.0, np.full(n, p), skel, -SPEED, T0)
     res = run(rho, np.zeros(n), np.full(n, p), dx, t_end, skeleton=skel, solid_v=-SPEED,
-              solid_T=T0, model=model, bc_right="transmissive")
+              solid_T=T0, model=model, bc_right="transmissive", **kw)
     return res, q, dx
 
 
@@ -110,6 +110,16 @@ def test_without_viscosity_the_same_front_is_a_few_cells_wide():
     span = phi1 - PHI0
     inside = (res.phi > PHI0 + 0.02 * span) & (res.phi < phi1 - 0.02 * span)
     assert inside.sum() < 10 and res.extra["viscous_heat"] == 0.0
+
+
+def test_the_end_wall_stress_t5_carries_the_viscous_push():
+    # the wall's impulse includes the viscous stress's push: T5 (sampled) must too
+    res, _, dx = _piston(2.0e3, 800, t_end=0.3e-3, sample_dt=1e-6)
+    t, t5 = res.sample_times, res.wall[0]
+    integral = np.sum(0.5 * (t5[1:] + t5[:-1]) * np.diff(t)) + t5[0] * t[0]
+    sigma_only = res.wall[1]
+    assert integral == pytest.approx(res.impulse[0], rel=1e-2)
+    assert np.sum(0.5 * (sigma_only[1:] + sigma_only[:-1]) * np.diff(t)) < 0.9 * res.impulse[0]
 
 
 def test_closed_box_with_viscosity_and_friction_conserves_to_round_off():

@@ -393,10 +393,11 @@ def _apply_sources(q0, q1, q2, s0, s1, s2, lo, hi, h, d, rho_p, solid_cp, phi0, 
 # -- sampling ---------------------------------------------------------------------------------
 
 @kernel
-def _wall_values(out, p, sg, ph, lo, hi, n, dx):
+def _wall_values(out, p, sg, ph, lo, hi, n, dx, push):
     """End-wall values and the bed's faces.
 
-    T5 = p + sigma of the end-wall cell, sigma, its porosity; the near and
+    T5 = p + sigma of the end-wall cell (+ ``push``, the compaction viscosity's
+    stress on the wall in the last step), sigma, its porosity; the near and
     the far face: where phi crosses half the bed's densest packing of the
     moment (the half-maximum edge: a dense bed's faces where phi crosses
     about phi0 / 2, and still the edges of a bed expanded far below that)
@@ -404,7 +405,7 @@ def _wall_values(out, p, sg, ph, lo, hi, n, dx):
     interpolated between cell centres (a face on a wall is at the wall; NaN
     without grains).
     """
-    out[0] = p[NG] + sg[NG]
+    out[0] = p[NG] + sg[NG] + push
     out[1] = sg[NG]
     out[2] = 1.0 - ph[NG]
     densest = 0.0
@@ -649,6 +650,7 @@ def advance(q0, q1, q2, s0, s1, s2, dx, t_stop, cfl, gamma, r_gas, k_gas, visc,
 
     t = 0.0
     t_prev = 0.0
+    tau_wall = 0.0
     steps = 0
     chokes = 0
     next_sample = 0
@@ -677,7 +679,7 @@ def advance(q0, q1, q2, s0, s1, s2, dx, t_stop, cfl, gamma, r_gas, k_gas, visc,
             frac = sample_fraction(next_sample, sample_t0, sample_dt, t_prev, t)
             sample_probes(samples, next_sample, probe_cell, probe_weight, r, u, p, r_gas, frac,
                           prev, now)
-            _wall_values(wnow, p, sg, ph, lo, hi, n, dx)
+            _wall_values(wnow, p, sg, ph, lo, hi, n, dx, tau_wall)
             interpolate(wall_samples[:, next_sample], wprev, wnow, frac)
             next_sample += 1
         while sample_due(next_field, n_field_t, field_t0, field_dt, t):
@@ -694,7 +696,7 @@ def advance(q0, q1, q2, s0, s1, s2, dx, t_stop, cfl, gamma, r_gas, k_gas, visc,
         if steps >= max_steps:
             return STATUS_MAX_STEPS, steps, t, -1, chokes
         probe_values(prev, probe_cell, probe_weight, r, u, p, r_gas)
-        _wall_values(wprev, p, sg, ph, lo, hi, n, dx)
+        _wall_values(wprev, p, sg, ph, lo, hi, n, dx, tau_wall)
         field_values(fprev, p, field_stride)
         _porosity_values(feprev, ph, field_stride)
         t_prev = t
@@ -753,6 +755,8 @@ def advance(q0, q1, q2, s0, s1, s2, dx, t_stop, cfl, gamma, r_gas, k_gas, visc,
             vlo, vhi = _window(s0, ulo - 1, uhi + 1, n)
             viscous_step(q2, s0, s1, s2, work[4], vlo, vhi, n, c, dx, rho_p, mu_c, support,
                          bc_right, faces[11:16], dissipation, sums, 1.0)
+            # the viscous stress's push on the end-wall joins T5 (its impulse is the wall's)
+            tau_wall = -faces[12, 0] if vlo == 0 else 0.0
         impulse[3] += n_sub
         impulse[6] += merges
         if dilute > DILUTE_SHARE:
