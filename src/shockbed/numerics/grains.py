@@ -29,6 +29,11 @@ The work of gravity is -rho_p g dt (G_i + G_{i+1}) / 2 per cell with G the
 volume fluxes at the cell's faces: with the grains' potential energy
 rho_p g phi x it is exactly conserved (summation by parts).
 
+Side-wall friction (issue 18) is an implicit Coulomb projection of each
+cell's momentum after its update (:func:`grain_update`); a face between
+cells the friction held is static (:func:`_static_face`).  The compaction
+viscosity is a backward-Euler tridiagonal step (:func:`viscous_step`).
+
 A cell whose packing falls below :data:`PHI_VOID` (its grains have all
 but left) gives them to its fuller neighbour (mass, momentum and thermal
 energy; the kinetic energy the merge loses heats the grains): it is gas

@@ -49,6 +49,15 @@ cells, a cell with phi = 0 is gas; the grains' part is :mod:`.grains`):
 - drag and heat exchange: Strang-split exact relaxations with frozen
   coefficients (``sources``), on the relative velocity, in occupied cells.
 
+Dissipation (issue 18; all off by default): side-wall friction mu_w K sigma P/A
+on the grains, static Coulomb friction at rest (``fric``; an implicit
+projection in :func:`.grains.grain_update`, held beds exactly at rest), and
+the compaction viscosity tau = (mu_c phi / eps) v_x (``mu_c``; one implicit
+tridiagonal step per gas step, :func:`.grains.viscous_step`).  Their work
+heats the grains: the right-hand side of the E equation above gains
+-H_w - H_v and the solid thermal energy's +H_w + H_v, and the momentum of
+the grains the friction force and tau_x.
+
 Stress law (:func:`.grains.stress`): zero at or looser than the reference
 packing phi0, sigma = rho_p c_s^2 (phi - phi0) (phi_max - phi0) / (phi_max -
 phi) when compressed, so sigma'(phi0) = rho_p c_s^2 and sigma diverges at
