@@ -49,6 +49,15 @@ cells, a cell with phi = 0 is gas; the grains' part is :mod:`.grains`):
 - drag and heat exchange: Strang-split exact relaxations with frozen
   coefficients (``sources``), on the relative velocity, in occupied cells.
 
+Dissipation (issue 18; all off by default): side-wall friction mu_w K sigma P/A
+on the grains, static Coulomb friction at rest (``fric``; an implicit
+projection in :func:`.grains.grain_update`, held beds exactly at rest), and
+the compaction viscosity tau = (mu_c phi / eps) v_x (``mu_c``; one implicit
+tridiagonal step per gas step, :func:`.grains.viscous_step`).  Their work
+heats the grains: the right-hand side of the E equation above gains
+-H_w - H_v and the solid thermal energy's +H_w + H_v, and the momentum of
+the grains the friction force and tau_x.
+
 Stress law (:func:`.grains.stress`): zero at or looser than the reference
 packing phi0, sigma = rho_p c_s^2 (phi - phi0) (phi_max - phi0) / (phi_max -
 phi) when compressed, so sigma'(phi0) = rho_p c_s^2 and sigma diverges at
@@ -67,7 +76,7 @@ from ._jit import kernel
 from .grains import (PHI_VOID, STATUS_PACKING, accumulate, elastic_energy, grain_face_states,
                      grain_fluxes, grain_ghosts, grain_primitives, grain_slopes, grain_update,
                      hydrostatic_weight, merge_void, occupied_range, signal_speed,
-                     skeleton_speed, stress, stress_inverse, stress_slope)
+                     skeleton_speed, stress, stress_inverse, stress_slope, viscous_step)
 from .porosity_jump import well_balanced_fluxes
 from .reconstruction import limited_slope
 from .sources import (BLEND_START, DRAG_NONE, HEAT_ISOTHERMAL, HEAT_NONE, SOURCES_EXACT,
@@ -393,10 +402,11 @@ def _apply_sources(q0, q1, q2, s0, s1, s2, lo, hi, h, d, rho_p, solid_cp, phi0, 
 # -- sampling ---------------------------------------------------------------------------------
 
 @kernel
-def _wall_values(out, p, sg, ph, lo, hi, n, dx):
+def _wall_values(out, p, sg, ph, lo, hi, n, dx, push):
     """End-wall values and the bed's faces.
 
-    T5 = p + sigma of the end-wall cell, sigma, its porosity; the near and
+    T5 = p + sigma of the end-wall cell (+ ``push``, the compaction viscosity's
+    stress on the wall in the last step), sigma, its porosity; the near and
     the far face: where phi crosses half the bed's densest packing of the
     moment (the half-maximum edge: a dense bed's faces where phi crosses
     about phi0 / 2, and still the edges of a bed expanded far below that)
@@ -404,7 +414,7 @@ def _wall_values(out, p, sg, ph, lo, hi, n, dx):
     interpolated between cell centres (a face on a wall is at the wall; NaN
     without grains).
     """
-    out[0] = p[NG] + sg[NG]
+    out[0] = p[NG] + sg[NG] + push
     out[1] = sg[NG]
     out[2] = 1.0 - ph[NG]
     densest = 0.0
@@ -459,11 +469,14 @@ def _dilute_share(ph, lo, hi, eps_start):
 @kernel
 def _grain_steps(q2, s0, s1, s2, ph, vs, sg, tps, work, faces, pf, pc, dpg, gcls, gfl, gfr,
                  phf_sum, ef_sum, sums, lo, hi, n, n_sub, c, dx, order, limiter, rho_p,
-                 solid_cp, phi0, phi_max, modulus, wave_speed, gravity, support, bc_right):
+                 solid_cp, phi0, phi_max, modulus, wave_speed, gravity, support, bc_right, fric,
+                 diag):
     """The grains' n_sub steps inside one gas step, the gas pressure frozen.
 
-    ``work`` (4, n + 2 NG): slopes of phi, v, the deviation D and its slope;
-    ``faces`` (13, n + 1): face states, fluxes and the weight.  Returns
+    ``work`` (5, n + 2 NG): slopes of phi, v, the deviation D and its slope, the
+    cells the wall friction held in the last grain step;
+    ``faces`` (16, n + 1): face states, fluxes and the weight (0-10; 11-15 the
+    viscous solve's scratch, :func:`advance`).  Returns
     (status, bad cell, lowest and highest window bound met, merges).
     """
     dph, dvs, dev, ddev = work[0], work[1], work[2], work[3]
@@ -490,11 +503,12 @@ def _grain_steps(q2, s0, s1, s2, ph, vs, sg, tps, work, faces, pf, pc, dpg, gcls
                      support)
         grain_face_states(ph, vs, sg, wf, dph, dvs, dev, ddev, dpg, pl, vl, pr, vr, lo, hi,
                           0.5 * c_sub, rho_p, phi0, phi_max, modulus, gravity, dx)
-        grain_fluxes(ph, tps, pl, vl, pr, vr, wf, gl0, gl1, gr1, gl2, gl3, phf, lo, hi, n,
-                     c_sub, rho_p, solid_cp, phi0, phi_max, modulus, wave_speed, bc_right,
-                     support)
-        grain_update(q2, s0, s1, s2, ph, vs, gl0, gl1, gr1, gl2, gl3, phf, pf, pc, gcls, gfl,
-                     gfr, lo, hi, c_sub, dx, rho_p, phi0, phi_max, modulus, gravity)
+        grain_fluxes(ph, work[4], sg, tps, pl, vl, pr, vr, wf, gl0, gl1, gr1, gl2, gl3, phf, lo,
+                     hi, n, c_sub, rho_p, solid_cp, phi0, phi_max, modulus, wave_speed,
+                     bc_right, support, fric, gravity)
+        grain_update(q2, s0, s1, s2, ph, vs, sg, work[4], gl0, gl1, gr1, gl2, gl3, phf, pf,
+                     pc, gcls, gfl, gfr, lo, hi, c_sub, dx, rho_p, phi0, phi_max, modulus,
+                     gravity, fric, diag)
         accumulate(gl0, gl1, gr1, gl2, phf, pf, wf, gcls, phf_sum, ef_sum, lo, hi, n, support,
                    weight, sums)
         merges += merge_void(q2, s0, s1, s2, ph, vs, sg, tps, lo, hi, n, rho_p, phi0, phi_max,
@@ -505,10 +519,10 @@ def _grain_steps(q2, s0, s1, s2, ph, vs, sg, tps, work, faces, pf, pc, dpg, gcls
 @kernel
 def advance(q0, q1, q2, s0, s1, s2, dx, t_stop, cfl, gamma, r_gas, k_gas, visc,
             flux, order, limiter, d, rho_p, solid_cp, phi0, phi_max, wave_speed,
-            drag, heat, ergun_a, ergun_b, nusselt, bc_right, max_sub, g_grains, support,
-            probe_cell, probe_weight, sample_t0, sample_dt, samples, wall_samples,
+            drag, heat, ergun_a, ergun_b, nusselt, bc_right, max_sub, g_grains, support, fric,
+            mu_c, probe_cell, probe_weight, sample_t0, sample_dt, samples, wall_samples,
             field_stride, field_t0, field_dt, field_p, field_eps, max_steps, skip_uniform,
-            impulse):
+            impulse, dissipation):
     """Advance gas and grains from t = 0 to ``t_stop`` in place.
 
     Parameters
@@ -543,6 +557,10 @@ def advance(q0, q1, q2, s0, s1, s2, dx, t_stop, cfl, gamma, r_gas, k_gas, visc,
         Acceleration of gravity on the grains, m/s^2, positive toward the end-wall.
     support : int
         Face of the support grid (holds grains, passes gas); -1: none.
+    fric : float
+        Side-wall friction rate mu_w K P/A in 1/m (0: none; :func:`.grains.grain_update`).
+    mu_c : float
+        Compaction viscosity in Pa s (0: none; :func:`.grains.viscous_step`).
     probe_cell, probe_weight, sample_t0, sample_dt, samples :
         Gas probes as in ``stepper.advance``; ``wall_samples`` (5, n_samples)
         gets T5 = p + sigma, sigma and the porosity of the end-wall cell and
@@ -560,6 +578,10 @@ def advance(q0, q1, q2, s0, s1, s2, dx, t_stop, cfl, gamma, r_gas, k_gas, visc,
         largest share of the grain volume in cells looser than
         ``sources.BLEND_START`` (past Ergun's range), slot 6 the void merges,
         slot 7 the time during which that share exceeded :data:`DILUTE_SHARE`.
+    dissipation : ndarray
+        (8,): the friction impulse and heat per area and the compaction-heat
+        diagnostics (:func:`.grains.grain_update`; slots 2 and 4 start at 0), the
+        viscous heat per area (slot 7).
 
     Returns
     -------
@@ -584,8 +606,8 @@ def advance(q0, q1, q2, s0, s1, s2, dx, t_stop, cfl, gamma, r_gas, k_gas, visc,
     vs = np.zeros(ng)
     sg = np.zeros(ng)
     tps = np.zeros(ng)
-    work = np.zeros((4, ng))
-    faces = np.zeros((11, n + 1))
+    work = np.zeros((5, ng))
+    faces = np.zeros((16, n + 1))
     dpg = np.zeros(n)
     pc = np.zeros(n)
     pf = np.zeros(n + 1)
@@ -624,6 +646,9 @@ def advance(q0, q1, q2, s0, s1, s2, dx, t_stop, cfl, gamma, r_gas, k_gas, visc,
                                           modulus, wave_speed)
     if status != STATUS_OK:
         return status, 0, 0.0, bad, 0
+    for i in range(n):
+        # grains at rest at the start are held by the friction (if any) until a step moves them
+        work[4, i + NG] = 1.0 if s0[i] > 0.0 and s1[i] == 0.0 else 0.0
     s_far = abs(u[NG + n - 1]) + math.sqrt(gamma * p[NG + n - 1] / r[NG + n - 1])
     far0, far1, far2 = q0[n - 1], q1[n - 1], q2[n - 1]
     far_flux = far1 * u[NG + n - 1] + p[NG + n - 1]   # momentum flux of the far gas
@@ -634,6 +659,7 @@ def advance(q0, q1, q2, s0, s1, s2, dx, t_stop, cfl, gamma, r_gas, k_gas, visc,
 
     t = 0.0
     t_prev = 0.0
+    tau_wall = 0.0
     steps = 0
     chokes = 0
     next_sample = 0
@@ -662,7 +688,7 @@ def advance(q0, q1, q2, s0, s1, s2, dx, t_stop, cfl, gamma, r_gas, k_gas, visc,
             frac = sample_fraction(next_sample, sample_t0, sample_dt, t_prev, t)
             sample_probes(samples, next_sample, probe_cell, probe_weight, r, u, p, r_gas, frac,
                           prev, now)
-            _wall_values(wnow, p, sg, ph, lo, hi, n, dx)
+            _wall_values(wnow, p, sg, ph, lo, hi, n, dx, tau_wall)
             interpolate(wall_samples[:, next_sample], wprev, wnow, frac)
             next_sample += 1
         while sample_due(next_field, n_field_t, field_t0, field_dt, t):
@@ -679,7 +705,7 @@ def advance(q0, q1, q2, s0, s1, s2, dx, t_stop, cfl, gamma, r_gas, k_gas, visc,
         if steps >= max_steps:
             return STATUS_MAX_STEPS, steps, t, -1, chokes
         probe_values(prev, probe_cell, probe_weight, r, u, p, r_gas)
-        _wall_values(wprev, p, sg, ph, lo, hi, n, dx)
+        _wall_values(wprev, p, sg, ph, lo, hi, n, dx, tau_wall)
         field_values(fprev, p, field_stride)
         _porosity_values(feprev, ph, field_stride)
         t_prev = t
@@ -730,9 +756,16 @@ def advance(q0, q1, q2, s0, s1, s2, dx, t_stop, cfl, gamma, r_gas, k_gas, visc,
         status, bad, ulo, uhi, merges = _grain_steps(
             q2, s0, s1, s2, ph, vs, sg, tps, work, faces, pf, pc, dpg, gcls, gfl, gfr, phf_sum,
             ef_sum, sums, lo, hi, n, n_sub, c, dx, order, limiter, rho_p, solid_cp, phi0,
-            phi_max, modulus, wave_speed, g_grains, support, bc_right)
+            phi_max, modulus, wave_speed, g_grains, support, bc_right, fric, dissipation)
         if status != STATUS_OK:
             return status, steps, t, bad, chokes
+        if mu_c > 0.0:
+            # the compaction viscosity once per gas step, implicit (no step limit)
+            vlo, vhi = _window(s0, ulo - 1, uhi + 1, n)
+            viscous_step(q2, s0, s1, s2, work[4], vlo, vhi, n, c, dx, rho_p, mu_c, support,
+                         bc_right, faces[11:16], dissipation, sums, 1.0)
+            # the viscous stress's push on the end-wall joins T5 (its impulse is the wall's)
+            tau_wall = -faces[12, 0] if vlo == 0 else 0.0
         impulse[3] += n_sub
         impulse[6] += merges
         if dilute > DILUTE_SHARE:
