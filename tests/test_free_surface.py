@@ -54,7 +54,10 @@ def test_a_bed_thrown_across_a_gap_conserves_everything_to_round_off(gravity, sp
     if speed > 0:
         assert far[-1] == N * DX and near[-1] > near[0] + 0.05
     else:
-        assert near[-1] == 0.0 and far[-1] < far[0] - 0.03
+        # the near face reached the end-wall (the loose bed bouncing off it may leave it
+        # again by the last sample: on it from 3.1 to 7.6 ms, 9.5 mm off at 8 ms since
+        # grains.face_packing took the harmonic mean, which changed its trailing trace cells)
+        assert near.min() == 0.0 and far[-1] < far[0] - 0.03
     assert res.extra["void_merges"] > 0 and np.all(e[3] >= 0.0)
 
 
@@ -171,3 +174,29 @@ def test_the_dense_to_dilute_closures_are_ergun_below_the_blend_and_continuous()
         + (1.33 - 2.4 * eps + 1.2 * eps ** 2) * re ** 0.7 * pr ** (1 / 3)
     assert so.blended_heat_conductance(rho, w, log_mu, eps, d, cp, k_gas) == \
         pytest.approx(6 * (1 - eps) / d * nu * k_gas / d, rel=1e-12)
+
+
+def test_grains_passing_a_free_surface_under_gas_flow_feel_their_own_share_of_the_pressure():
+    # N5, 50 mm, c_s = 800 m/s on the study grid: the reflected wave drives gas into the bed
+    # (u = -27 m/s in the top cell, a pressure drop of about 3 kPa across the top face), and
+    # a trace of grains (phi = 1.2e-8) crosses the free surface at t_hit + 0.2260 ms. The
+    # face between the dense top cell and that trace got the mean packing 0.29, so the
+    # trace's grains felt 0.29 (p_f - p_i) (-3956 m/s in one grain step) and the next
+    # step's Lax-Friedrichs flux threw the top cell's grains across: NaN at 0.2267 ms.
+    # With the harmonic mean at the face (at most twice the trace) the trace stays one.
+    from shockbed.models import deformable, euler
+    from shockbed.scene import Scene
+    scene = Scene().with_overrides({"model.skeleton": "deformable",
+                                    "model.skeleton_wave_speed": 800, "layer.material": "N5",
+                                    "layer.depth_mm": 50.0, "numerics.cells_per_mm": 2.0})
+    st = deformable.build(scene)
+    tube = st.tube
+    res = deformable.run(*tube.state, tube.dx, tube.t_hit + 0.2290e-3, skeleton=st.skeleton,
+                         max_sub=64, gravity=st.gravity, support=st.support,
+                         tube_width=scene.geometry.tube_width_mm * 1e-3,
+                         **euler.run_arguments(tube))
+    top = st.skeleton.n_cells - 1
+    assert np.all(np.isfinite(res.p)) and np.all(res.p > 0.0)
+    # the top cell keeps its packing, the cell above holds at most a trace of grains
+    assert res.phi[top] > 0.57 and res.phi[top + 1] < 1e-3
+    assert np.max(np.abs(res.v[res.phi > 0.0])) < 10.0

@@ -7,7 +7,8 @@ side (recomputed every grain step; grains advance at most one cell per step).
 Faces, for the grains (face f between cells f-1 and f):
 
 - both cells occupied: MUSCL-Hancock face states and a local Lax-Friedrichs
-  flux of (phi, rho_p phi v, E_s) with the intergranular stress;
+  flux of (phi, rho_p phi v, E_s) with the intergranular stress; the gas sees
+  the harmonic mean of the two face packings (:func:`face_packing`);
 - one cell occupied, the other empty: a free surface.  Zero traction, and
   the fluxes are upwinded from the occupied side (only what the grains'
   own velocity carries crosses, so a bed at rest does not spread);
@@ -277,6 +278,26 @@ def _lf(al, bl, ar, br, rho_p, phi0, phi_max, modulus, wave_speed):
 
 
 @inline_kernel
+def face_packing(a, b):
+    """The packing the gas sees at a face between two grain-carrying states a and b.
+
+    Their harmonic mean 2 a b / (a + b): the arithmetic mean to second order in the
+    jump b - a (exactly a when b == a), and never more than twice the looser side.
+    Each cell's grains feel the gas pressure at a face as phi_f (p_f - p_i), and the
+    gas sees eps_f = 1 - phi_f.  With the arithmetic mean, a cell holding only a trace
+    of grains next to a dense one (grains that just crossed a free surface: phi_i =
+    1e-8 beside 0.58) got a force phi_f / phi_i ~ 3e7 times its own share: its grains
+    reached thousands of m/s within one grain step, and the next step's
+    Lax-Friedrichs flux (at that speed) threw the dense cell's grains across the
+    surface.  Bounded so, the force per grain volume stays of the order of the
+    pressure gradient's.
+    """
+    if a == b:
+        return a
+    return 2.0 * a * b / (a + b)
+
+
+@inline_kernel
 def _upwind(a, b, rho_p, phi0, phi_max, modulus):
     """Free-surface fluxes of the occupied side's state (a, b) when it moves out: no traction."""
     return a * b, rho_p * a * b * b, b * (rho_p * a * 0.5 * b * b
@@ -407,7 +428,7 @@ def grain_fluxes(ph, held, sg, tps, pl, vl, pr, vr, wf, gl0, gl1, gr1, gl2, gl3,
                 a, b = pl[f], vl[f]
                 _, t, _ = _lf(a, -b, a, b, rho_p, phi0, phi_max, modulus, wave_speed)
                 h1 = max(t, 0.0)
-                face = a if not occ_l else 0.5 * (face + a)
+                face = a if not occ_l else face_packing(face, a)
         elif f == n:
             # transmissive far end: the grains leave with their own flux
             if occ_l:
@@ -421,7 +442,7 @@ def grain_fluxes(ph, held, sg, tps, pl, vl, pr, vr, wf, gl0, gl1, gr1, gl2, gl3,
             al, bl, ar, br = pr[f - 1], vr[f - 1], pl[f], vl[f]
             g0, g1, g2 = _lf(al, bl, ar, br, rho_p, phi0, phi_max, modulus, wave_speed)
             h1 = g1
-            face = 0.5 * (al + ar)
+            face = face_packing(al, ar)
             tl, tr = tps[f - 1 + NG], tps[f + NG]
         elif occ_l:
             a, b = pr[f - 1], vr[f - 1]
