@@ -109,6 +109,13 @@ def max_overpressure(
     return float(moving_mean(seg, n).max()) if seg.size >= n else float(seg.mean())
 
 
+def _two_traces(ds: xr.Dataset, num: str, den: str):
+    """(t, p of ``num``, p of ``den`` interpolated onto num's times, p1) of a run."""
+    t, pn = probe_trace(ds, num)
+    t2, pd_ = probe_trace(ds, den)
+    return t, pn, np.interp(t, t2, pd_), float_attr(ds, "p1", float(pn[0]))
+
+
 def overpressure_ratio(
     ds: xr.Dataset,
     num: str = "T4",
@@ -139,10 +146,7 @@ def overpressure_ratio(
     """
     if not (has_probe(ds, num) and has_probe(ds, den)):
         return math.nan
-    t, pn = probe_trace(ds, num)
-    t2, pd_ = probe_trace(ds, den)
-    pd_ = np.interp(t, t2, pd_)
-    p1 = float_attr(ds, "p1", float(pn[0]))
+    t, pn, pd_, p1 = _two_traces(ds, num, den)
     p5 = float_attr(ds, "p5")
     floor = min_fraction * (p5 - p1) if math.isfinite(p5) else 0.0
     keep = (t >= 0.0) & (t <= t_end) & (pd_ - p1 >= max(floor, 1e-12))
@@ -184,10 +188,7 @@ def increment_ratio(ds: xr.Dataset, num: str = "T4", den: str = "T3",
     """
     if not (has_probe(ds, num) and has_probe(ds, den)):
         return math.nan
-    t, pn = probe_trace(ds, num)
-    t2, pd_ = probe_trace(ds, den)
-    pd_ = np.interp(t, t2, pd_)
-    p1 = float_attr(ds, "p1", float(pn[0]))
+    t, pn, pd_, p1 = _two_traces(ds, num, den)
     keep = (t >= 0.0) & (t <= t_end)
     t, pn, pd_ = t[keep], pn[keep], pd_[keep]
     # the spike is sought once ``num`` has arrived (round-off wiggles of a state at rest
