@@ -139,7 +139,11 @@ def _coupled_speed(phi, c_s, rho=RHO0, p=P0):
 
 
 def _skeleton_wave(cells_per_m, t_end=1.2e-3, length=0.6, c_s=200.0):
-    """A right-going linear skeleton pulse (eigenvector of the coupled system, drag off)."""
+    """A right-going linear skeleton pulse (eigenvector of the coupled system, drag off).
+
+    Returns (x, the run's result, the exact packing change at t_end, the coupled speed,
+    the dry skeleton's speed, the base packing); tests/test_subcycling.py runs it at 1600 m/s.
+    """
     n = int(round(length * cells_per_m))
     dx, x = centres(n, length)
     phi0, base = 0.54, 0.54 + 2e-5
@@ -154,13 +158,14 @@ def _skeleton_wave(cells_per_m, t_end=1.2e-3, length=0.6, c_s=200.0):
     skel = Skeleton(n, base + dphi, D, RHO_P, CP_S, c_s, phi0=phi0)
     res = run(rho, u, P0 + dp, dx, t_end, skeleton=skel, solid_v=v, solid_T=T0,
               model=NO_SOURCES, bc_right="transmissive")
-    return x, res.phi - base, shape(x - c * t_end), c, c_b
+    return x, res, shape(x - c * t_end), c, c_b, base
 
 
 def test_linear_skeleton_wave_speed_and_observed_order():
     errors = []
     for cells in (500, 1000, 2000):
-        x, dphi, exact, c, c_b = _skeleton_wave(cells)
+        x, res, exact, c, c_b, base = _skeleton_wave(cells)
+        dphi = res.phi - base
         errors.append(np.mean(np.abs(dphi - exact)) / np.mean(exact))
         if cells == 2000:
             centroid = np.sum(x * dphi) / np.sum(dphi)

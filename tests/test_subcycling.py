@@ -16,35 +16,16 @@ from shockbed.numerics import skeleton as sk
 from shockbed.scene import Model
 
 from helpers.grids import centres
-from test_deformable import (CP_S, D, NO_SOURCES, P0, RHO0, RHO_P, T0, _coupled_speed,
+from test_deformable import (CP_S, P0, RHO0, RHO_P, T0, _skeleton_wave,
                              _standing_mode_matrix)
 
 C_S = 1600.0
 
 
-def _skeleton_wave(cells_per_m, c_s=C_S, t_end=0.15e-3, length=0.6):
-    """A right-going linear skeleton pulse (eigenvector of the coupled system, drag off)."""
-    n = int(round(length * cells_per_m))
-    dx, x = centres(n, length)
-    phi0, base = 0.54, 0.54 + 2e-5
-    c_b = sk.skeleton_speed(base, phi0, PHI_MAX, c_s)
-    c = _coupled_speed(base, c_b)
-    shape = lambda xx: 1e-6 * np.exp(-((xx - 0.15) / 0.03) ** 2)
-    dphi = shape(x)
-    v = c * dphi / base
-    dp = RHO_P * (c * c - c_b * c_b) * v / c
-    u = dp / (RHO0 * c)
-    rho = RHO0 + dp / (gas.GAMMA * P0 / RHO0)
-    skel = Skeleton(n, base + dphi, D, RHO_P, CP_S, c_s, phi0=phi0)
-    res = run(rho, u, P0 + dp, dx, t_end, skeleton=skel, solid_v=v, solid_T=T0,
-              model=NO_SOURCES, bc_right="transmissive")
-    return x, res, shape(x - c * t_end), c, base
-
-
 def test_subcycled_linear_skeleton_wave_speed_and_observed_order():
     errors = []
     for cells in (500, 1000, 2000):
-        x, res, exact, c, base = _skeleton_wave(cells)
+        x, res, exact, c, _, base = _skeleton_wave(cells, t_end=0.15e-3, c_s=C_S)
         assert res.substeps >= 4 * res.steps          # sub-cycled: 1600 m/s over the gas's ~350
         dphi = res.phi - base
         errors.append(np.mean(np.abs(dphi - exact)) / np.mean(exact))
