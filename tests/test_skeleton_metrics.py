@@ -187,3 +187,20 @@ def test_the_first_maximum_is_sought_after_t5_arrives_not_in_round_off_before():
         t5[T > 1.5e-3] = t4[T > 1.5e-3]                 # the pulse ends at 1.5 ms
         m = metrics.skeleton_metrics(_record(T, t4, t5))
         assert m["T5_max_time_s"] > 0.8e-3 and m["T5_max_Pa"] > P1 + 2e5
+
+
+def test_the_screened_t4_diagnostic_of_x1():
+    # T3 and T4 equal (no gas spike); the grain stress at the wall is a 1 bar step at 1 ms
+    t3 = P1 + 0.5e5 * np.clip((T - 0.2e-3) / 1e-3, 0.0, 1.0)
+    t5 = t3 + 1e5 * (T >= 1.0e-3)
+    ds = _record(T, t3, t5)
+    ds["pressure"].loc[{"probe": "T3"}] = t3
+    assert metrics.screened_ratio(ds, 0.0) == pytest.approx(metrics.overpressure_ratio(ds))
+    # from 1.2 ms T3 - p1 = 0.5e5: T4* - p1 = 0.5e5 + kappa 1e5, the largest ratio there,
+    # and before (1.0-1.2 ms) a smaller T3 gives a larger one: 1 + kappa 1e5 / (T3 - p1)
+    at_1ms = 0.5e5 * 0.8
+    for kappa in (0.05, 0.1, 0.2):
+        assert metrics.screened_ratio(ds, kappa) == pytest.approx(1.0 + kappa * 1e5 / at_1ms)
+    rigid = ds.drop_vars("wall_stress")
+    assert math.isnan(metrics.screened_ratio(rigid, 0.1))
+    assert metrics.run_metrics(rigid).keys().isdisjoint({"X1_screened_ratio_0.10"})

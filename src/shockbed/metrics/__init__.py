@@ -14,7 +14,8 @@ algorithm that needs no experimental curve. One module per job:
   the same case (claims C3, C6, C7).
 - :mod:`.in_layer` -- :func:`min_rise_time` (sharpness of T1-T3, claim S1),
   :func:`max_overpressure`, :func:`overpressure_ratio` and :func:`increment_ratio`
-  (claims S2 and X1).
+  (claims S2 and X1), :func:`screened_ratio` (X1's diagnostic: T4 with a share of the
+  grain stress, never a claim).
 - :mod:`.skeleton` -- :func:`skeleton_metrics`: the deformable level's end-wall stress
   T5, its first maximum, the compaction and transmitted arrivals, the late levels
   (claims C1-C5, figures 6 and 9-13 (a)).
@@ -28,7 +29,8 @@ algorithm that needs no experimental curve. One module per job:
 Conventions (docs/metrics.md): absolute pressures in Pa, times in s, t = 0 when the
 incident shock reaches the layer surface.
 """
-from .in_layer import increment_ratio, max_overpressure, min_rise_time, overpressure_ratio
+from .in_layer import (increment_ratio, max_overpressure, min_rise_time, overpressure_ratio,
+                       screened_ratio)
 from .paired import against_reference
 from .reflection import reflection_metrics
 from .section import linear_section, rate_on_reference_section
@@ -44,6 +46,7 @@ __all__ = [
     "max_overpressure",
     "overpressure_ratio",
     "increment_ratio",
+    "screened_ratio",
     "skeleton_metrics",
     "rate_on_reference_section",
     "against_reference",

@@ -147,12 +147,55 @@ def overpressure_ratio(
     if not (has_probe(ds, num) and has_probe(ds, den)):
         return math.nan
     t, pn, pd_, p1 = _two_traces(ds, num, den)
-    p5 = float_attr(ds, "p5")
+    return _largest_ratio(t, pn, pd_, p1, float_attr(ds, "p5"), t_end, min_fraction)
+
+
+def _largest_ratio(t, pn, pd_, p1, p5, t_end, min_fraction) -> float:
+    """max (pn - p1)/(pd_ - p1) over 0 <= t <= t_end where pd_ - p1 >= min_fraction (p5 - p1)."""
     floor = min_fraction * (p5 - p1) if math.isfinite(p5) else 0.0
     keep = (t >= 0.0) & (t <= t_end) & (pd_ - p1 >= max(floor, 1e-12))
     if not keep.any():
         return math.nan
     return float(np.max((pn[keep] - p1) / (pd_[keep] - p1)))
+
+
+#: claim X1's diagnostic: shares of the wall's grain stress a screened T4 might see
+SCREEN_SHARES = (0.05, 0.1, 0.2)
+
+
+def screened_ratio(ds: xr.Dataset, share: float, den: str = "T3",
+                   t_end: float = TEST_TIME_S, min_fraction: float = 0.1) -> float:
+    """X1's ratio with T4 read as T4* = p + share x sigma at the end-wall (a diagnostic).
+
+    The mechanism X1 would need if the gas pressure alone gives no spike: the paper
+    cites end-wall gas signals that copy the grain stress, as if the transducer's screen
+    let part of it through.  ``share`` (kappa) is that part; sigma = T5 - T4 is the
+    deformable level's intergranular stress at the wall.  Never a claim: it says how
+    large a screened share would have to be, not that there is one.
+
+    Returns
+    -------
+    float
+        max (T4* - p1)/(T3 - p1) as :func:`overpressure_ratio`; NaN for a rigid run
+        (no ``wall_stress``) or without both probes.
+    """
+    if "wall_stress" not in ds.variables or not (has_probe(ds, "T4") and has_probe(ds, den)):
+        return math.nan
+    t, p4, pd_, p1 = _two_traces(ds, "T4", den)
+    t_all = np.asarray(ds["time"].values, dtype=float)
+    t5_all = np.asarray(ds["wall_stress"].values, dtype=float)
+    ok = np.isfinite(t_all) & np.isfinite(t5_all)
+    t5 = np.interp(t, t_all[ok], t5_all[ok])
+    return _largest_ratio(t, p4 + share * (t5 - p4), pd_, p1, float_attr(ds, "p5"), t_end,
+                          min_fraction)
+
+
+def screened_ratios(ds: xr.Dataset, t_end: float = TEST_TIME_S) -> dict:
+    """``X1_screened_ratio_{kappa}`` for each of :data:`SCREEN_SHARES` ({} for a rigid run)."""
+    if "wall_stress" not in ds.variables:
+        return {}
+    return {f"X1_screened_ratio_{share:.2f}": screened_ratio(ds, share, t_end=t_end)
+            for share in SCREEN_SHARES}
 
 
 #: the T4 spike of claim X1's increments reading: from this fraction of T4's first

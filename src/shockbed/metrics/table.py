@@ -14,7 +14,8 @@ import xarray as xr
 
 from ..constants import TEST_TIME_S
 from ..scene import PAPER_PROBES
-from .in_layer import increment_ratio, max_overpressure, min_rise_time, overpressure_ratio
+from .in_layer import (increment_ratio, max_overpressure, min_rise_time, overpressure_ratio,
+                       screened_ratios)
 from .reflection import reflection_metrics
 from .section import linear_section
 from .signals import float_attr, has_probe
@@ -41,7 +42,8 @@ def run_metrics(ds: xr.Dataset, test_time: float = TEST_TIME_S) -> dict:
         linear_truncated (T4); min_rise_time_T123_s (S1); dp_T3_max_Pa, dp_T4_max_Pa
         (S2, 0 <= t <= test_time); T4_T3_ratio_max and T4_T3_increment_ratio (X1's two
         readings); and, for a deformable run only, the columns of
-        :func:`skeleton_metrics` (a rigid run's row has none of them).  A run whose scene dropped some of the paper's five probes (``probes.T4_mm =
+        :func:`skeleton_metrics` and X1's diagnostic ``X1_screened_ratio_{kappa}``
+        (:func:`~.in_layer.screened_ratios`; a rigid run's row has none of them).  A run whose scene dropped some of the paper's five probes (``probes.T4_mm =
         none``) has NaN in the columns that need them and one more column,
         ``probes_dropped`` (their names; :func:`dropped_probes`), which a run with
         all five does not have.
@@ -93,6 +95,7 @@ def run_metrics(ds: xr.Dataset, test_time: float = TEST_TIME_S) -> dict:
         "T4_T3_ratio_max": overpressure_ratio(ds, "T4", "T3", test_time),
         "T4_T3_increment_ratio": increment_ratio(ds, "T4", "T3", test_time),
         **skeleton_metrics(ds, test_time),
+        **screened_ratios(ds, test_time),
         **({"probes_dropped": " ".join(dropped)} if (dropped := dropped_probes(ds)) else {}),
     }
 
