@@ -1,0 +1,52 @@
+"""The compaction heat H_c >= 0 (the second law) where the grains' scheme guarantees it.
+
+H_c is the grains' mechanical energy the scheme dissipates in a cell and grain step
+(:func:`shockbed.numerics.grains.grain_update`, the run's ``compaction_heat_*``).  A
+first-order local Lax-Friedrichs (Rusanov) flux satisfies a cell entropy inequality for
+the convex mechanical energy rho_p phi (v^2/2 + e_s(phi)) (Tadmor 1984): in a box of
+grains alone (no gas force, walls at both ends) H_c >= 0 holds in every cell and step
+to round-off.  What breaks it is documented in docs/deformable.md ("The compaction heat
+H_c and the second law"): the second-order (MUSCL-Hancock) face states, and the
+gas-pressure force's work, evaluated with the step's mean velocity while the same update
+also moves grains between cells.  So the assertion is made where it holds, and the
+others are measured (the run file's diagnostic), not asserted.
+"""
+
+import numpy as np
+import pytest
+
+from shockbed import gas
+from shockbed.models.deformable import Skeleton, run
+from shockbed.scene import Model, Numerics
+
+N, DX = 200, 1.0e-3
+
+
+def _box(order: int, c_s: float):
+    """A compression pulse in a box filled with grains, gas at 1 Pa: no gas force to speak of."""
+    x = (np.arange(N) + 0.5) * DX
+    phi = 0.56 + 0.01 * np.exp(-((x - 0.1) / 0.01) ** 2)
+    p = np.full(N, 1.0)
+    rho = p / (gas.R_AIR * 293.0)
+    return run(rho, np.zeros(N), p, DX, 1e-3,
+               skeleton=Skeleton(N, phi, 1e-3, 2500.0, 800.0, c_s, phi0=0.55),
+               model=Model(drag="none", heat_exchange="none"), numerics=Numerics(order=order),
+               bc_right="wall")
+
+
+@pytest.mark.parametrize("c_s", [200.0, 1600.0])
+def test_first_order_grains_never_produce_negative_compaction_heat(c_s):
+    res = _box(1, c_s)
+    x = res.extra
+    assert x["compaction_heat"] > 0.0                     # the pulse steepens and dissipates
+    assert x["compaction_heat_negative"] == 0             # no cell-step below -1e-12 relative
+    assert x["compaction_heat_min_relative"] > -1e-12
+
+
+def test_second_order_states_are_measured_not_assumed():
+    # the same box at second order: the diagnostic exists and its negative part is smaller
+    # than the positive total (an estimate, not a law)
+    x = _box(2, 200.0).extra
+    assert x["compaction_heat"] > 0.0
+    assert x["compaction_heat_negative_sum"] <= 0.0
+    assert abs(x["compaction_heat_negative_sum"]) < x["compaction_heat"]
