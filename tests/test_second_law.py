@@ -3,9 +3,11 @@
 H_c is the grains' mechanical energy the scheme dissipates in a cell and grain step
 (:func:`shockbed.numerics.grains.grain_update`, the run's ``compaction_heat_*``).  A
 first-order local Lax-Friedrichs (Rusanov) flux satisfies a cell entropy inequality for
-the convex mechanical energy rho_p phi (v^2/2 + e_s(phi)) (Tadmor 1984): in a box of
-grains alone (no gas force, walls at both ends) H_c >= 0 holds in every cell and step
-to round-off.  What breaks it is documented in docs/deformable.md ("The compaction heat
+the convex mechanical energy rho_p phi (v^2/2 + e_s(phi)) (Tadmor 1984) when its speed
+bounds the waves of the face's Riemann fan: in a box of compressed grains alone (no gas
+force, walls at both ends) H_c >= 0 holds in every cell and step to round-off.  A loose
+packing has no wave of its own, so the flux's speed there is |v| alone and colliding
+loose grains (whose fan holds a compressed state) can break it.  What else breaks it is documented in docs/deformable.md ("The compaction heat
 H_c and the second law"): the second-order (MUSCL-Hancock) face states, and the
 gas-pressure force's work, evaluated with the step's mean velocity while the same update
 also moves grains between cells.  So the assertion is made where it holds, and the
