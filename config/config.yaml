@@ -155,8 +155,8 @@ model_studies:
     nusselt_wakao: {model.nusselt_floor: wakao}
   alternative_depths_mm: [37, 138]   # the alternatives' depths (on report_materials)
   # Models more complete than the paper's: studied on every study material and depth, compared
-  # with `full`, reported (which figures need a moving skeleton: model_choice.csv,
-  # skeleton_needed), never chosen. The deformable level's production runs (every material
+  # with `full` from their production runs, reported (which figures need a moving skeleton:
+  # model_beyond.csv, skeleton_needed), never chosen. The deformable level's production runs (every material
   # and depth, results/runs_deformable/) are drawn beside the rigid model in figures 5-13, at
   # the scene's ASSUMED skeleton wave speed (model.skeleton_wave_speed, default 200 m/s).
   beyond:

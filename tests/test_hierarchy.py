@@ -7,7 +7,7 @@ import pandas as pd
 import pytest
 import yaml
 
-from shockbed import gas, runs
+from shockbed import gas, pipeline, runs
 from shockbed.models import euler
 from shockbed.numerics.sources import (NUSSELT_TWO, NUSSELT_WAKAO, heat_conductance,
                                        log_viscosity)
@@ -336,3 +336,82 @@ def test_the_hierarchy_figure_labels_the_deformable_level_beyond_the_paper(cfg):
     texts = " ".join(t.get_text() for t in fig.texts)
     assert "Moving skeleton" in texts and "needed for figs 5, 6, 7, 8" in texts
 
+
+
+def _tiny(cfg, depths=(37,)):
+    """The study on a coarse, short scene: N4 at ``depths``, full, filtration, deformable."""
+    small = runs.merge(cfg, {"scene": {"output": {"t_end_ms": 2.0, "sample_us": 10.0},
+                                       "geometry": {"column_mm": 300.0}},
+                             "model_studies": {"cells_per_mm": 1.0, "materials": ["N4"],
+                                               "depths_mm": list(depths),
+                                               "report_materials": []}})
+    return small
+
+
+def test_the_beyond_rows_from_the_production_runs_are_those_of_the_study_job(cfg, tmp_path):
+    """The deformable rows read from runs_deformable/ equal, bit for bit, the rows of a
+    study job that runs the deformable level itself (as before): same scene, same
+    reference traces; only the untimed total_s differs."""
+    small = _tiny(cfg, depths=(37, 84))
+    spec = h.spec_material(small, "N4")
+    assert spec["levels"] == ["full", "filtration"]          # the job runs no beyond level
+    both = {**spec, "levels": spec["levels"] + ["deformable"],
+            "scenes": {**spec["scenes"], "deformable": h.spec_beyond(small, "N4",
+                                                                     "deformable")["scenes"]}}
+    old = h.run_material(both, progress=None)
+    old = old[old["level"] == "deformable"].reset_index(drop=True)
+
+    root = str(tmp_path / "results")
+    refs = {}
+    h.run_material(spec, progress=None, references=refs)
+    inputs = h.beyond_inputs(small, root, "N4", "deformable")
+    h.write_netcdf(h.reference_dataset(refs), inputs["reference"])
+    for d, path in zip((37, 84), inputs["runs"]):
+        assert path == f"{root}/runs_deformable/N4_L{d:03d}.nc"
+        pipeline.run_one(h.level_scene(small, "N4", d, "deformable"), path)
+    new = h.run_beyond(h.spec_beyond(small, "N4", "deformable"), inputs["reference"],
+                       inputs["runs"], progress=None)
+    assert new["total_s"].isna().all()
+    keep = [c for c in old.columns if c not in ("total_s", "wall_s")]
+    pd.testing.assert_frame_equal(new[keep], old[keep], check_exact=True)
+    assert np.isfinite(new[[c for c in new if c.startswith("d_")]].to_numpy(float)).any()
+
+    # a run file of another scene is refused
+    with pytest.raises(ValueError, match="not the study scene"):
+        h.run_beyond(h.spec_beyond(small, "N4", "deformable"), inputs["reference"],
+                     inputs["runs"][::-1], progress=None)
+
+
+def test_the_checkpoint_table_is_the_choice_without_the_beyond_columns(cfg, tmp_path):
+    """model_choice.csv (from the levels that can be chosen) and model_beyond.csv (from the
+    whole table) together are the one choice of the whole study table."""
+    tol = cfg["model_studies"]["tolerances"]
+    base = _synthetic(cfg, {"slope": 2 * tol["slope"]})
+    study = _with_deformable(base, {"origin": 1.01 * tol["origin_s"]}, where={("N4", 84.0)})
+    cases, beyond = [], []
+    for m in cfg["model_studies"]["materials"]:
+        sub = study[study["material"] == m]
+        cases.append(tmp_path / f"{m}.csv")
+        beyond.append(tmp_path / f"{m}_deformable.csv")
+        sub[sub["level"] != "deformable"].to_csv(cases[-1], index=False)
+        sub[sub["level"] == "deformable"].to_csv(beyond[-1], index=False)
+    out = {k: tmp_path / f"{k}.csv" for k in ("choice", "study", "beyond", "summary")}
+    h.choose_levels(cases, cfg, out["choice"])
+    h.combine(cases, beyond, cfg, out["study"], out["beyond"], out["summary"],
+              choice_csv=out["choice"])
+    whole = h.choose(study, cfg)
+    expect = tmp_path / "whole.csv"
+    whole.to_csv(expect, index=False)
+    whole = pd.read_csv(expect)
+    choice, beyond_t = pd.read_csv(out["choice"]), pd.read_csv(out["beyond"])
+    moved = h.beyond_columns(cfg)
+    assert moved == ["skeleton_needed", "skeleton_reason", "worst_deformable",
+                     "worst_obs_deformable", "cost_deformable"]
+    pd.testing.assert_frame_equal(choice, whole.drop(columns=moved))
+    pd.testing.assert_frame_equal(beyond_t, whole[["figure"] + moved])
+    assert set(beyond_t.loc[beyond_t["skeleton_needed"], "figure"]) == {8, 12}
+    # the study table in the order of a job that runs every model (depth, then model)
+    table = pd.read_csv(out["study"])
+    n2 = table[(table["material"] == "N2") & (table["depth_mm"] == 84.0)]
+    assert list(n2["level"]) == ["full", "isothermal", "filtration", "deformable"]
+    assert list(table["material"].drop_duplicates()) == cfg["model_studies"]["materials"]

@@ -44,9 +44,7 @@ def workdir(tmp_path_factory) -> Path:
     (res / "figures").mkdir()
     for m in runs.ALL_MATERIALS:
         (res / "studies" / "hierarchy" / f"{m}.csv").write_text("placeholder\n")
-    for name in ("studies/model_hierarchy.csv", "studies/model_hierarchy_summary.csv",
-                 "figures/model_hierarchy.png", "figures/model_hierarchy.pdf"):
-        (res / name).write_text("placeholder\n")
+        (res / "studies" / "hierarchy" / f"{m}_full.nc").write_text("placeholder\n")
     pd.DataFrame({"figure": list(runs.FIGURE_NUMBERS), "level": "full",
                   "reason": "test"}).to_csv(res / "studies" / "model_choice.csv", index=False)
     return root
@@ -92,13 +90,28 @@ def test_all_builds_deformable_runs_only_for_figures_5_13_their_table_and_the_cl
     assert outputs(jobs, "simulate_field_level") == sorted(
         runs.field_deformable_targets(cfg, "results"))
     readers = {j["rule"] for j in jobs if DEFORMABLE_JOB.search(j["text"])}
-    allowed = {"simulate_level", "simulate_field_level", "metrics", "claims", "all"} | {
-        f"plot_fig{n:02d}" for n in range(5, 14)}
+    # model_hierarchy_beyond: the deformable rows of the hierarchy table, from these runs
+    allowed = {"simulate_level", "simulate_field_level", "metrics", "claims", "all",
+               "model_hierarchy_beyond"} | {f"plot_fig{n:02d}" for n in range(5, 14)}
     assert readers <= allowed and {"plot_fig05", "plot_fig06", "plot_fig13", "claims"} <= readers
     claims = [j for j in jobs if j["rule"] == "claims"][0]["text"]
     assert "results/metrics/deformable.csv" in claims
     # the claims read the deformable table, not the deformable run files
     assert "runs_deformable/" not in re.search(r"input: (.*)", claims).group(1)
+
+
+def test_the_hierarchy_reads_the_deformable_runs_and_the_model_choice_does_not(workdir, cfg):
+    jobs = dry_run_after_choice(workdir, "all")
+    beyond = [j for j in jobs if j["rule"] == "model_hierarchy_beyond"]
+    assert len(beyond) == len(cfg["model_studies"]["materials"])
+    n2 = [j["text"] for j in beyond if "hierarchy/N2_deformable.csv" in j["text"]][0]
+    assert "results/runs_deformable/N2_L138.nc" in n2 and "hierarchy/N2_full.nc" in n2
+    report = [j["text"] for j in jobs if j["rule"] == "model_hierarchy_report"][0]
+    assert "results/studies/model_beyond.csv" in report
+    # from scratch, the checkpoint waits for the study jobs and nothing else
+    rc, out = snakemake("-n", "--forceall", "results/studies/model_choice.csv")
+    assert rc == 0, out[-3000:]
+    assert set(job_counts(out)) == {"model_hierarchy_material", "model_choice", "total"}
 
 
 # ------------------------------------------------------------------ inputs and scenes

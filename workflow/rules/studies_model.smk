@@ -8,13 +8,19 @@
 
 
 # ------------------------------------------------------------------ hierarchy
+# The models beyond the paper's (model_studies.beyond: the deformable skeleton) are reported,
+# never chosen: the checkpoint reads only the levels that can be chosen, and the beyond
+# rows come from their production runs ({root}/runs_<level>/, the same scenes) in rules
+# of their own, so that no figure's DAG waits for a deformable run.
 rule model_hierarchy_material:
-    """Every model level of one material at the study depths, against the full model."""
+    """Every model level of one material at the study depths, against the full model
+    (and the full model's traces, for the models beyond the paper's)."""
     input:
         code=study_code("hierarchy"),
         table1=TABLE1,
     output:
         csv="{root}/studies/hierarchy/{material}.csv",
+        reference="{root}/studies/hierarchy/{material}_full.nc",
     log:
         "{root}/logs/studies/hierarchy/{material}.log",
     benchmark:
@@ -31,25 +37,75 @@ rule model_hierarchy_material:
         jobs.study(input, output, params, log)
 
 
+rule model_hierarchy_beyond:
+    """A model beyond the paper's on one material: its production runs against the full
+    model's study runs."""
+    input:
+        unpack(lambda wildcards: study_hier.beyond_inputs(
+            cfg(wildcards), wildcards.root, wildcards.material, wildcards.level)),
+        code=study_code("hierarchy"),
+    output:
+        csv="{root}/studies/hierarchy/{material}_{level}.csv",
+    log:
+        "{root}/logs/studies/hierarchy/{material}_{level}.log",
+    benchmark:
+        "{root}/benchmarks/model_hierarchy_beyond/{material}_{level}.tsv"
+    params:
+        study="hierarchy",
+        task="beyond",
+        spec=model_spec(study_hier.spec_beyond, "material", "level"),
+    threads: 1
+    resources:
+        runtime=10,
+        mem_mb=2000,
+    run:
+        jobs.study(input, output, params, log)
+
+
 checkpoint model_choice:
-    """The hierarchy table, the model level of every figure (from the table alone) and the
-    study's figure."""
+    """The model level of every figure, from the hierarchy table of the levels that can
+    be chosen."""
     input:
         cases=lambda wildcards: [f"{wildcards.root}/studies/hierarchy/{m}.csv"
                                  for m in study_hier.study_config(cfg(wildcards))["materials"]],
+        code=study_code("hierarchy"),     # it draws nothing: a figure's code is not its input
+    output:
+        choice="{root}/studies/model_choice.csv",
+    log:
+        "{root}/logs/studies/model_choice.log",
+    benchmark:
+        "{root}/benchmarks/model_choice.tsv"
+    params:
+        study="hierarchy",
+        task="choose",
+        spec=model_combine_spec,
+    threads: 1
+    localrule: True
+    run:
+        jobs.study(input, output, params, log)
+
+
+rule model_hierarchy_report:
+    """The hierarchy table with the models beyond the paper's, their table per figure
+    (skeleton_needed), the summary and the study's figure."""
+    input:
+        cases=lambda wildcards: [f"{wildcards.root}/studies/hierarchy/{m}.csv"
+                                 for m in study_hier.study_config(cfg(wildcards))["materials"]],
+        beyond=lambda wildcards: study_hier.beyond_paths(cfg(wildcards), wildcards.root),
+        choice="{root}/studies/model_choice.csv",
         code=study_combine_code("hierarchy"),
     output:
         study=report("{root}/studies/model_hierarchy.csv", caption="../report/model_hierarchy.rst",
                      category="Model studies"),
-        choice="{root}/studies/model_choice.csv",
+        beyond="{root}/studies/model_beyond.csv",
         summary="{root}/studies/model_hierarchy_summary.csv",
         png=report("{root}/figures/model_hierarchy.png", caption="../report/model_hierarchy.rst",
                    category="Model studies"),
         pdf="{root}/figures/model_hierarchy.pdf",
     log:
-        "{root}/logs/studies/model_choice.log",
+        "{root}/logs/studies/model_hierarchy.log",
     benchmark:
-        "{root}/benchmarks/model_choice.tsv"
+        "{root}/benchmarks/model_hierarchy_report.tsv"
     params:
         study="hierarchy",
         task="combine",

@@ -11,9 +11,13 @@ The models *beyond* the paper's (``model_studies.beyond``: the deformable
 skeleton, which drops the paper's rigid-layer assumptions 9 and 10) are
 studied on every study material and depth and reported the same way, and never
 chosen either: they are more complete than the full model, not approximations of
-it. Their column of the choice table says how far the rigid full model is from
-them on each figure's observables; for the deformable level,
-``skeleton_needed`` says whether the figure's scenes need a moving skeleton.
+it. They are not run by the study: their rows come from their production runs
+(``{root}/runs_<level>/``, the same scenes on the study grid, :func:`run_beyond`),
+so the model choice, which every figure's DAG waits for, never waits for them.
+Their columns of the choice (:func:`beyond_columns`, in ``model_beyond.csv``) say
+how far the rigid full model is from them on each figure's observables; for the
+deformable level, ``skeleton_needed`` says whether the figure's scenes need a
+moving skeleton.
 
 For every case (material, depth) a level is run on the study grid and its
 observables are compared with the full model on the same grid:
@@ -39,19 +43,21 @@ the figure rules read.
 
 from __future__ import annotations
 
+import json
 import math
 import time
 
 import numpy as np
 import pandas as pd
+import xarray as xr
 
-from ..io import write_csv
+from ..io import load_netcdf, read_dataset, write_csv, write_netcdf
 from ..metrics import linear_section, reflection_metrics
 from ..runs import (DEFORMABLE, FIGURE_NUMBERS, at_level, beyond_overrides, figure_inputs,
-                    run_targets, scene_for, sweep_targets)
-from ..scene import Scene
+                    run_path, run_targets, scene_for, sweep_targets)
+from ..scene import Scene, canonical_json
 from ..simulate import simulate
-from .rule_files import file_list
+from .rule_files import file_list, one_file
 
 REFERENCE = "full"
 PROBES = ("G", "T1", "T2", "T3", "T4")
@@ -220,17 +226,52 @@ def compare(ref, ds, ref_scalars=None, scalars=None) -> dict:
 
 
 # ------------------------------------------------------------------ the study
+def candidates_for(cfg: dict, material: str) -> list[str]:
+    """The models one material's study job runs (:func:`levels_for` less the models
+    beyond the paper's, whose runs are the production runs at that level)."""
+    beyond = study_config(cfg)["beyond"]
+    return [lv for lv in levels_for(cfg, material) if lv not in beyond]
+
+
 def spec_material(cfg: dict, material: str) -> dict:
-    """Everything one study job needs: the scenes of one material at every level and depth."""
+    """Everything one study job needs: the scenes of one material at every level it runs
+    (:func:`candidates_for`) and depth."""
     ms = study_config(cfg)
+    levels = candidates_for(cfg, material)
     return {"material": material, "depths_mm": [int(d) for d in ms["depths_mm"]],
-            "levels": levels_for(cfg, material),
+            "levels": levels,
             "scenes": {lv: {str(d): study_scene(cfg, material, d, lv) for d in depths_for(cfg, lv)}
-                       for lv in levels_for(cfg, material)}}
+                       for lv in levels}}
 
 
-def run_material(spec: dict, progress=print) -> pd.DataFrame:
+def _row(material: str, level: str, depth, ds, total: float, scalars: dict, ref,
+         ref_scalars: dict) -> dict:
+    """One row of the study table: the run's cost, observables and differences."""
+    return {"level": level, "material": material, "depth_mm": float(depth),
+            "wall_s": float(ds.attrs["wall_time_s"]), "total_s": float(total),
+            "steps": int(ds.attrs["steps"]), "cells": int(ds.attrs["cells"]),
+            # the assumed stiffness of a deformable skeleton (NaN when rigid)
+            "skeleton_wave_speed_m_s": float(ds.attrs.get("skeleton_wave_speed_m_s", math.nan)),
+            **scalars, **compare(ref, ds, ref_scalars, scalars)}
+
+
+def _report(row: dict, progress) -> None:
+    if progress:
+        progress(f"{row['material']} L={row['depth_mm']:g} {row['level']}: wall "
+                 f"{row['wall_s']:.3f} s, "
+                 + ", ".join(f"{k}={v:.3g}" for k, v in row.items() if k.startswith("d_")))
+
+
+def run_material(spec: dict, progress=print, references: dict | None = None) -> pd.DataFrame:
     """Run every level of one material at every study depth and compare with the full model.
+
+    Parameters
+    ----------
+    spec : dict
+        :func:`spec_material`.
+    references : dict, optional
+        Filled with {depth: (full-model run, its scalar observables)}: what
+        :func:`reference_dataset` keeps for the models beyond the paper's.
 
     Returns
     -------
@@ -251,17 +292,109 @@ def run_material(spec: dict, progress=print) -> pd.DataFrame:
             scalars = scalar_observables(ds)
             if level == REFERENCE:
                 ref, ref_scalars = ds, scalars
-            row = {"level": level, "material": spec["material"], "depth_mm": float(depth),
-                   "wall_s": float(ds.attrs["wall_time_s"]), "total_s": float(total),
-                   "steps": int(ds.attrs["steps"]), "cells": int(ds.attrs["cells"]),
-                   # the assumed stiffness of a deformable skeleton (NaN when rigid)
-                   "skeleton_wave_speed_m_s": float(ds.attrs.get("skeleton_wave_speed_m_s",
-                                                                 math.nan)),
-                   **scalars, **compare(ref, ds, ref_scalars, scalars)}
-            rows.append(row)
-            if progress:
-                progress(f"{spec['material']} L={depth} {level}: wall {row['wall_s']:.3f} s, "
-                         + ", ".join(f"{k}={v:.3g}" for k, v in row.items() if k.startswith("d_")))
+                if references is not None:
+                    references[int(depth)] = (ds, scalars)
+            rows.append(_row(spec["material"], level, depth, ds, total, scalars, ref,
+                             ref_scalars))
+            _report(rows[-1], progress)
+    return pd.DataFrame(rows)
+
+
+# ------------------------------------------------------------------ beyond the paper
+# The models beyond the paper's are compared with the full model from their production
+# runs ({root}/runs_<level>/, the same scenes on the study grid): the material job keeps
+# what the comparison reads of its full-model runs (the probe pressures, p1, p5, the
+# scalar observables) in one file, and a job per material and model reads it beside the
+# run files. The model choice (the checkpoint) needs neither, so no figure's DAG waits
+# for a run beyond the paper's.
+def reference_path(root: str, material: str) -> str:
+    """The full-model study runs of one material, as the comparison reads them."""
+    return f"{root}/studies/hierarchy/{material}_{REFERENCE}.nc"
+
+
+def beyond_path(root: str, material: str, level: str) -> str:
+    """Study rows of a model beyond the paper's on one material."""
+    return f"{root}/studies/hierarchy/{material}_{level}.csv"
+
+
+def beyond_paths(cfg: dict, root: str) -> list[str]:
+    """Every :func:`beyond_path` of a variant (material-major, as the study table)."""
+    ms = study_config(cfg)
+    return [beyond_path(root, m, lv) for m in ms["materials"] for lv in ms["beyond"]]
+
+
+def beyond_inputs(cfg: dict, root: str, material: str, level: str) -> dict:
+    """Inputs of one beyond job: the full-model reference and the production runs at
+    ``level`` of the study depths."""
+    return {"reference": reference_path(root, material),
+            "runs": [at_level(run_path(root, material, d), level)
+                     for d in depths_for(cfg, level)]}
+
+
+def spec_beyond(cfg: dict, material: str, level: str) -> dict:
+    """What a beyond job checks its run files against: the study scene of every depth."""
+    if level not in study_config(cfg)["beyond"]:
+        raise ValueError(f"{level!r} is not in model_studies.beyond")
+    return {"material": material, "level": level,
+            "depths_mm": depths_for(cfg, level),
+            "scenes": {str(d): study_scene(cfg, material, d, level)
+                       for d in depths_for(cfg, level)}}
+
+
+def reference_dataset(references: dict) -> xr.Dataset:
+    """The parts of the full-model runs {depth: (run, scalars)} that :func:`compare`
+    reads, one set of variables a depth (``_L{depth:03d}``; probes and times differ)."""
+    data, attrs = {}, {}
+    for depth, (ds, scalars) in sorted(references.items()):
+        tag = f"_L{int(depth):03d}"
+        probes = [str(p) for p in ds.probe.values]
+        data["pressure" + tag] = xr.DataArray(
+            np.asarray(ds.pressure.transpose("probe", "time").values, dtype=float),
+            dims=("probe" + tag, "time" + tag),
+            coords={"probe" + tag: probes, "time" + tag: np.asarray(ds.time.values, float)})
+        for key in ("p1", "p5"):
+            attrs[key + tag] = float(ds.attrs[key])
+        for key, value in scalars.items():
+            attrs[key + tag] = float(value)
+    return xr.Dataset(data, attrs={"depths_mm": [int(d) for d in sorted(references)], **attrs})
+
+
+def reference_at(refs: xr.Dataset, depth) -> tuple:
+    """(run-like dataset, scalars) of one depth of a :func:`reference_dataset`."""
+    tag = f"_L{int(depth):03d}"
+    if "pressure" + tag not in refs:
+        raise ValueError(f"the full-model reference holds no depth {depth} mm")
+    p = refs["pressure" + tag]
+    ds = xr.Dataset({"pressure": (("probe", "time"), p.values)},
+                    coords={"probe": [str(v) for v in p["probe" + tag].values],
+                            "time": p["time" + tag].values},
+                    attrs={k: float(refs.attrs[k + tag]) for k in ("p1", "p5")})
+    return ds, {k: float(refs.attrs[k + tag]) for k in SCALARS}
+
+
+def run_beyond(spec: dict, reference, run_files, progress=print) -> pd.DataFrame:
+    """Rows of :func:`run_material` for a model beyond the paper's, from its run files.
+
+    ``total_s`` is NaN: the study does not time the production run it reads.
+
+    Raises
+    ------
+    ValueError
+        When a run file's scene is not the study scene of its depth (the comparison
+        would not be of the same case).
+    """
+    refs = load_netcdf(reference)
+    rows = []
+    for depth, path in zip(spec["depths_mm"], run_files):
+        ds = read_dataset(path)
+        want = canonical_json(Scene.from_dict(spec["scenes"][str(depth)]).to_dict())
+        if canonical_json(Scene.from_dict(json.loads(ds.attrs["scene"])).to_dict()) != want:
+            raise ValueError(f"{path} is not the study scene of {spec['material']} at "
+                             f"{depth} mm, level {spec['level']}")
+        ref, ref_scalars = reference_at(refs, depth)
+        rows.append(_row(spec["material"], spec["level"], depth, ds, math.nan,
+                         scalar_observables(ds), ref, ref_scalars))
+        _report(rows[-1], progress)
     return pd.DataFrame(rows)
 
 
@@ -511,16 +644,64 @@ def summary(study: pd.DataFrame, cfg: dict) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-def combine(case_csvs, cfg: dict, out_study, out_choice, out_summary=None, figure=None,
-            note: str = "") -> pd.DataFrame:
-    """Gather the per-material study tables, choose the levels, write tables and figure."""
+def beyond_columns(cfg: dict) -> list[str]:
+    """Columns of :func:`choose` about the models beyond the paper's: they go to the
+    beyond table (``model_beyond.csv``), not to the model choice, which must not wait
+    for their runs."""
+    beyond = list(study_config(cfg)["beyond"])
+    cols = ["skeleton_needed", "skeleton_reason"] if DEFORMABLE in beyond else []
+    return cols + [f"{k}_{lv}" for lv in beyond for k in ("worst", "worst_obs", "cost")]
+
+
+def study_table(case_csvs, beyond_csvs, cfg: dict) -> pd.DataFrame:
+    """The study table: the per-material tables and the rows beyond the paper's, in the
+    order one job running every model would give (material, depth, then model, as
+    :func:`levels_for`)."""
+    ms = study_config(cfg)
+    study = pd.concat([pd.read_csv(p) for p in [*case_csvs, *beyond_csvs]], ignore_index=True)
+    materials = {m: i for i, m in enumerate(ms["materials"])}
+    depths = {float(d): i for i, d in enumerate(ms["depths_mm"])}
+    models = {}
+    for m in materials:                  # a model no job of m runs: last, in config order
+        own = [REFERENCE] + [lv for lv in levels_for(cfg, m) if lv != REFERENCE]
+        models[m] = {lv: i for i, lv in enumerate(own + [x for x in all_levels(cfg)
+                                                         if x not in own])}
+    rank = [(materials[m], depths[float(d)], models[m][lv])
+            for m, d, lv in zip(study["material"], study["depth_mm"], study["level"])]
+    order = sorted(range(len(study)), key=lambda i: rank[i])
+    return study.iloc[order].reset_index(drop=True)
+
+
+def choose_levels(case_csvs, cfg: dict, out_choice) -> pd.DataFrame:
+    """The checkpoint: the model choice from the per-material tables (the candidates and
+    the alternatives), checked against its tolerances, without the beyond columns."""
     study = pd.concat([pd.read_csv(p) for p in case_csvs], ignore_index=True)
-    write_csv(study, out_study)
     choice = choose(study, cfg)
     bad = violations(study, choice, cfg)
     if bad:
         raise RuntimeError("model choice misses its tolerances: " + "; ".join(bad))
+    choice = choice.drop(columns=[c for c in beyond_columns(cfg) if c in choice])
     write_csv(choice, out_choice)
+    for _, r in choice.iterrows():
+        print(f"figure {r['figure']}: {r['level']} - {r['reason']}")
+    return choice
+
+
+def combine(case_csvs, beyond_csvs, cfg: dict, out_study, out_beyond, out_summary=None,
+            figure=None, note: str = "", choice_csv=None) -> pd.DataFrame:
+    """The report: the whole study table, the beyond table (per figure, how far the rigid
+    full model is from each model beyond the paper's), the summary and the figure.
+
+    ``choice_csv``: the checkpoint's table, which the choice made here must repeat.
+    """
+    study = study_table(case_csvs, beyond_csvs, cfg)
+    write_csv(study, out_study)
+    choice = choose(study, cfg)
+    if choice_csv is not None:
+        made = pd.read_csv(choice_csv)
+        if list(made["level"]) != list(choice["level"]):
+            raise RuntimeError(f"{choice_csv} is not the choice of the study table")
+    write_csv(choice[["figure"] + [c for c in beyond_columns(cfg) if c in choice]], out_beyond)
     summ = summary(study, cfg)
     if out_summary:
         write_csv(summ, out_summary)
@@ -530,18 +711,25 @@ def combine(case_csvs, cfg: dict, out_study, out_choice, out_summary=None, figur
         from ..figures.style import save_figure
 
         save_figure(hierarchy_figure(study, summ, choice, cfg, OBSERVABLES, note=note), figure)
-    for _, r in choice.iterrows():
-        print(f"figure {r['figure']}: {r['level']} - {r['reason']}")
     return choice
 
 
 def task(name: str, inputs: dict, outputs: dict, spec: dict) -> None:
     """Entry point of the study rules (workflow/rules/studies_*.smk)."""
     if name == "material":
-        write_csv(run_material(spec), outputs["csv"])
+        references = {}
+        write_csv(run_material(spec, references=references), outputs["csv"])
+        write_netcdf(reference_dataset(references), outputs["reference"])
+    elif name == "beyond":
+        write_csv(run_beyond(spec, one_file(inputs["reference"]), file_list(inputs["runs"])),
+                  outputs["csv"])
+    elif name == "choose":
+        choose_levels(file_list(inputs["cases"]), spec["cfg"], outputs["choice"])
     elif name == "combine":
-        combine(file_list(inputs["cases"]), spec["cfg"], outputs["study"], outputs["choice"],
-                outputs.get("summary"), outputs.get("png"), note=spec.get("note", ""))
+        combine(file_list(inputs["cases"]), file_list(inputs["beyond"]), spec["cfg"],
+                outputs["study"], outputs["beyond"], outputs.get("summary"),
+                outputs.get("png"), note=spec.get("note", ""),
+                choice_csv=one_file(inputs["choice"]))
     else:
         raise ValueError(f"unknown task {name!r} of the hierarchy study")
 
@@ -621,5 +809,5 @@ def run_sets(cfg: dict, root: str, choice: dict | None) -> dict:
 def targets(cfg: dict, root: str) -> list[str]:
     """Outputs of the hierarchy study of a variant."""
     return [f"{root}/studies/model_hierarchy.csv", f"{root}/studies/model_choice.csv",
-            f"{root}/studies/model_hierarchy_summary.csv",
+            f"{root}/studies/model_beyond.csv", f"{root}/studies/model_hierarchy_summary.csv",
             f"{root}/figures/model_hierarchy.png", f"{root}/figures/model_hierarchy.pdf"]
