@@ -28,7 +28,17 @@ def test_run_writes_a_file_and_prints_a_summary(tmp_path):
     ds.close()
 
 
-def test_bad_input_is_a_clear_error_and_writes_nothing(tmp_path):
+def _in_process(capsys, *args):
+    """(exit code, stderr) of the command run in this process (what ``sys.exit(main())``
+    of ``python -m shockbed.cli`` exits with), without an interpreter start."""
+    try:
+        code = cli.main(list(args))
+    except SystemExit as stop:
+        code = stop.code
+    return code, capsys.readouterr().err
+
+
+def test_bad_input_is_a_clear_error_and_writes_nothing(tmp_path, capsys):
     out = tmp_path / "x.nc"
     cases = [
         (["--material", "N7", "--depth-mm", "22"], "layer.material"),
@@ -38,9 +48,12 @@ def test_bad_input_is_a_clear_error_and_writes_nothing(tmp_path):
         (["--material", "N2", "--depth-mm", "22", "--set", "numerics.fluxx=hll"], "valid fields"),
         (["--material", "N2", "--depth-mm", "22", "--set", "novalue"], "KEY=VALUE"),
     ]
-    for args, expected in cases:
-        done = _shockbed("run", *args, "--out", str(out))
-        assert done.returncode == 2 and expected in done.stderr, (args, done.stderr)
+    # the first through the console command's process, the others in this process
+    done = _shockbed("run", *cases[0][0], "--out", str(out))
+    assert done.returncode == 2 and cases[0][1] in done.stderr, done.stderr
+    for args, expected in cases[1:]:
+        code, err = _in_process(capsys, "run", *args, "--out", str(out))
+        assert code == 2 and expected in err, (args, err)
     assert not out.exists()
 
 

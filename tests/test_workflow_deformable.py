@@ -64,6 +64,12 @@ def dry_run_after_choice(workdir: Path, target: str) -> list[dict]:
     return jobs
 
 
+@pytest.fixture(scope="module")
+def all_jobs(workdir) -> list[dict]:
+    """The jobs of ``all`` behind the model choice (one dry run for the tests that read it)."""
+    return dry_run_after_choice(workdir, "all")
+
+
 def outputs(jobs, rule):
     return sorted(re.search(r"output: (\S+)", j["text"]).group(1).rstrip(",")
                   for j in jobs if j["rule"] == rule)
@@ -84,8 +90,8 @@ def test_figure_5_schedules_the_deformable_runs_of_its_cases(workdir):
     assert "results/runs_deformable/N2_L138.nc" in plot
 
 
-def test_all_builds_deformable_runs_only_for_figures_5_13_their_table_and_the_claims(workdir, cfg):
-    jobs = dry_run_after_choice(workdir, "all")
+def test_all_builds_deformable_runs_only_for_figures_5_13_their_table_and_the_claims(all_jobs, cfg):
+    jobs = all_jobs
     assert outputs(jobs, "simulate_level") == sorted(runs.deformable_targets(cfg, "results"))
     assert outputs(jobs, "simulate_field_level") == sorted(
         runs.field_deformable_targets(cfg, "results"))
@@ -100,8 +106,8 @@ def test_all_builds_deformable_runs_only_for_figures_5_13_their_table_and_the_cl
     assert "runs_deformable/" not in re.search(r"input: (.*)", claims).group(1)
 
 
-def test_the_hierarchy_reads_the_deformable_runs_and_the_model_choice_does_not(workdir, cfg):
-    jobs = dry_run_after_choice(workdir, "all")
+def test_the_hierarchy_reads_the_deformable_runs_and_the_model_choice_does_not(all_jobs, cfg):
+    jobs = all_jobs
     beyond = [j for j in jobs if j["rule"] == "model_hierarchy_beyond"]
     assert len(beyond) == len(cfg["model_studies"]["materials"])
     n2 = [j["text"] for j in beyond if "hierarchy/N2_deformable.csv" in j["text"]][0]
