@@ -18,6 +18,10 @@ from shockbed.simulate import simulate
 
 MATERIALS = ("N1", "N2", "N3", "N4", "N5")
 
+# The 55 runs of study_grid_runs are a session fixture of each pytest-xdist worker: the
+# module's tests go to one worker together, so that they are computed once, not twice.
+pytestmark = pytest.mark.xdist_group("linear_section_runs")
+
 
 @pytest.fixture(scope="session")
 def cfg():
