@@ -90,7 +90,8 @@ def test_figure_5_schedules_the_deformable_runs_of_its_cases(workdir):
     assert "results/runs_deformable/N2_L138.nc" in plot
 
 
-def test_all_builds_deformable_runs_only_for_figures_5_13_their_table_and_the_claims(all_jobs, cfg):
+def test_all_builds_deformable_runs_only_for_figures_5_13_their_table_and_the_claims(
+        all_jobs, cfg):
     jobs = all_jobs
     assert outputs(jobs, "simulate_level") == sorted(runs.deformable_targets(cfg, "results"))
     assert outputs(jobs, "simulate_field_level") == sorted(
