@@ -1,5 +1,6 @@
 """The model hierarchy: new model levels, the per-figure choice and its run sets."""
 
+import json
 import math
 
 import numpy as np
@@ -11,7 +12,7 @@ from shockbed import gas, pipeline, runs
 from shockbed.models import euler
 from shockbed.numerics.sources import (NUSSELT_TWO, NUSSELT_WAKAO, heat_conductance,
                                        log_viscosity)
-from shockbed.scene import Model, Scene
+from shockbed.scene import Model, Scene, canonical_json
 from shockbed.simulate import simulate
 from shockbed.studies import hierarchy as h
 
@@ -388,6 +389,13 @@ def test_the_checkpoint_table_is_the_choice_without_the_beyond_columns(cfg, tmp_
     tol = cfg["model_studies"]["tolerances"]
     base = _synthetic(cfg, {"slope": 2 * tol["slope"]})
     study = _with_deformable(base, {"origin": 1.01 * tol["origin_s"]}, where={("N4", 84.0)})
+    # in the order of a job that runs every model: per material and depth, the material
+    # job's order (here full, filtration, isothermal: not the levels' names sorted), then
+    # the deformable level
+    keys = {(m, d): i for i, (m, d) in enumerate(zip(study["material"], study["depth_mm"]))}
+    study = study.iloc[sorted(range(len(study)), key=lambda i: (
+        keys[(study["material"].iat[i], study["depth_mm"].iat[i])],
+        study["level"].iat[i] == "deformable", i))]
     cases, beyond = [], []
     for m in cfg["model_studies"]["materials"]:
         sub = study[study["material"] == m]
@@ -396,10 +404,12 @@ def test_the_checkpoint_table_is_the_choice_without_the_beyond_columns(cfg, tmp_
         sub[sub["level"] != "deformable"].to_csv(cases[-1], index=False)
         sub[sub["level"] == "deformable"].to_csv(beyond[-1], index=False)
     out = {k: tmp_path / f"{k}.csv" for k in ("choice", "study", "beyond", "summary")}
-    h.choose_levels(cases, cfg, out["choice"])
-    h.combine(cases, beyond, cfg, out["study"], out["beyond"], out["summary"],
+    # what the jobs get: the spec as canonical JSON (its dicts sorted by name)
+    spec = json.loads(canonical_json(h.choice_spec(cfg)))
+    h.choose_levels(cases, spec, out["choice"])
+    h.combine(cases, beyond, spec, out["study"], out["beyond"], out["summary"],
               choice_csv=out["choice"])
-    whole = h.choose(study, cfg)
+    whole = h.choose(study, spec)
     expect = tmp_path / "whole.csv"
     whole.to_csv(expect, index=False)
     whole = pd.read_csv(expect)
@@ -412,6 +422,4 @@ def test_the_checkpoint_table_is_the_choice_without_the_beyond_columns(cfg, tmp_
     assert set(beyond_t.loc[beyond_t["skeleton_needed"], "figure"]) == {8, 12}
     # the study table in the order of a job that runs every model (depth, then model)
     table = pd.read_csv(out["study"])
-    n2 = table[(table["material"] == "N2") & (table["depth_mm"] == 84.0)]
-    assert list(n2["level"]) == ["full", "isothermal", "filtration", "deformable"]
-    assert list(table["material"].drop_duplicates()) == cfg["model_studies"]["materials"]
+    pd.testing.assert_frame_equal(table, study.reset_index(drop=True), check_dtype=False)

@@ -655,19 +655,23 @@ def beyond_columns(cfg: dict) -> list[str]:
 
 def study_table(case_csvs, beyond_csvs, cfg: dict) -> pd.DataFrame:
     """The study table: the per-material tables and the rows beyond the paper's, in the
-    order one job running every model would give (material, depth, then model, as
-    :func:`levels_for`)."""
+    order one job running every model gave (material, depth, then model: the order of
+    the material job's rows, the models beyond the paper's last).
+
+    The order comes from the tables, not from ``cfg``: a job's spec reaches it as
+    canonical JSON, whose dicts (the levels) are sorted by name.
+    """
     ms = study_config(cfg)
-    study = pd.concat([pd.read_csv(p) for p in [*case_csvs, *beyond_csvs]], ignore_index=True)
     materials = {m: i for i, m in enumerate(ms["materials"])}
     depths = {float(d): i for i, d in enumerate(ms["depths_mm"])}
-    models = {}
-    for m in materials:                  # a model no job of m runs: last, in config order
-        own = [REFERENCE] + [lv for lv in levels_for(cfg, m) if lv != REFERENCE]
-        models[m] = {lv: i for i, lv in enumerate(own + [x for x in all_levels(cfg)
-                                                         if x not in own])}
-    rank = [(materials[m], depths[float(d)], models[m][lv])
-            for m, d, lv in zip(study["material"], study["depth_mm"], study["level"])]
+    frames, rank = [], []
+    for block, paths in enumerate((case_csvs, beyond_csvs)):
+        for k, path in enumerate(paths):
+            df = pd.read_csv(path)
+            frames.append(df)
+            rank += [(materials[m], depths[float(d)], block, k, i)
+                     for i, (m, d) in enumerate(zip(df["material"], df["depth_mm"]))]
+    study = pd.concat(frames, ignore_index=True)
     order = sorted(range(len(study)), key=lambda i: rank[i])
     return study.iloc[order].reset_index(drop=True)
 
