@@ -11,6 +11,7 @@ time of section 4.3 is available as :meth:`Material.tau_p` (claim T2).
 from __future__ import annotations
 
 import csv
+import math
 import os
 from dataclasses import dataclass
 from pathlib import Path
@@ -25,6 +26,10 @@ __all__ = [
     "get_material",
     "table_rows",
     "MATERIALS",
+    "GrainModulus",
+    "HERTZ_REFERENCE",
+    "grain_moduli",
+    "hertz_wave_speed_ratio",
 ]
 
 _CSV_NAME = "table1.csv"
@@ -134,11 +139,11 @@ class Material:
         return self.rho_p * self.d**2 / (18.0 * mu)
 
 
-def data_path() -> Path:
-    """Path of the Table 1 CSV file.
+def data_path(name: str = _CSV_NAME) -> Path:
+    """Path of the Table 1 CSV file (or of another data file ``name``).
 
-    ``$SHOCKBED_DATA_DIR/table1.csv`` if the variable is set, otherwise
-    ``<repository>/data/table1.csv``.
+    ``$SHOCKBED_DATA_DIR/<name>`` if the variable is set, otherwise
+    ``<repository>/data/<name>``.
 
     Raises
     ------
@@ -147,15 +152,15 @@ def data_path() -> Path:
     """
     env = os.environ.get("SHOCKBED_DATA_DIR")
     if env:
-        path = Path(env) / _CSV_NAME
+        path = Path(env) / name
         where = f"SHOCKBED_DATA_DIR={env!r}"
     else:
-        path = Path(__file__).resolve().parents[2] / "data" / _CSV_NAME
+        path = Path(__file__).resolve().parents[2] / "data" / name
         where = "the repository data/ directory (install shockbed editable: pip install -e <repo>)"
     if not path.is_file():
         raise FileNotFoundError(
-            f"Table 1 data file not found at {path} (looked in {where}); "
-            "set SHOCKBED_DATA_DIR to the directory holding table1.csv"
+            f"data file {name} not found at {path} (looked in {where}); "
+            f"set SHOCKBED_DATA_DIR to the directory holding {name}"
         )
     return path
 
@@ -336,3 +341,86 @@ def table_rows() -> list[dict]:
             }
         )
     return rows
+
+
+# ------------------------------------------------------------------ grain moduli
+_MODULI_NAME = "grain_moduli.csv"
+
+#: the material whose skeleton wave speed is the scene's ``model.skeleton_wave_speed``
+#: under ``model.skeleton_wave_speed_scaling = 'hertz'`` (porous alumina, the paper's N2)
+HERTZ_REFERENCE = "N2"
+
+
+@dataclass(frozen=True)
+class GrainModulus:
+    """Young's modulus and Poisson ratio of one material's grains (ASSUMED: not in the paper).
+
+    Attributes
+    ----------
+    id : str
+        Table 1 code.
+    E : float
+        Young's modulus of the grain, Pa, corrected for the grain's own porosity where
+        the data file says so.
+    poisson : float
+        Poisson ratio of the grain.
+    source : str
+        Where the values come from (data/grain_moduli.csv).
+    """
+
+    id: str
+    E: float
+    poisson: float
+    source: str
+
+    @property
+    def contact_modulus(self) -> float:
+        """E / (1 - nu^2), Pa: the modulus of Hertz's contact of two equal spheres."""
+        return self.E / (1.0 - self.poisson ** 2)
+
+
+def grain_moduli(path: str | os.PathLike | None = None) -> dict[str, GrainModulus]:
+    """The grain moduli of ``data/grain_moduli.csv`` (or ``path``), by Table 1 code."""
+    path = Path(path) if path is not None else data_path(_MODULI_NAME)
+    with open(path, newline="") as fh:
+        return {r["id"]: GrainModulus(r["id"], float(r["E_GPa"]) * 1e9, float(r["poisson"]),
+                                      r["source"]) for r in csv.DictReader(fh)}
+
+
+def hertz_wave_speed_ratio(material_id: str, rho_p: float | None = None,
+                           reference: str = HERTZ_REFERENCE) -> float:
+    """Skeleton wave speed of ``material_id`` over the reference material's, Hertz-Mindlin.
+
+    Walton's and Digby's effective medium of Hertz-Mindlin contacts (Mavko, Mukerji &
+    Dvorkin 2009, The Rock Physics Handbook, 2nd ed., Cambridge Univ. Press, sec. 5.4)
+    gives the dry pack's bulk modulus
+    K = [n^2 (1 - eps)^2 G^2 p / (18 pi^2 (1 - nu)^2)]^(1/3), G = E / (2 (1 + nu)), so
+    K ~ (E / (1 - nu^2))^(2/3) p^(1/3); with the bed's density (1 - eps) rho_p, the wave
+    speed sqrt(K / rho) ~ (E / (1 - nu^2))^(1/3) rho_p^(-1/2) at the same stress p,
+    packing 1 - eps and coordination number n. Hence
+    c_m / c_ref = (E*_m / E*_ref)^(1/3) (rho_ref / rho_m)^(1/2), E* = E / (1 - nu^2).
+
+    Parameters
+    ----------
+    material_id : str
+        Table 1 code with a row in data/grain_moduli.csv.
+    rho_p : float, optional
+        The material's particle density, kg/m3 (default: Table 1's).
+    reference : str
+        The reference material (default :data:`HERTZ_REFERENCE`), at its Table 1 density.
+
+    Raises
+    ------
+    ValueError
+        If a material has no grain modulus.
+    """
+    moduli = grain_moduli()
+    for m in (material_id, reference):
+        if m not in moduli:
+            raise ValueError(f"model.skeleton_wave_speed_scaling = 'hertz' needs the grain "
+                             f"modulus of layer.material {m!r}: data/grain_moduli.csv has "
+                             f"{sorted(moduli)}")
+    table = {m: get_material(m) for m in (material_id, reference)}
+    rho_m = float(rho_p) if rho_p is not None else table[material_id].rho_p
+    ratio = moduli[material_id].contact_modulus / moduli[reference].contact_modulus
+    return ratio ** (1.0 / 3.0) * math.sqrt(table[reference].rho_p / rho_m)

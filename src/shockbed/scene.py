@@ -21,7 +21,8 @@ import re
 from dataclasses import dataclass, field, fields
 
 from . import gas as _gas
-from .materials import custom_material, get_material, materials_from
+from .materials import (HERTZ_REFERENCE, custom_material, get_material, hertz_wave_speed_ratio,
+                        materials_from)
 from .numerics.fluxes import FLUX_CODES
 from .numerics.porosity_jump import INTERFACE_CODES
 from .numerics.reconstruction import LIMITER_CODES
@@ -268,6 +269,10 @@ Debenedetti 2000, PRL 84: 0.64).  The stress diverges there."""
 #: allowed ``model.skeleton_phi_max``: above any Table 1 packing, at most face-centred cubic
 SKELETON_PHI_MAX_RANGE = (0.5, 0.7405)
 
+#: ``model.skeleton_wave_speed_scaling``: one c_s for every material (``uniform``), or
+#: per material after Hertz-Mindlin (``hertz``: :func:`effective_wave_speed`)
+WAVE_SPEED_SCALINGS = ("uniform", "hertz")
+
 #: allowed ``model.skeleton_wave_speed`` (m/s); the top stands for the rigid limit
 SKELETON_WAVE_SPEED_RANGE = (1.0, 1.0e6)
 
@@ -327,7 +332,10 @@ class Model:
     carry an intergranular stress when compressed, whose small-strain wave
     speed is ``skeleton_wave_speed`` in m/s; Euler equations and the
     consistent energy source only); ``skeleton_phi_max`` is the limit packing
-    of its stress law (default :data:`SKELETON_PHI_MAX`; raise it for a denser
+    of its stress law (default :data:`SKELETON_PHI_MAX`;
+    ``skeleton_wave_speed_scaling``: ``uniform`` (that c_s for every material)
+    or ``hertz`` (c_s is the reference material's, :data:`HERTZ_REFERENCE`, N2,
+    and each material's is scaled by :func:`effective_wave_speed`); raise it for a denser
     packing, e.g. 0.65 for well-shaken glass beads).  ``wall_friction`` is the
     side-wall friction coefficient mu_w of the deformable grains (default 0:
     none; :data:`PROPOSED_WALL_FRICTION` is the cited proposal) and
@@ -349,6 +357,7 @@ class Model:
     equations: str = "euler"
     skeleton: str = "rigid"
     skeleton_wave_speed: float = DEFAULT_SKELETON_WAVE_SPEED
+    skeleton_wave_speed_scaling: str = "uniform"
     skeleton_phi_max: float = SKELETON_PHI_MAX
     wall_friction: float = DEFAULT_WALL_FRICTION
     janssen_k: float = DEFAULT_JANSSEN_K
@@ -365,6 +374,8 @@ class Model:
         _check_choice("model.skeleton", self.skeleton, SKELETONS)
         _check_range("model.skeleton_wave_speed", self.skeleton_wave_speed,
                      *SKELETON_WAVE_SPEED_RANGE, unit="m/s")
+        _check_choice("model.skeleton_wave_speed_scaling", self.skeleton_wave_speed_scaling,
+                      WAVE_SPEED_SCALINGS)
         _check_range("model.skeleton_phi_max", self.skeleton_phi_max, *SKELETON_PHI_MAX_RANGE,
                      lo_open=True)
         _check_range("model.wall_friction", self.wall_friction, *WALL_FRICTION_RANGE)
@@ -430,6 +441,38 @@ class Numerics:
 DEFORMABLE_ONLY = (("model", "energy_source", "consistent"), ("numerics", "sources", "exact"),
                    ("numerics", "time_integration", "hancock"),
                    ("numerics", "interface", "wellbalanced"))
+
+
+def effective_wave_speed(scene: "Scene") -> float:
+    """The skeleton wave speed (m/s) of the scene's material.
+
+    ``model.skeleton_wave_speed`` itself under ``model.skeleton_wave_speed_scaling =
+    'uniform'`` (bit for bit); under ``'hertz'`` that speed is the reference material's
+    (:data:`~shockbed.materials.HERTZ_REFERENCE`, N2) and the material's is scaled by
+    :func:`shockbed.materials.hertz_wave_speed_ratio` (Hertz-Mindlin, the grain moduli
+    ASSUMED in data/grain_moduli.csv), at the layer's particle density.
+
+    Raises
+    ------
+    ValueError
+        Under ``'hertz'``, for a material without a grain modulus (``custom``, or a
+        code of a materials file that data/grain_moduli.csv lacks), or a speed the
+        scaling takes out of ``model.skeleton_wave_speed``'s range.
+    """
+    model = scene.model
+    c_s = model.skeleton_wave_speed
+    if model.skeleton_wave_speed_scaling == "uniform":
+        return c_s
+    layer = scene.layer
+    if layer.material == CUSTOM or layer.materials_file is not None:
+        raise ValueError(f"model.skeleton_wave_speed_scaling = 'hertz' needs a Table 1 "
+                         f"material with a grain modulus (data/grain_moduli.csv), not "
+                         f"layer.material = {layer.material!r}"
+                         + (" of a materials file" if layer.materials_file else ""))
+    c = c_s * hertz_wave_speed_ratio(layer.material, layer.props[0].rho_p, HERTZ_REFERENCE)
+    _check_range("model.skeleton_wave_speed (scaled by 'hertz')", c,
+                 *SKELETON_WAVE_SPEED_RANGE, unit="m/s")
+    return c
 
 
 def check_deformable(model: Model, numerics: Numerics):
@@ -618,6 +661,7 @@ class Scene:
         depth = self.layer.depth_mm
         if self.model.skeleton == "deformable":
             check_deformable(self.model, self.numerics)
+            effective_wave_speed(self)      # a material without a grain modulus fails here
             eps = self.layer.props[2]
             phi_max = self.model.skeleton_phi_max
             if not 1.0 - eps < phi_max:

@@ -82,6 +82,7 @@ $defs:
           equations: {type: string, enum: [euler, filtration]}
           skeleton: {type: string, enum: [rigid, deformable]}
           skeleton_wave_speed: {type: number, minimum: 1, maximum: 1.0e+6}
+          skeleton_wave_speed_scaling: {enum: [uniform, hertz], description: "one c_s for every material, or per material after Hertz-Mindlin (c_s the reference N2's)"}
           skeleton_phi_max: {type: number, exclusiveMinimum: 0.5, maximum: 0.7405}
           wall_friction: {type: number, minimum: 0, maximum: 2, description: "side-wall friction coefficient mu_w of the deformable grains"}
           janssen_k: {type: number, exclusiveMinimum: 0, maximum: 1, description: "Janssen's ratio of wall-normal to axial stress"}
