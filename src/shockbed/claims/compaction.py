@@ -86,9 +86,14 @@ def check_X1(rigid: pd.DataFrame, deformable: pd.DataFrame | None = None) -> dic
     mat, depth = r.loc[k, "material"], r.loc[k, "depth_mm"]
     notes = [f"deformable max {best:.2f} ({mat} L={depth:g})",
              _x1_increments(deformable, rigid, ok), rigid_note]
-    return ledger_row("X1", _ratio_text(r), test, outcome_of(ok),
-                      "; ".join(n for n in notes if n),
-                      headline=f"max {best:.2f} ({mat} {depth:g} mm)")
+    row = ledger_row("X1", _ratio_text(r), test, outcome_of(ok),
+                     "; ".join(n for n in notes if n),
+                     headline=f"max {best:.2f} ({mat} {depth:g} mm)")
+    inc, inc_row = _x1_largest_increment(deformable)
+    row["readings"] = {"overpressure ratio": row["outcome"],
+                       **({"increments ratio": outcome_of(inc >= X1_RATIO)}
+                          if inc_row is not None else {})}
+    return row
 
 
 def _x1_largest_increment(table: pd.DataFrame | None):
@@ -176,6 +181,7 @@ def check_C1(deformable: pd.DataFrame) -> dict:
         f"{float(r.loc[m, 'compaction_arrival_s']) * 1e3:.3f} ms, delay "
         f"{float(r.loc[m, 'compaction_delay_s']) * 1e3:+.3f} ms" for m in ("N2", "N4"))
     early = [m for m, d in (("N2", d2), ("N4", d4)) if d < 0]
+    readings = {"arrival 5 %": outcome_of(ok), "arrival 5 %, signed": outcome_of(ok_signed)}
     notes = [f"signed reading (N2's delay > {C1_FACTOR:g} x N4's signed delay): "
              f"{outcome_of(ok_signed)}"
              + (" (the same verdict)" if ok == ok_signed else " (differs: the verdict rests "
@@ -186,6 +192,7 @@ def check_C1(deformable: pd.DataFrame) -> dict:
             e2, e4 = (float(r.loc[m, col]) for m in ("N2", "N4"))
             if math.isfinite(e2) and math.isfinite(e4):
                 ok_f = e2 > C1_MIN_DELAY_S and e2 > C1_FACTOR * abs(e4)
+                readings[f"arrival {frac} %"] = outcome_of(ok_f)
                 notes.append(f"arrivals at {frac} % of p5 - p1: delay N2 {e2 * 1e3:+.3f} ms, N4 "
                              f"{e4 * 1e3:+.3f} ms, {outcome_of(ok_f)}"
                              + (" (the same verdict)" if ok_f == ok else " (differs)"))
@@ -196,8 +203,10 @@ def check_C1(deformable: pd.DataFrame) -> dict:
     if early:
         notes.append(f"the compaction front reaches the end-wall before the transmitted wave "
                      f"in {', '.join(early)}")
-    return ledger_row("C1", sim, test, outcome_of(ok), "; ".join(notes),
-                      headline=f"delay N2 {d2 * 1e3:+.2f} ms, N4 {d4 * 1e3:+.2f} ms")
+    row = ledger_row("C1", sim, test, outcome_of(ok), "; ".join(notes),
+                     headline=f"delay N2 {d2 * 1e3:+.2f} ms, N4 {d4 * 1e3:+.2f} ms")
+    row["readings"] = readings       # the study's table: one row per reading
+    return row
 
 
 @claim("C2", needs=("deformable",))
@@ -235,6 +244,8 @@ def check_C2(deformable: pd.DataFrame) -> dict:
                                                          else "")
     late = s_all[s_all["origin_s"].astype(float) > TEST_TIME_S]
     ok_all = bad_all.empty
+    readings = {"own origin, sections within 3 ms": outcome_of(bad.empty),
+                "own origin, every section": outcome_of(ok_all)}
     notes = [f"reading with every section of the record (origins after 3 ms too): "
              f"{len(s_all) - len(bad_all)}/{len(s_all)} hold, "
              f"{outcome_of(ok_all)}"
@@ -247,6 +258,7 @@ def check_C2(deformable: pd.DataFrame) -> dict:
         # "the maximum of T5" read as the largest value over 0-3 ms (T5_max_time_s is the
         # onset of the first maximum: the plateau's later ringing peaks are nearly as high)
         bad_g = s[s["T5_global_max_time_s"].astype(float) > s["origin_s"].astype(float)]
+        readings["own origin, largest T5 over 0-3 ms"] = outcome_of(bad_g.empty)
         notes.append(f"reading with the largest T5 over 0-3 ms instead of the first maximum: "
                      f"{len(s) - len(bad_g)}/{len(s)} hold, "
                      f"{outcome_of(bad_g.empty)}"
@@ -256,6 +268,8 @@ def check_C2(deformable: pd.DataFrame) -> dict:
         # experimental signals are the same", the deformable T4 meeting the rigid one
         m = r[r["T4_meets_reference_s"].notna()]
         bad_m = m[m["T5_max_time_s"].astype(float) > m["T4_meets_reference_s"].astype(float)]
+        readings["paper's origin (T4 meets the rigid T4)"] = outcome_of(len(m) > 0 and
+                                                                       bad_m.empty)
         notes.append(f"reading with the paper's origin (where the deformable T4 meets the "
                      f"rigid T4): {len(m) - len(bad_m)}/{len(m)} hold, "
                      f"{outcome_of(len(m) > 0 and bad_m.empty)}"
@@ -266,8 +280,10 @@ def check_C2(deformable: pd.DataFrame) -> dict:
     if len(no_sec):
         notes.append("no section: " + ", ".join(f"{m} L={d:g}" for m, d in
                                                 zip(no_sec["material"], no_sec["depth_mm"])))
-    return ledger_row("C2", sim, test, outcome_of(bad.empty), "; ".join(notes),
-                      headline=f"{len(s) - len(bad)}/{len(s)} cases")
+    row = ledger_row("C2", sim, test, outcome_of(bad.empty), "; ".join(notes),
+                     headline=f"{len(s) - len(bad)}/{len(s)} cases")
+    row["readings"] = readings
+    return row
 
 
 def _c3_own_sections(d: pd.DataFrame, g: pd.DataFrame, window: bool,
@@ -390,9 +406,11 @@ def check_C3(deformable: pd.DataFrame, rigid: pd.DataFrame) -> dict:
     sim = "; ".join(f"{m}: L* {lstar(v)}; rate deformable/rigid - 1 at {v[2]}"
                     for m, v in tested.items())
     notes = []
+    readings = {f"rigid section, tolerance {C3_SLOPE_TOL:.0%}": outcome_of(ok)}
     for name in list(C3_READINGS)[1:]:
         other = {m: v for m, v in results[name].items() if v[2] != "no depth with a section"}
         ok_o = bool(other) and all(v[1] for v in other.values())
+        readings[name] = outcome_of(ok_o)
         notes.append(f"reading '{name}': {outcome_of(ok_o)}"
                      + (" (the same verdict)" if ok_o == ok else " (differs)") + "; L* "
                      + ", ".join(f"{m} {lstar(v)}" for m, v in other.items()))
@@ -401,6 +419,7 @@ def check_C3(deformable: pd.DataFrame, rigid: pd.DataFrame) -> dict:
     # L* per material for the study's figure (NaN: none under the test's reading)
     row["l_star_mm"] = {m: (v[0] if v[0] is not None and v[1] else math.nan)
                         for m, v in main.items()}
+    row["readings"] = readings
     return row
 
 
@@ -521,8 +540,11 @@ def check_C6(deformable: pd.DataFrame) -> dict:
     notes = ("reading with the mean over 1-3 ms: " + ", ".join(
         f"{m} {float(rows[m]['T4_excess_window_Pa']) / 1e3:+.2f} kPa" for m in rows)
         + f", {outcome_of(ok_w)}" + (" (the same verdict)" if ok_w == ok else " (differs)"))
-    return ledger_row("C6", sim, test, outcome_of(ok), notes,
-                      headline=", ".join(f"{m} {v:+.2%}" for m, v in main.items()))
+    row = ledger_row("C6", sim, test, outcome_of(ok), notes,
+                     headline=", ".join(f"{m} {v:+.2%}" for m, v in main.items()))
+    row["readings"] = {"over the rigid T4's section": row["outcome"],
+                       "over 1-3 ms": outcome_of(ok_w)}
+    return row
 
 
 @claim("C7", needs=("deformable",))
