@@ -201,10 +201,12 @@ uncertainty:
     probe_shift_mm: [-5.0, 5.0] # G, T1, T2, T3 moved together (T4 is on the end-wall)
 
 # Issue 11, the compaction study (not a figure of the paper; target compaction_study, not in
-# `all`): claims C1-C4 and X1 of the deformable-skeleton level against the skeleton stiffness
-# model.skeleton_wave_speed, each c_s and the rigid model run at every depth to the scene's
-# t_end (C4 reads 5-6 ms). Outputs results/studies/compaction{,_runs}.csv and
-# results/figures/compaction.png. Logic: shockbed.studies.compaction.
+# `all`): claims C1-C7 and X1 of the deformable-skeleton level (every reading) against the
+# skeleton's physics: each option set (named deformable scene overrides, parsed as
+# convergence_study's) at each skeleton wave speed model.skeleton_wave_speed, each c_s and the
+# rigid model run at every depth of the set to the scene's t_end (C4 reads 5-6 ms). One job
+# per option set and material. Outputs results/studies/compaction{,_runs,_c1_region}.csv,
+# compaction.md, results/figures/compaction{,_stiffness}.png. Logic: shockbed.studies.compaction.
 compaction_study:
   cells_per_mm: 2.0             # study grid, as model_studies (verdicts at 200 m/s: same as 4 cells/mm)
   materials: [N1, N2, N3, N4, N5]   # C3's L* is per material; C1, C4 need N2 and N4
@@ -213,6 +215,27 @@ compaction_study:
   # 50 m/s: the sources' softest (dry sand near the surface, ~40 m/s); 800 and 1600 m/s: a
   # stiffer skeleton, towards the rigid limit
   wave_speeds_m_s: [50, 100, 200, 400, 800, 1600]
+  # named sets of deformable scene overrides (dotted scene fields), each with an optional subset
+  # (materials, depths_mm, wave_speeds_m_s; default the lists above). The first, elastic, is
+  # the full grid (today's study bit for bit). The others run the documented subset: all five
+  # materials (C7), depths 22, 37, 84, 138 mm (C1, C4-C7 read 37 and 138; C2, C3 on four
+  # depths: an L* resolved to those four only), c_s 50, 200, 800, 1600 m/s (the decades of
+  # the full range): 5 x 4 x (4 + 1 rigid) = 100 runs a set against 385 for the full grid.
+  option_sets:
+    - {name: elastic, overrides: {}}
+    # side-wall friction mu_w (ASSUMED; 0.3 proposed after Nedderman 1992; mu_w = 0 is elastic)
+    - {name: friction_01, overrides: {model.wall_friction: 0.1}, <<: &subset {depths_mm: [22, 37, 84, 138], wave_speeds_m_s: [50, 200, 800, 1600]}}
+    - {name: friction_03, overrides: {model.wall_friction: 0.3}, <<: *subset}
+    - {name: friction_05, overrides: {model.wall_friction: 0.5}, <<: *subset}
+    # compaction viscosity 1e3 Pa s: the geometric middle of the issue's documented range
+    # 1e2-1e4 Pa s (ASSUMED, docs/deformable.md)
+    - {name: viscous, overrides: {model.compaction_viscosity: 1000.0}, <<: *subset}
+    # per-material stiffness after Hertz-Mindlin, c_s the reference N2's (grain moduli ASSUMED:
+    # data/grain_moduli.csv)
+    - {name: hertz, overrides: {model.skeleton_wave_speed_scaling: hertz}, <<: *subset}
+    # after the merge of the plastic law (issue 19, model.skeleton_law), uncomment:
+    # - {name: plastic, overrides: {model.skeleton_law: plastic}, <<: *subset}
+    # - {name: dissipative, overrides: {model.skeleton_law: plastic, model.wall_friction: 0.3}, <<: *subset}
 
 # Issue 18, the convergence study (target convergence_study, not in `all`: cost): the
 # deformable level's readings (first T5 maximum, compaction-front arrival, T4/T3, T4 rate
@@ -277,6 +300,10 @@ smoke:
     materials: [N2, N4]
     depths_mm: [37, 138]
     wave_speeds_m_s: [200, 1600]
+    # a tiny subset of the option sets: the code path of a second set and of the hertz scaling
+    option_sets:
+      - {name: elastic, overrides: {}}
+      - {name: hertz, overrides: {model.skeleton_wave_speed_scaling: hertz}, wave_speeds_m_s: [200]}
   convergence_study:
     cells_per_mm: [0.5, 1.0, 2.0]
     production_cells_per_mm: 1.0

@@ -86,9 +86,15 @@ def _runs_table():
 
 def test_claims_table_is_the_ledger_function_per_stiffness():
     runs_ = _runs_table()
-    table = S.claims_table(runs_, default_c_s=100.0)
+    full = S.claims_table(runs_, default_c_s=100.0)
+    # one row per claim, reading and stiffness; the claim's test is the main reading
+    assert set(full["option_set"]) == {"elastic"}       # a table without the column: one set
+    table = full[full["main"]]
     assert list(table["claim"].unique()) == ["C1", "C2", "C3", "C4", "C5", "C6", "C7", "X1"]
     assert len(table) == 16     # 8 claims x 2 stiffnesses
+    c1 = full[full["claim"] == "C1"]
+    assert list(dict.fromkeys(c1["reading"])) == ["arrival 5 %", "arrival 5 %, signed"]
+    assert (full.groupby(["claim", "reading"]).size() == 2).all()   # every reading per c_s
     for c in (100.0, 1600.0):
         d = runs_[(runs_["skeleton"] == "deformable") & (runs_["c_s_m_s"] == c)]
         expect = {r["id"]: r["outcome"] for r in
@@ -104,9 +110,10 @@ def test_claims_table_is_the_ledger_function_per_stiffness():
     assert list(c3["l_star_mm_N2"]) == [138.0, 138.0]
     # cost: summed deformable over rigid wall time of the same cases
     assert list(table.drop_duplicates("c_s_m_s")["cost_ratio"]) == [2.0, 3.0]
-    md = S.markdown(table)
-    assert "| C1 | reproduced: delay N2 +0.80 ms" in md and "100 m/s (default)" in md
-    assert md.rstrip().endswith("| 2.00 | 3.00 |")
+    md = S.markdown(full)
+    assert "| elastic | C1 | arrival 5 % | reproduced: delay N2 +0.80 ms" in md
+    assert "100 m/s (default)" in md
+    assert md.rstrip().endswith("| elastic | cost | deformable/rigid wall time | 2.00 | 3.00 |")
 
 
 def test_combine_writes_the_tables_and_the_figure(tmp_path):
@@ -119,7 +126,7 @@ def test_combine_writes_the_tables_and_the_figure(tmp_path):
     S.combine(parts, 100.0, out / "compaction.csv", out / "compaction_runs.csv",
               out / "compaction.png", note="test")
     table = pd.read_csv(out / "compaction.csv")
-    assert len(table) == 16 and (out / "compaction.pdf").exists()
+    assert len(table[table["main"]]) == 16 and (out / "compaction.pdf").exists()
     assert len(pd.read_csv(out / "compaction_runs.csv")) == len(runs_)
     assert not any(c.startswith("wall") and c != "wall_s"
                    for c in pd.read_csv(out / "compaction_runs.csv").columns)
@@ -158,3 +165,107 @@ def test_study_grid_gives_the_production_verdicts_of_c1_and_c4():
     assert (coarse["compaction_delay_s"] - fine["compaction_delay_s"]).abs().max() < 1e-5
     for col in ("T5_late_mean_Pa", "T4_late_mean_Pa"):
         assert abs(coarse[col].iloc[2] / fine[col].iloc[2] - 1.0) < 1e-3
+
+
+def _two_sets():
+    """The study rows of _runs_table in two option sets; the second's N4 runs at its own
+    (hertz-like) speed, 0.7 c_s."""
+    a = _runs_table().assign(option_set="elastic")
+    a["c_material_m_s"] = a["c_s_m_s"]
+    b = _runs_table().assign(option_set="hertz")
+    b["c_material_m_s"] = b["c_s_m_s"] * b["material"].map({"N2": 1.0, "N4": 0.7})
+    return pd.concat([a, b], ignore_index=True)
+
+
+def test_option_sets_column_and_the_elastic_rows():
+    runs_ = _two_sets()
+    table = S.claims_table(runs_, default_c_s=100.0)
+    assert list(dict.fromkeys(table["option_set"])) == ["elastic", "hertz"]
+    one = S.claims_table(_runs_table(), default_c_s=100.0)
+    el = table[table["option_set"] == "elastic"].drop(columns="option_set").reset_index(drop=True)
+    pd.testing.assert_frame_equal(el, one.drop(columns="option_set"))  # the set alone, unchanged
+    # the default is the first set's only
+    assert table.loc[table["default"], "option_set"].unique().tolist() == ["elastic"]
+
+
+def test_c1_region_every_pair():
+    region = S.c1_region(_two_sets())
+    assert len(region) == 8        # 2 sets x 2 N2 runs x 2 N4 runs
+    el = region[region["option_set"] == "elastic"].set_index(["c_N2_m_s", "c_N4_m_s"])
+    # N2's delay is +0.8 ms at 100 m/s, -0.5 ms at 1600; N4's +0.05 ms: C1 by hand
+    for c4 in (100.0, 1600.0):
+        assert el.loc[(100.0, c4), "outcome"] == C.REPRODUCED
+        assert el.loc[(1600.0, c4), "outcome"] == C.NOT_REPRODUCED
+    h = region[region["option_set"] == "hertz"]
+    assert sorted(h["c_N4_m_s"].unique()) == [70.0, 1120.0]        # the material's own speed
+    assert sorted(h["c_s_N4_m_s"].unique()) == [100.0, 1600.0]
+    assert "reading: arrival 5 %, signed" in region.columns
+    text = S.summary(S.claims_table(_two_sets(), 100.0), region)
+    assert "- elastic: 2/4 pairs: (100, 100), (100, 1600)" in text
+
+
+def test_consistent_region():
+    rows = []
+    for c in (100.0, 200.0):
+        for cid in S.CLAIMS:
+            for j, reading in enumerate(("test", "other")):
+                ok = cid != "X1" or (c == 200.0 and reading == "other") or c == 100.0
+                rows.append(dict(option_set="a", claim=cid, reading=reading, main=j == 0,
+                                 c_s_m_s=c, outcome=C.REPRODUCED if ok else C.NOT_REPRODUCED))
+    t = pd.DataFrame(rows)
+    assert S.consistent_region(t) == {"a": [100.0]}
+    assert S.consistent_region(t, main_only=False) == {"a": [100.0, 200.0]}
+
+
+def test_option_set_specs(cfg):
+    sets = S.option_sets(cfg)
+    assert list(sets) == ["elastic", "hertz"]          # the smoke subset
+    assert sets["hertz"]["wave_speeds_m_s"] == [200] and sets["hertz"]["materials"] == ["N2", "N4"]
+    assert S.case_files(cfg, "r") == ["r/studies/compaction/elastic/N2.csv",
+                                      "r/studies/compaction/elastic/N4.csv",
+                                      "r/studies/compaction/hertz/N2.csv",
+                                      "r/studies/compaction/hertz/N4.csv"]
+    # the elastic set's scenes are the study's scenes of before the option sets, bit for bit
+    cs = cfg["compaction_study"]
+    for m in cs["materials"]:
+        spec = S.spec_material(cfg, m, "elastic")
+        assert spec == S.spec_material(cfg, m)
+        for c in cs["wave_speeds_m_s"]:
+            for d in cs["depths_mm"]:
+                old = runs.scene_for(cfg, m, d, {**runs.deformable_overrides(cfg),
+                                                 "model.skeleton_wave_speed": float(c),
+                                                 "numerics.cells_per_mm": float(cs["cells_per_mm"])})
+                assert spec["scenes"][f"{float(c):g}"][str(d)] == old
+    # hertz: the material's own speed written out, the scaling resolved
+    from shockbed.materials import hertz_wave_speed_ratio
+    n4 = S.spec_material(cfg, "N4", "hertz")["scenes"]["200"]["138"]["model"]
+    assert n4["skeleton_wave_speed"] == 200.0 * hertz_wave_speed_ratio("N4")
+    assert n4["skeleton_wave_speed_scaling"] == "uniform"
+    with pytest.raises(ValueError, match="no set 'nope'"):
+        S.spec_material(cfg, "N2", "nope")
+    bad = copy.deepcopy(cfg)
+    bad["compaction_study"]["option_sets"].append({"name": "x", "overrides": {},
+                                                   "depths_mm": [37]})
+    with pytest.raises(ValueError, match=r"option_sets\[x\].depths_mm lacks \[138\]"):
+        S.check(bad)
+    bad["compaction_study"]["option_sets"][-1] = {"name": "elastic", "overrides": {}}
+    with pytest.raises(ValueError, match="name 'elastic' must be a unique"):
+        S.check(bad)
+
+
+def test_elastic_run_is_the_direct_run(cfg):
+    """One real run through the study's job (elastic set) against the scene simulated
+    directly: the same numbers (a small grid)."""
+    from shockbed.metrics import run_metrics
+    from shockbed.scene import Scene
+    from shockbed.simulate import simulate
+
+    spec = S.spec_material(cfg, "N2", "elastic")
+    spec["depths_mm"], spec["wave_speeds_m_s"] = [37], [200.0]
+    got = S.run_material(spec, progress=None)
+    assert list(got["option_set"]) == ["elastic", "elastic"]
+    assert got["c_material_m_s"].iloc[1] == 200.0
+    direct = run_metrics(simulate(Scene.from_dict(spec["scenes"]["200"]["37"])))
+    for k, v in direct.items():
+        g = got[k].iloc[1]
+        assert (g == v) or (isinstance(v, float) and math.isnan(v) and math.isnan(g)), k

@@ -393,19 +393,36 @@ $defs:
           probe_shift_mm: {type: array, items: {type: number, minimum: -50, maximum: 50}}
 
   compaction_study:
-    description: claims C1-C4 and X1 against the skeleton stiffness
+    description: claims C1-C7 and X1 against the skeleton stiffness, per option set
     type: object
     additionalProperties: false
     properties:
       cells_per_mm: {type: number, minimum: 0.05, maximum: 100}
       materials: {$ref: "#/$defs/materials"}
       depths_mm: {$ref: "#/$defs/depths"}
-      wave_speeds_m_s:
-        description: model.skeleton_wave_speed values (m/s), as the scene allows them
+      wave_speeds_m_s: {$ref: "#/$defs/wave_speeds"}
+      option_sets:
+        description: named sets of deformable-level scene overrides (dotted scene fields),
+          each with an optional subset of the study's materials, depths and wave speeds
         type: array
-        items: {type: number, minimum: 1, maximum: 1.0e+6}
         minItems: 1
-        uniqueItems: true
+        items:
+          type: object
+          additionalProperties: false
+          required: [name, overrides]
+          properties:
+            name: {type: string, pattern: "^[A-Za-z_][A-Za-z0-9_]*$"}
+            overrides: {type: object}
+            materials: {$ref: "#/$defs/materials"}
+            depths_mm: {$ref: "#/$defs/depths"}
+            wave_speeds_m_s: {$ref: "#/$defs/wave_speeds"}
+
+  wave_speeds:
+    description: model.skeleton_wave_speed values (m/s), as the scene allows them
+    type: array
+    items: {type: number, minimum: 1, maximum: 1.0e+6}
+    minItems: 1
+    uniqueItems: true
 
   convergence_study:
     description: the deformable level's readings on each grid, their observed order, and
@@ -508,7 +525,7 @@ properties:
   compaction_study:
     allOf:
       - {$ref: "#/$defs/compaction_study"}
-      - required: [cells_per_mm, materials, depths_mm, wave_speeds_m_s]
+      - required: [cells_per_mm, materials, depths_mm, wave_speeds_m_s, option_sets]
   convergence_study:
     allOf:
       - {$ref: "#/$defs/convergence_study"}

@@ -1,9 +1,12 @@
-"""Figure of the compaction study: claims C1-C7, X1 against the skeleton stiffness.
+"""Figures of the compaction study: claims C1-C7, X1 against the skeleton's physics.
 
-:func:`compaction_figure` draws the outcome of each claim at each stiffness c_s (the
-table of :func:`shockbed.studies.compaction.claims_table`), the numbers the verdicts
-rest on against c_s (C1's delays, T5's maximum, X1's T4/T3 ratio, C3's L*) and the cost
-of the deformable level relative to the rigid model.
+:func:`compaction_figure` shows the table of
+:func:`shockbed.studies.compaction.claims_table` at a glance: each claim and reading
+(rows) against each option set and stiffness c_s (columns), coloured reproduced / not /
+n.a., and claim C1 on the (c_N2, c_N4) plane (:func:`shockbed.studies.compaction.c1_region`).
+:func:`stiffness_figure` draws, for one option set, the outcome of each claim's test at
+each c_s, the numbers the verdicts rest on against c_s (C1's delays, T5's maximum, X1's
+T4/T3 ratio, C3's L*) and the cost of the deformable level relative to the rigid model.
 """
 
 from __future__ import annotations
@@ -47,8 +50,9 @@ def _log_x(ax, speeds):
 
 
 @styled
-def compaction_figure(table, run_table, *, note: str = ""):
-    """Claims against the skeleton stiffness, the numbers behind them, and the cost.
+def stiffness_figure(table, run_table, *, note: str = ""):
+    """Claims against the skeleton stiffness, the numbers behind them, and the cost (one
+    option set).
 
     Parameters
     ----------
@@ -61,6 +65,8 @@ def compaction_figure(table, run_table, *, note: str = ""):
     note : str
         Small grey text under the axes.
     """
+    if "main" in table:
+        table = table[table["main"].astype(bool)]      # each claim's test
     fig, axes = new_figure(DOUBLE_COLUMN_IN, 5.6, 2, 3)
     speeds = sorted(float(c) for c in table["c_s_m_s"].unique())
     default = {float(c) for c in table.loc[table["default"].astype(bool), "c_s_m_s"]}
@@ -158,5 +164,103 @@ def compaction_figure(table, run_table, *, note: str = ""):
     ax.set_ylabel("wall time, deformable / rigid")
     ax.set_title("(f) cost", loc="left")
     _log_x(ax, speeds)
+    add_note(fig, note)
+    return fig
+
+
+def _grid(ax, table, consistent):
+    """Claims and readings (rows) against option set and c_s (columns), coloured by outcome."""
+    cols = list(dict.fromkeys(zip(table["option_set"], table["c_s_m_s"].astype(float))))
+    rows = list(dict.fromkeys(zip(table["claim"], table["reading"])))
+    cell = {(r.claim, r.reading, r.option_set, float(r.c_s_m_s)): r.outcome
+            for r in table.itertuples()}
+    for i, (cid, reading) in enumerate(rows):
+        for j, (name, c) in enumerate(cols):
+            face, text = OUTCOME_STYLE.get(cell.get((cid, reading, name, c), ""), ("white", ""))
+            ax.add_patch(Rectangle((j - 0.5, i - 0.5), 1, 1, facecolor=face, edgecolor="white",
+                                   lw=0.6))
+    ax.set_xlim(-0.5, len(cols) - 0.5)
+    ax.set_ylim(len(rows) - 0.5, -0.5)
+    ax.set_xticks(range(len(cols)))
+    ax.set_xticklabels([f"{c:g}" + (" *" if c in consistent.get(n, []) else "")
+                        for n, c in cols], rotation=90, fontsize=5)
+    ax.set_yticks(range(len(rows)))
+    ax.set_yticklabels([f"{cid}: {r}" if r != "test" else cid for cid, r in rows], fontsize=5)
+    starts = [j for j, (n, _) in enumerate(cols) if j == 0 or cols[j - 1][0] != n]
+    for k, j in enumerate(starts):
+        end = starts[k + 1] if k + 1 < len(starts) else len(cols)
+        ax.text((j + end - 1) / 2, -0.8, cols[j][0], ha="center", va="bottom", fontsize=6)
+        if j:
+            ax.axvline(j - 0.5, color="k", lw=0.8)
+    claim_starts = [i for i, (cid, _) in enumerate(rows) if i and rows[i - 1][0] != cid]
+    for i in claim_starts:
+        ax.axhline(i - 0.5, color="k", lw=0.4)
+    ax.set_xlabel("option set and $c_s$ (m/s; * every claim reproduced)")
+
+
+def _region(ax, region):
+    """C1 on the (c_N2, c_N4) plane: cells of the first option set, markers of the others."""
+    if region is None or not len(region):
+        ax.text(0.5, 0.5, "no N2/N4 runs at 138 mm", ha="center", transform=ax.transAxes)
+        return
+    names = list(dict.fromkeys(region["option_set"]))
+    first = region[region["option_set"] == names[0]]
+    xs = sorted(first["c_N2_m_s"].unique())
+    ys = sorted(first["c_N4_m_s"].unique())
+    for r in first.itertuples():
+        face, text = OUTCOME_STYLE.get(r.outcome, ("white", ""))
+        ax.add_patch(Rectangle((xs.index(r.c_N2_m_s) - 0.5, ys.index(r.c_N4_m_s) - 0.5), 1, 1,
+                               facecolor=face, edgecolor="white", lw=1.0))
+        ax.text(xs.index(r.c_N2_m_s), ys.index(r.c_N4_m_s), text, ha="center", va="center",
+                fontsize=5, color="white")
+    # the other sets' pairs at the same c_s for both (their own speeds), on the log axes
+    lx, ly = np.log2(xs), np.log2(ys)
+    markers = "osD^v<>p"
+    for k, name in enumerate(names[1:]):
+        g = region[(region["option_set"] == name)
+                   & (region["c_s_N2_m_s"] == region["c_s_N4_m_s"])]
+        for r in g.itertuples():
+            x = np.interp(np.log2(r.c_N2_m_s), lx, np.arange(len(xs)))
+            y = np.interp(np.log2(r.c_N4_m_s), ly, np.arange(len(ys)))
+            ax.plot(x, y, markers[k % len(markers)], ms=3.5, mec="k", mew=0.5,
+                    mfc=OUTCOME_STYLE.get(r.outcome, ("white", ""))[0],
+                    label=name if r.Index == g.index[0] else None)
+    ax.set_xlim(-0.5, len(xs) - 0.5)
+    ax.set_ylim(-0.5, len(ys) - 0.5)
+    ax.set_xticks(range(len(xs)))
+    ax.set_xticklabels([f"{c:.3g}" for c in xs], fontsize=6)
+    ax.set_yticks(range(len(ys)))
+    ax.set_yticklabels([f"{c:.3g}" for c in ys], fontsize=6)
+    ax.set_xlabel("$c_{N2}$ (m/s)")
+    ax.set_ylabel("$c_{N4}$ (m/s)")
+    if len(names) > 1:
+        ax.legend(fontsize=5, loc="upper left", title="equal $c_s$", title_fontsize=5)
+
+
+@styled
+def compaction_figure(table, region=None, consistent=None, *, note: str = ""):
+    """The compaction study at a glance: the claims table and C1's (c_N2, c_N4) region.
+
+    Parameters
+    ----------
+    table : pandas.DataFrame
+        :func:`shockbed.studies.compaction.claims_table` (option_set, claim, reading,
+        c_s_m_s, outcome).
+    region : pandas.DataFrame, optional
+        :func:`shockbed.studies.compaction.c1_region`.
+    consistent : dict, optional
+        :func:`shockbed.studies.compaction.consistent_region` (starred in the grid).
+    note : str
+        Small grey text under the axes.
+    """
+    fig, axes = new_figure(DOUBLE_COLUMN_IN, 5.8, 1, 2, width_ratios=[3.0, 1.25])
+    axes = axes[0]
+    _grid(axes[0], table, consistent or {})
+    axes[0].set_title("(a) claims and readings: reproduced (green), not (red), n.a. (grey)",
+                      loc="left", pad=12)
+    _region(axes[1], region)
+    first = region["option_set"].iloc[0] if region is not None and len(region) else ""
+    axes[1].set_title(f"(b) C1, N2 and N4 at {DEEP_DEPTH_MM:g} mm\n(cells: {first})",
+                      loc="left")
     add_note(fig, note)
     return fig

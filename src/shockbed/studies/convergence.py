@@ -91,16 +91,24 @@ def study_config(cfg: dict) -> dict:
     return cs
 
 
-def option_sets(cfg: dict) -> dict:
-    """Name -> scene overrides of each option set (ValueError on a bad or repeated name)."""
+def named_sets(entries, where: str) -> dict:
+    """Name -> entry (a dict, ``overrides`` a dict) of a study's ``option_sets`` list, in
+    order: the one parser of the studies' named sets of scene overrides (ValueError on a
+    bad or repeated name, naming ``where``)."""
     out = {}
-    for entry in study_config(cfg)["option_sets"]:
+    for entry in entries:
         name = str(entry["name"])
         if not name.isidentifier() or name in out:
-            raise ValueError(f"convergence_study.option_sets: name {name!r} must be a unique "
-                             "identifier (it names the run files)")
-        out[name] = dict(entry.get("overrides") or {})
+            raise ValueError(f"{where}: name {name!r} must be a unique identifier (it names "
+                             "the run files)")
+        out[name] = {**entry, "overrides": dict(entry.get("overrides") or {})}
     return out
+
+
+def option_sets(cfg: dict) -> dict:
+    """Name -> scene overrides of each option set (ValueError on a bad or repeated name)."""
+    sets = named_sets(study_config(cfg)["option_sets"], "convergence_study.option_sets")
+    return {name: entry["overrides"] for name, entry in sets.items()}
 
 
 def study_scene(cfg: dict, material: str, depth_mm: float, cells_per_mm: float,
