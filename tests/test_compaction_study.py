@@ -269,3 +269,14 @@ def test_elastic_run_is_the_direct_run(cfg):
     for k, v in direct.items():
         g = got[k].iloc[1]
         assert (g == v) or (isinstance(v, float) and math.isnan(v) and math.isnan(g)), k
+
+
+def test_claims_take_one_stiffness_per_material():
+    """Per-material speeds (hertz) are one stiffness per case; two of one material are not."""
+    d = _runs_table()
+    d = d[(d["skeleton"] == "deformable") & (d["c_s_m_s"] == 100.0)].copy()
+    d["skeleton_wave_speed_m_s"] = d["material"].map({"N2": 100.0, "N4": 72.0})
+    assert {r["id"] for r in C.compaction_claims(d, None)} >= {"C1", "X1"}
+    d.loc[d.index[0], "skeleton_wave_speed_m_s"] = 90.0         # N2 at two speeds
+    with pytest.raises(ValueError, match=r"one stiffness at a time, got \[90.0, 100.0\] for N2"):
+        C.compaction_claims(d, None)

@@ -223,12 +223,17 @@ def deformable_ids() -> list[str]:
 
 
 def check_one_stiffness(deformable: pd.DataFrame | None) -> None:
-    """Raise ValueError if the deformable rows mix skeleton stiffnesses: each claim reads
-    one deformable run per case."""
+    """Raise ValueError if the deformable rows mix skeleton stiffnesses of one material:
+    each claim reads one deformable run per case (with per-material stiffness,
+    ``model.skeleton_wave_speed_scaling = 'hertz'``, the materials' speeds differ)."""
     if deformable is not None and len(deformable) and "skeleton_wave_speed_m_s" in deformable:
-        speeds = deformable["skeleton_wave_speed_m_s"].dropna().unique()
-        if len(speeds) > 1:
-            raise ValueError(f"compaction_claims: one stiffness at a time, got {sorted(speeds)}")
+        by = deformable["material"] if "material" in deformable else pd.Series(
+            "", index=deformable.index)
+        for material, speeds in deformable["skeleton_wave_speed_m_s"].groupby(by):
+            speeds = speeds.dropna().unique()
+            if len(speeds) > 1:
+                raise ValueError(f"compaction_claims: one stiffness at a time, got "
+                                 f"{sorted(float(c) for c in speeds)} for {material or 'the runs'}")
 
 
 # ------------------------------------------------------------------ row helpers
