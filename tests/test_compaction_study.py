@@ -280,3 +280,22 @@ def test_claims_take_one_stiffness_per_material():
     d.loc[d.index[0], "skeleton_wave_speed_m_s"] = 90.0         # N2 at two speeds
     with pytest.raises(ValueError, match=r"one stiffness at a time, got \[90.0, 100.0\] for N2"):
         C.compaction_claims(d, None)
+
+
+def test_combine_writes_the_region_the_summary_and_both_figures(tmp_path):
+    runs_ = _two_sets()
+    parts = []
+    for (name, mat), g in runs_.groupby(["option_set", "material"]):
+        parts.append(tmp_path / f"{name}_{mat}.csv")
+        g.to_csv(parts[-1], index=False)
+    out = tmp_path / "out"
+    S.combine(parts, 100.0, out / "compaction.csv", out / "compaction_runs.csv",
+              out / "compaction.png", note="test", out_region=out / "region.csv",
+              out_md=out / "compaction.md", figure_stiffness=out / "stiffness.png")
+    table = pd.read_csv(out / "compaction.csv")
+    assert list(dict.fromkeys(table["option_set"])) == ["elastic", "hertz"]
+    assert len(pd.read_csv(out / "region.csv")) == 8
+    md = (out / "compaction.md").read_text()
+    assert "- hertz: under each claim's test: none m/s" in md and "| hertz | C1 |" in md
+    for name in ("compaction", "stiffness"):
+        assert (out / f"{name}.png").exists() and (out / f"{name}.pdf").exists()

@@ -211,8 +211,8 @@ def _region(ax, region):
         face, text = OUTCOME_STYLE.get(r.outcome, ("white", ""))
         ax.add_patch(Rectangle((xs.index(r.c_N2_m_s) - 0.5, ys.index(r.c_N4_m_s) - 0.5), 1, 1,
                                facecolor=face, edgecolor="white", lw=1.0))
-        ax.text(xs.index(r.c_N2_m_s), ys.index(r.c_N4_m_s), text, ha="center", va="center",
-                fontsize=5, color="white")
+        ax.text(xs.index(r.c_N2_m_s) - 0.45, ys.index(r.c_N4_m_s) - 0.45, text, ha="left",
+                va="bottom", fontsize=5, color="white")
     # the other sets' pairs at the same c_s for both (their own speeds), on the log axes
     lx, ly = np.log2(xs), np.log2(ys)
     markers = "osD^v<>p"
@@ -228,9 +228,9 @@ def _region(ax, region):
     ax.set_xlim(-0.5, len(xs) - 0.5)
     ax.set_ylim(-0.5, len(ys) - 0.5)
     ax.set_xticks(range(len(xs)))
-    ax.set_xticklabels([f"{c:.3g}" for c in xs], fontsize=6)
+    ax.set_xticklabels([f"{c:.4g}" for c in xs], fontsize=6, rotation=90)
     ax.set_yticks(range(len(ys)))
-    ax.set_yticklabels([f"{c:.3g}" for c in ys], fontsize=6)
+    ax.set_yticklabels([f"{c:.4g}" for c in ys], fontsize=6)
     ax.set_xlabel("$c_{N2}$ (m/s)")
     ax.set_ylabel("$c_{N4}$ (m/s)")
     if len(names) > 1:
@@ -256,11 +256,11 @@ def compaction_figure(table, region=None, consistent=None, *, note: str = ""):
     fig, axes = new_figure(DOUBLE_COLUMN_IN, 5.8, 1, 2, width_ratios=[3.0, 1.25])
     axes = axes[0]
     _grid(axes[0], table, consistent or {})
-    axes[0].set_title("(a) claims and readings: reproduced (green), not (red), n.a. (grey)",
-                      loc="left", pad=12)
+    axes[0].set_title("(a) claims, readings: reproduced (green), not (red), n.a. (grey)",
+                      loc="left", pad=12, fontsize=7)
     _region(axes[1], region)
     first = region["option_set"].iloc[0] if region is not None and len(region) else ""
-    axes[1].set_title(f"(b) C1, N2 and N4 at {DEEP_DEPTH_MM:g} mm\n(cells: {first})",
-                      loc="left")
+    axes[1].set_title(f"(b) C1 at {DEEP_DEPTH_MM:g} mm\n(cells: {first})", loc="left",
+                      fontsize=7)
     add_note(fig, note)
     return fig
