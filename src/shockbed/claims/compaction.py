@@ -14,9 +14,9 @@ import math
 import pandas as pd
 
 from ..constants import DEEP_DEPTH_MM, FIG03_DEPTH_MM, TEST_TIME_S
-from .ledger import (NOT_TESTABLE, absent_columns, as_bool, at_depth, check_one_stiffness,
-                     claim, deformable_ids, evaluate, fmt, lacking_row, ledger_row,
-                     missing_row, outcome_of, production_runs)
+from .ledger import (MISSING, NOT_TESTABLE, absent_columns, as_bool, at_depth,
+                     check_one_stiffness, claim, deformable_ids, evaluate, fmt, lacking_row,
+                     ledger_row, missing_row, outcome_of, production_runs)
 
 C1_MIN_DELAY_S = 1e-4     # C1: N2's delay > 0.1 ms ...
 C1_FACTOR = 2.0           # ... and more than twice N4's
@@ -197,6 +197,7 @@ def check_C1(deformable: pd.DataFrame) -> dict:
                              f"{e4 * 1e3:+.3f} ms, {outcome_of(ok_f)}"
                              + (" (the same verdict)" if ok_f == ok else " (differs)"))
             else:
+                readings[f"arrival {frac} %"] = MISSING
                 notes.append(f"arrivals at {frac} % of p5 - p1: a wave does not rise so far "
                              f"within the record (delay N2 {fmt(e2 * 1e3, '+.3f')} ms, N4 "
                              f"{fmt(e4 * 1e3, '+.3f')} ms)")

@@ -220,7 +220,9 @@ def _region(ax, region):
         g = region[(region["option_set"] == name)
                    & (region["c_s_N2_m_s"] == region["c_s_N4_m_s"])]
         for r in g.itertuples():
-            x = np.interp(np.log2(r.c_N2_m_s), lx, np.arange(len(xs)))
+            # side by side: the sets' points often share a cell
+            x = np.interp(np.log2(r.c_N2_m_s), lx, np.arange(len(xs))) + 0.16 * (
+                k - (len(names) - 2) / 2)
             y = np.interp(np.log2(r.c_N4_m_s), ly, np.arange(len(ys)))
             ax.plot(x, y, markers[k % len(markers)], ms=3.5, mec="k", mew=0.5,
                     mfc=OUTCOME_STYLE.get(r.outcome, ("white", ""))[0],
