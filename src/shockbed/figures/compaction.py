@@ -198,6 +198,17 @@ def _grid(ax, table, consistent):
     ax.set_xlabel("option set and $c_s$ (m/s; * every claim reproduced)")
 
 
+def _cell_of(c, log_edges):
+    """Cell coordinate of speed ``c`` on cells at log2 speeds ``log_edges``, extrapolated
+    linearly in log2 beyond them (a hertz point below the softest cell)."""
+    k = np.arange(len(log_edges), dtype=float)
+    v = float(np.log2(c))
+    if len(log_edges) < 2 or log_edges[0] <= v <= log_edges[-1]:
+        return float(np.interp(v, log_edges, k))
+    lo, hi = (0, 1) if v < log_edges[0] else (-2, -1)
+    return float(k[lo] + (v - log_edges[lo]) * (k[hi] - k[lo]) / (log_edges[hi] - log_edges[lo]))
+
+
 def _region(ax, region):
     """C1 on the (c_N2, c_N4) plane: cells of the first option set, markers of the others."""
     if region is None or not len(region):
@@ -221,14 +232,13 @@ def _region(ax, region):
                    & (region["c_s_N2_m_s"] == region["c_s_N4_m_s"])]
         for r in g.itertuples():
             # side by side: the sets' points often share a cell
-            x = np.interp(np.log2(r.c_N2_m_s), lx, np.arange(len(xs))) + 0.16 * (
-                k - (len(names) - 2) / 2)
-            y = np.interp(np.log2(r.c_N4_m_s), ly, np.arange(len(ys)))
+            x = _cell_of(r.c_N2_m_s, lx) + 0.16 * (k - (len(names) - 2) / 2)
+            y = _cell_of(r.c_N4_m_s, ly)
             ax.plot(x, y, markers[k % len(markers)], ms=3.5, mec="k", mew=0.5,
                     mfc=OUTCOME_STYLE.get(r.outcome, ("white", ""))[0],
                     label=name if r.Index == g.index[0] else None)
-    ax.set_xlim(-0.5, len(xs) - 0.5)
-    ax.set_ylim(-0.5, len(ys) - 0.5)
+    ax.set_xlim(-0.6, len(xs) - 0.4)
+    ax.set_ylim(-0.6, len(ys) - 0.4)
     ax.set_xticks(range(len(xs)))
     ax.set_xticklabels([f"{c:.4g}" for c in xs], fontsize=6, rotation=90)
     ax.set_yticks(range(len(ys)))
