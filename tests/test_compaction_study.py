@@ -271,6 +271,31 @@ def test_elastic_run_is_the_direct_run(cfg):
         assert (g == v) or (isinstance(v, float) and math.isnan(v) and math.isnan(g)), k
 
 
+def test_a_shared_rigid_run_gives_the_rows_of_one_computed_in_the_job(cfg, tmp_path):
+    """The rigid run every option set shares (rule compaction_rigid) read from its file:
+    the same rows as the job computing it itself (a small grid); a file of another
+    scene is refused."""
+    spec = S.spec_material(cfg, "N2", "elastic")
+    spec["depths_mm"], spec["wave_speeds_m_s"] = [37], [200.0]
+    path = S.rigid_path(str(tmp_path), "N2", 37)
+    assert path.endswith("studies/compaction/rigid/N2_L037.nc")
+    S.task("rigid", {}, {"nc": path}, S.spec_rigid(cfg, "N2", "037"))
+    shared = S.run_material(spec, progress=None, rigid_files={37: path})
+    own = S.run_material(spec, progress=None)
+    assert math.isnan(shared["total_s"].iloc[0]) and own["total_s"].iloc[0] > 0
+    skip = {"total_s", "wall_s"}          # timings: two runs of each scene
+    for k in own.columns:
+        if k in skip:
+            continue
+        a, b = shared[k].tolist(), own[k].tolist()
+        assert all(x == y or (isinstance(x, float) and math.isnan(x) and math.isnan(y))
+                   for x, y in zip(a, b)), k
+    other = S.rigid_path(str(tmp_path), "N2", 22)
+    S.task("rigid", {}, {"nc": other}, S.spec_rigid(cfg, "N2", 22))
+    with pytest.raises(ValueError, match="is not the rigid study scene of N2 at 37 mm"):
+        S.run_material(spec, progress=None, rigid_files={37: other})
+
+
 def test_claims_take_one_stiffness_per_material():
     """Per-material speeds (hertz) are one stiffness per case; two of one material are not."""
     d = _runs_table()

@@ -31,6 +31,7 @@ deformable_overrides, deformable_targets, field_deformable_targets
 from __future__ import annotations
 
 import copy
+import json
 import math
 from pathlib import Path
 
@@ -294,6 +295,19 @@ def scene_json(scene: dict) -> str:
 
 
 # ------------------------------------------------------------------ paths
+def require_scene(ds, scene: dict, path, what: str) -> None:
+    """Refuse a run file whose scene (its ``scene`` attribute) is not ``scene``.
+
+    Raises
+    ------
+    ValueError
+        "``path`` is not ``what``": a comparison with it would not be of the same case.
+    """
+    if canonical_json(Scene.from_dict(json.loads(ds.attrs["scene"])).to_dict()) \
+            != canonical_json(Scene.from_dict(scene).to_dict()):
+        raise ValueError(f"{path} is not {what}")
+
+
 def run_path(root: str, material: str, depth_mm: int) -> str:
     """``{root}/runs/{material}_L{depth:03d}.nc``."""
     return f"{root}/runs/{material}_L{int(depth_mm):03d}.nc"

@@ -7,14 +7,42 @@
 # shockbed.claims.compaction_claims, the function the ledger uses at the default stiffness.
 
 
+rule compaction_rigid:
+    """The rigid model (the paper's) of one material and depth on the study grid: the
+    reference every option set's deformable runs of that case are read against (run once,
+    not once per option set)."""
+    input:
+        code=study_code("compaction"),
+        table1=TABLE1,
+    output:
+        nc="{root}/studies/compaction/rigid/{material}_L{depth}.nc",
+    log:
+        "{root}/logs/studies/compaction/rigid/{material}_L{depth}.log",
+    benchmark:
+        "{root}/benchmarks/compaction_rigid/{material}_L{depth}.tsv"
+    params:
+        study="compaction",
+        task="rigid",
+        spec=model_spec(study_comp.spec_rigid, "material", "depth"),
+    wildcard_constraints:
+        depth=r"\d{3}",
+    threads: 1
+    resources:
+        runtime=10,
+        mem_mb=1000,
+    run:
+        jobs.study(input, output, params, log)
+
+
 rule compaction_material:
-    """The rigid model and the deformable level at every stiffness of one option set, one
-    material, every depth of the set: run_metrics rows and wall times (one job per option
-    set and material, so that both cores stay busy)."""
+    """The deformable level at every stiffness of one option set, one material, every depth
+    of the set, against the shared rigid runs: run_metrics rows and wall times (one job per
+    option set and material, so that both cores stay busy)."""
     input:
         code=study_code("compaction"),
         table1=TABLE1,
         moduli=_rel(study_comp.moduli_file()),
+        rigid=lambda w: study_comp.rigid_files(cfg(w), w.root, w.option_set, w.material),
     output:
         csv="{root}/studies/compaction/{option_set}/{material}.csv",
     log:

@@ -37,10 +37,10 @@ import pandas as pd
 from ..claims import compaction_claims, compaction_ids
 from ..claims.compaction import check_C1
 from ..constants import DEEP_DEPTH_MM, FIG03_DEPTH_MM
-from ..io import atomic_output, write_csv
+from ..io import atomic_output, read_dataset, write_csv, write_netcdf
 from ..materials import data_path
 from ..metrics import against_reference, run_metrics
-from ..runs import DEFORMABLE, deformable_overrides, scene_for
+from ..runs import DEFORMABLE, deformable_overrides, require_scene, scene_for
 from ..scene import DEFAULT_SKELETON_WAVE_SPEED, Scene, effective_wave_speed
 from ..simulate import simulate
 from .convergence import named_sets
@@ -159,9 +159,37 @@ def spec_material(cfg: dict, material: str, option_set: str | None = None) -> di
                                      for d in depths} for c in speeds}}}
 
 
-def run_material(spec: dict, progress=print) -> pd.DataFrame:
+def spec_rigid(cfg: dict, material: str, depth: str | int) -> dict:
+    """The rigid study scene of one material and depth: one run every option set shares."""
+    return {"scene": study_scene(cfg, material, int(depth), None)}
+
+
+def rigid_path(root: str, material: str, depth: int) -> str:
+    """The rigid run file of one case, shared by the option sets' jobs."""
+    return f"{root}/studies/compaction/rigid/{material}_L{int(depth):03d}.nc"
+
+
+def _rigid_run(spec: dict, depth: int, rigid_files: dict | None):
+    """(the rigid run of ``depth``, the call's seconds): read from its shared file when
+    given (its scene checked against the study's), else computed here."""
+    if rigid_files is None:
+        start = time.perf_counter()
+        ds = simulate(Scene.from_dict(spec["scenes"][RIGID][str(depth)]))
+        return ds, time.perf_counter() - start
+    path = rigid_files[int(depth)]
+    ds = read_dataset(path)
+    require_scene(ds, spec["scenes"][RIGID][str(depth)], path,
+                  f"the rigid study scene of {spec['material']} at {depth} mm")
+    return ds, math.nan
+
+
+def run_material(spec: dict, progress=print, rigid_files: dict | None = None) -> pd.DataFrame:
     """Run the rigid model and every stiffness of one material and option set at every
     depth of the set.
+
+    ``rigid_files`` (depth in mm -> run file of :func:`spec_rigid`'s scene) gives the
+    rigid runs the option sets share (rule ``compaction_rigid``); without it they are
+    computed here. A shared run's ``total_s`` is NaN (its call was another job's).
 
     Returns
     -------
@@ -180,9 +208,12 @@ def run_material(spec: dict, progress=print) -> pd.DataFrame:
         rigid = None
         for key, c in keys:         # the rigid run first: its section sets C3's interval
             scene = Scene.from_dict(spec["scenes"][key][str(depth)])
-            start = time.perf_counter()
-            ds = simulate(scene)
-            total = time.perf_counter() - start
+            if c is None:
+                ds, total = _rigid_run(spec, depth, rigid_files)
+            else:
+                start = time.perf_counter()
+                ds = simulate(scene)
+                total = time.perf_counter() - start
             row = {"option_set": spec.get("option_set", "elastic"),
                    "skeleton": RIGID if c is None else DEFORMABLE,
                    "c_s_m_s": math.nan if c is None else float(c),
@@ -393,8 +424,12 @@ def combine(case_csvs, default_c_s, out_table, out_runs, figure=None, note: str 
 
 def task(name: str, inputs: dict, outputs: dict, spec: dict) -> None:
     """Entry point of the study rules (workflow/rules/studies_*.smk)."""
-    if name == "material":
-        write_csv(run_material(spec), outputs["csv"])
+    if name == "rigid":
+        write_netcdf(simulate(Scene.from_dict(spec["scene"])), outputs["nc"])
+    elif name == "material":
+        files = file_list(inputs["rigid"])
+        write_csv(run_material(spec, rigid_files=dict(zip(spec["depths_mm"], files))),
+                  outputs["csv"])
     elif name == "combine":
         combine(file_list(inputs["cases"]), spec["default_c_s"], outputs["table"],
                 outputs["runs"], outputs.get("png"), note=spec.get("note", ""),
@@ -413,6 +448,11 @@ def combine_spec(cfg: dict) -> dict:
 def moduli_file() -> str:
     """The grain-moduli table the hertz scaling reads (an input of every study job)."""
     return str(data_path("grain_moduli.csv"))
+
+
+def rigid_files(cfg: dict, root: str, option_set: str, material: str) -> list[str]:
+    """The shared rigid run files one (option set, material) job reads, in its depths' order."""
+    return [rigid_path(root, material, d) for d in option_sets(cfg)[option_set]["depths_mm"]]
 
 
 def case_files(cfg: dict, root: str) -> list[str]:

@@ -43,7 +43,6 @@ the figure rules read.
 
 from __future__ import annotations
 
-import json
 import math
 import time
 
@@ -54,8 +53,8 @@ import xarray as xr
 from ..io import load_netcdf, read_dataset, write_csv, write_netcdf
 from ..metrics import linear_section, reflection_metrics
 from ..runs import (DEFORMABLE, FIGURE_NUMBERS, at_level, beyond_overrides, figure_inputs,
-                    run_path, run_targets, scene_for, sweep_targets)
-from ..scene import Scene, canonical_json
+                    require_scene, run_path, run_targets, scene_for, sweep_targets)
+from ..scene import Scene
 from ..simulate import simulate
 from .rule_files import file_list, one_file
 
@@ -387,10 +386,9 @@ def run_beyond(spec: dict, reference, run_files, progress=print) -> pd.DataFrame
     rows = []
     for depth, path in zip(spec["depths_mm"], run_files):
         ds = read_dataset(path)
-        want = canonical_json(Scene.from_dict(spec["scenes"][str(depth)]).to_dict())
-        if canonical_json(Scene.from_dict(json.loads(ds.attrs["scene"])).to_dict()) != want:
-            raise ValueError(f"{path} is not the study scene of {spec['material']} at "
-                             f"{depth} mm, level {spec['level']}")
+        require_scene(ds, spec["scenes"][str(depth)], path,
+                      f"the study scene of {spec['material']} at {depth} mm, level "
+                      f"{spec['level']}")
         ref, ref_scalars = reference_at(refs, depth)
         rows.append(_row(spec["material"], spec["level"], depth, ds, math.nan,
                          scalar_observables(ds), ref, ref_scalars))
