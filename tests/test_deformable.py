@@ -188,12 +188,13 @@ def _standing_mode_matrix(k, phi, c_s, K):
         [0.0, 0.0, -phi * k, 0.0]])
 
 
-def _biot_rates(mode):
-    """Measured and predicted (phase speed, damping rate) of one standing mode."""
+def _biot_rates(mode, c_s=200.0):
+    """Measured and predicted (phase speed, damping rate) of the ``fast`` or ``slow``
+    standing mode, and the fewest grain steps per gas step of the run's segments."""
     length, n = 0.1, 800
     dx, x = centres(n, length)
     k = 2 * np.pi / length
-    phi0, c_s = 0.54, 200.0
+    phi0 = 0.54
     base = phi0 + 2e-4
     c_b = sk.skeleton_speed(base, phi0, PHI_MAX, c_s)
     d = 0.45e-3
@@ -206,18 +207,23 @@ def _biot_rates(mode):
     X = 10.0 * np.real(vec[:, j] / vec[0, j])       # 10 Pa: linear, far from sigma's kink
     assert np.all(np.abs(X[3]) < 1e-4)
     dphi = X[3] * np.cos(k * x)
-    skel = Skeleton(n, base + dphi, d, RHO_P, CP_S, c_s, phi0=phi0)
     p = P0 + X[0] * np.cos(k * x)
     rho = RHO0 * (p / P0) ** (1 / gas.GAMMA)
     period = 2 * np.pi / abs(lam[j].imag)
     t_end = min(3 * period, 2.0 / abs(lam[j].real))
     times = np.linspace(0, t_end, 31)
-    zs = []
+    zs, sub = [], []
     left = np.linalg.inv(vec)[j]
-    for t in times[1:]:
-        res = run(rho, X[1] * np.sin(k * x), p, dx, t, skeleton=skel,
-                  solid_v=X[2] * np.sin(k * x), solid_T=T0, bc_right="wall",
+    # one run continued from sample to sample (not 30 runs from t = 0: 1/15 of the steps)
+    state = (rho, X[1] * np.sin(k * x), p, base + dphi, X[2] * np.sin(k * x), T0)
+    for t0, t in zip(times[:-1], times[1:]):
+        rho_i, u_i, p_i, phi_i, v_i, ts_i = state
+        res = run(rho_i, u_i, p_i, dx, t - t0,
+                  skeleton=Skeleton(n, phi_i, d, RHO_P, CP_S, c_s, phi0=phi0),
+                  solid_v=v_i, solid_T=ts_i, bc_right="wall",
                   model=Model(drag="darcy", heat_exchange="none"))
+        state = (res.rho, res.u, res.p, res.phi, res.v, res.solid_T)
+        sub.append(res.substeps / res.steps)
         proj = np.array([np.sum((res.p - P0) * np.cos(k * x)), np.sum(res.u * np.sin(k * x)),
                          np.sum(res.v * np.sin(k * x)),
                          np.sum((res.phi - base) * np.cos(k * x))]) * 2 / n
@@ -226,7 +232,7 @@ def _biot_rates(mode):
     phase = np.unwrap(np.angle(zs))
     rate_imag = np.polyfit(times[1:], phase, 1)[0]
     rate_real = np.polyfit(times[1:], np.log(np.abs(zs)), 1)[0]
-    return (abs(rate_imag) / k, rate_real), (abs(lam[j].imag) / k, lam[j].real)
+    return (abs(rate_imag) / k, rate_real), (abs(lam[j].imag) / k, lam[j].real), min(sub)
 
 
 @pytest.mark.parametrize("mode", ["fast", "slow"])
@@ -237,7 +243,7 @@ def test_biot_fast_and_slow_waves_with_drag(mode):
     (adiabatic), no added mass and Darcy friction is the linearisation of
     these equations; the 4x4 eigenvalues give its temporal dispersion.
     """
-    (speed, damping), (speed_biot, damping_biot) = _biot_rates(mode)
+    (speed, damping), (speed_biot, damping_biot), _ = _biot_rates(mode)
     assert speed == pytest.approx(speed_biot, rel=2e-2)
     assert damping == pytest.approx(damping_biot, rel=2e-2)
 
