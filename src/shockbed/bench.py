@@ -122,7 +122,8 @@ def _deformable_case(options=None):
 
 #: the deformable case with each dissipative option on (issue 18), at its proposed value
 DISSIPATIVE_OPTIONS = {"friction": {"model.wall_friction": 0.3},
-                       "viscosity": {"model.compaction_viscosity": 1.0e4}}
+                       "viscosity": {"model.compaction_viscosity": 1.0e4},
+                       "plastic": {"model.skeleton_law": "plastic"}}
 
 
 #: the ``lifted_bed`` cases: the experiment of Rogue et al. (1998), a 4.5 m shock tube to

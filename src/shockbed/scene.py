@@ -298,6 +298,20 @@ JANSSEN_K_RANGE = (0.0, 1.0)
 #: allowed ``model.compaction_viscosity`` (Pa s); the issue's documented range is 1e2-1e4
 COMPACTION_VISCOSITY_RANGE = (0.0, 1.0e6)
 
+#: ``model.skeleton_law``: ``elastic`` (a lossless spring, sigma(phi)) or ``plastic`` (issue 18:
+#: the grains carry their largest packing phi_m; unloading follows a stiffer line)
+SKELETON_LAWS = ("elastic", "plastic")
+
+DEFAULT_UNLOADING_RATIO = 5.0
+"""``model.skeleton_unloading_ratio`` r = M_u / M_L of the plastic law: the unloading
+modulus over the loading law's tangent modulus at phi_m.  ASSUMED, from the literature
+range of the oedometer ratio of the compression to the swelling index Cc / Cs, typically
+3-10 (e.g. Wood 1990, Soil Behaviour and Critical State Soil Mechanics, Cambridge
+University Press; the citation not checked against the text)."""
+
+#: allowed ``model.skeleton_unloading_ratio`` (r >= 1: unloading at least as stiff as loading)
+UNLOADING_RATIO_RANGE = (1.0, 1.0e3)
+
 #: ``geometry.tube_width_mm`` default: the paper's square 31 mm x 31 mm tube (its section 2)
 TUBE_WIDTH_MM = 31.0
 
@@ -336,7 +350,10 @@ class Model:
     sigma 4 / ``geometry.tube_width_mm``.  ``compaction_viscosity`` mu_c (Pa s,
     default 0: none) is the bulk viscosity of the grains' compaction,
     tau = (mu_c phi / eps) v_x (Baer & Nunziato's relaxation with
-    incompressible grains).  :attr:`level` names the
+    incompressible grains).  ``skeleton_law`` (:data:`SKELETON_LAWS`, default
+    ``elastic``) and ``skeleton_unloading_ratio`` (r = M_u / M_L, default
+    :data:`DEFAULT_UNLOADING_RATIO`, ASSUMED; read by the plastic law only) select
+    the deformable skeleton's stress law.  :attr:`level` names the
     model level the options select.
     """
 
@@ -353,6 +370,8 @@ class Model:
     wall_friction: float = DEFAULT_WALL_FRICTION
     janssen_k: float = DEFAULT_JANSSEN_K
     compaction_viscosity: float = 0.0
+    skeleton_law: str = "elastic"
+    skeleton_unloading_ratio: float = DEFAULT_UNLOADING_RATIO
 
     def __post_init__(self):
         _check_choice("model.drag", self.drag, DRAG_CODES)
@@ -371,6 +390,9 @@ class Model:
         _check_range("model.janssen_k", self.janssen_k, *JANSSEN_K_RANGE, lo_open=True)
         _check_range("model.compaction_viscosity", self.compaction_viscosity,
                      *COMPACTION_VISCOSITY_RANGE, unit="Pa s")
+        _check_choice("model.skeleton_law", self.skeleton_law, SKELETON_LAWS)
+        _check_range("model.skeleton_unloading_ratio", self.skeleton_unloading_ratio,
+                     *UNLOADING_RATIO_RANGE)
         if self.skeleton == "deformable":
             if self.equations != "euler":
                 raise ValueError(f"model.equations = {self.equations!r}: model.skeleton = "

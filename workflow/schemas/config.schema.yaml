@@ -86,6 +86,8 @@ $defs:
           wall_friction: {type: number, minimum: 0, maximum: 2, description: "side-wall friction coefficient mu_w of the deformable grains"}
           janssen_k: {type: number, exclusiveMinimum: 0, maximum: 1, description: "Janssen's ratio of wall-normal to axial stress"}
           compaction_viscosity: {type: number, minimum: 0, maximum: 1.0e+6, description: "Pa s, bulk viscosity of the grains' compaction"}
+          skeleton_law: {type: string, enum: [elastic, plastic], description: "the deformable skeleton's stress law"}
+          skeleton_unloading_ratio: {type: number, minimum: 1, maximum: 1.0e+3, description: "plastic law's unloading over loading modulus M_u / M_L"}
       numerics:
         type: object
         additionalProperties: false

@@ -40,7 +40,7 @@ from .common import ProbeRun, SimulationError, run_loop, sample_grid
 
 #: the level's entry points, and the solver of any 1D problem below them
 __all__ = ["LEVEL", "READS", "Setup", "build", "solve", "PHI_MAX", "Skeleton",
-           "hydrostatic_packing", "janssen_packing", "friction_rate",
+           "hydrostatic_packing", "janssen_packing", "friction_rate", "unloading_ratio",
            "DeformableResult", "initial_conserved", "run"]
 
 #: limit packing of the stress law (random close packing, cited in :mod:`shockbed.scene`)
@@ -205,8 +205,12 @@ class DeformableResult:
 
 
 def initial_conserved(rho, u, p, skeleton: Skeleton, solid_v=None, solid_T=None,
-                      gamma=gas.GAMMA, r_gas=gas.R_AIR):
-    """Conserved arrays of the kernel from primitive states (see :func:`run`)."""
+                      gamma=gas.GAMMA, r_gas=gas.R_AIR, unloading=0.0, max_packing=None):
+    """Conserved arrays of the kernel from primitive states (see :func:`run`).
+
+    ``unloading`` (0: the elastic law) and ``max_packing`` (phi_m of the
+    skeleton's cells, default phi) give the plastic law's elastic energy.
+    """
     rho = np.array(rho, dtype=float)
     n = rho.size
     u = np.array(u, dtype=float) * np.ones(n)
@@ -229,8 +233,14 @@ def initial_conserved(rho, u, p, skeleton: Skeleton, solid_v=None, solid_T=None,
     s1[cells] = skeleton.rho_p * phi * v
     s2[cells] = skeleton.rho_p * skeleton.solid_cp * phi * tp
     modulus = skeleton.rho_p * skeleton.wave_speed ** 2
-    elastic = np.array([kernel.elastic_energy(f, skeleton.reference, skeleton.phi_max, modulus)
-                        for f in phi])
+    if unloading == 0.0:
+        elastic = np.array([kernel.elastic_energy(f, skeleton.reference, skeleton.phi_max,
+                                                  modulus) for f in phi])
+    else:
+        top = phi if max_packing is None else np.maximum(np.asarray(max_packing, float), phi)
+        elastic = np.array([kernel.law_energy(f, m, skeleton.reference, skeleton.phi_max,
+                                              modulus, float(unloading))
+                            for f, m in zip(phi, top)])
     q2[cells] += 0.5 * s1[cells] * v + elastic
     # nudge the layer energy by ulps until the kernel's pressure is the given one to the
     # last bit (else a state at rest across the surface is off by an ulp and moves)
@@ -248,7 +258,7 @@ def initial_conserved(rho, u, p, skeleton: Skeleton, solid_v=None, solid_T=None,
 
 
 def run(rho, u, p, dx, t_end, *, skeleton: Skeleton, solid_v=None, solid_T=None,
-        model: Model = Model(), numerics: Numerics = Numerics(), bc_right="transmissive",
+        solid_max_packing=None, model: Model = Model(), numerics: Numerics = Numerics(), bc_right="transmissive",
         gravity=0.0, support=None, tube_width=TUBE_WIDTH_MM * 1e-3,
         probe_cells=(), probe_weights=(), sample_t0=0.0, sample_dt=None,
         field_stride=0, field_t0=0.0, field_dt=None, field_cells=None, max_steps=10_000_000,
@@ -266,6 +276,9 @@ def run(rho, u, p, dx, t_end, *, skeleton: Skeleton, solid_v=None, solid_T=None,
         left boundary, is a wall for gas and grains: it pushes, it does not pull).
     solid_v, solid_T : array_like, optional
         Initial grain velocity (default 0) and temperature (default: the gas's).
+    solid_max_packing : array_like, optional
+        Initial largest packing phi_m of the grains (``model.skeleton_law =
+        plastic``; default their packing: on the loading branch).
     model, numerics : Model, Numerics
         Options as in a scene (see :func:`shockbed.scene.check_deformable` for what is refused).
     bc_right : {"wall", "transmissive"}
@@ -310,26 +323,34 @@ def run(rho, u, p, dx, t_end, *, skeleton: Skeleton, solid_v=None, solid_T=None,
     n = rho.size
     face = _check_run(n, skeleton, bc_right, gravity, support)
     ref = skeleton.reference
+    ratio = unloading_ratio(model)
+    top = skeleton.phi_array() if solid_max_packing is None else np.maximum(
+        np.array(solid_max_packing, dtype=float) * np.ones(skeleton.n_cells),
+        skeleton.phi_array())
     q0, q1, q2, s0, s1, s2 = initial_conserved(rho, u, p, skeleton, solid_v, solid_T, gamma,
-                                               r_gas)
+                                               r_gas, ratio, top)
+    s3 = np.zeros(n)
+    if ratio != 0.0:
+        s3[skeleton.cells] = s0[skeleton.cells] * top
 
     # the end-wall values are sampled on the probes' grid, with or without probes
     grid = sample_grid(n, t_end, sample_t0=sample_t0, sample_dt=sample_dt,
                        field_stride=field_stride, field_t0=field_t0, field_dt=field_dt,
                        field_cells=field_cells)
     samples = grid.probe_array(len(probe_cells))
-    wall = np.zeros((5, grid.n_samples))
+    wall = np.zeros((6, grid.n_samples))
     field_p = grid.field_array()
     field_e = grid.field_array()
     impulse = np.zeros(8)
-    dissipation = np.zeros(8)
+    dissipation = np.zeros(10)
     (status, steps, t, bad, chokes), compile_s, wall_s = run_loop(kernel.advance, dict(
-        q0=q0, q1=q1, q2=q2, s0=s0, s1=s1, s2=s2, dx=float(dx), t_stop=float(t_end),
+        q0=q0, q1=q1, q2=q2, s0=s0, s1=s1, s2=s2, s3=s3, dx=float(dx), t_stop=float(t_end),
         cfl=float(numerics.cfl), gamma=gamma, r_gas=r_gas, k_gas=float(transport.k),
         visc=transport.kernel_viscosity(), flux=FLUX_CODES[numerics.flux],
         order=int(numerics.order), limiter=LIMITER_CODES[numerics.limiter],
         d=float(skeleton.d), rho_p=float(skeleton.rho_p), solid_cp=float(skeleton.solid_cp),
         phi0=ref, phi_max=float(skeleton.phi_max), wave_speed=float(skeleton.wave_speed),
+        unloading=ratio,
         drag=DRAG_CODES[model.drag], heat=HEAT_CODES[model.heat_exchange],
         ergun_a=float(model.ergun_A), ergun_b=float(model.ergun_B),
         nusselt=NUSSELT_CODES[model.nusselt_floor], bc_right=BC_CODES[bc_right],
@@ -345,14 +366,17 @@ def run(rho, u, p, dx, t_end, *, skeleton: Skeleton, solid_v=None, solid_T=None,
     eps = 1.0 - s0
     v = np.where(occupied, s1 / (skeleton.rho_p * np.where(occupied, s0, 1.0)), 0.0)
     modulus = skeleton.rho_p * skeleton.wave_speed ** 2
+    pm = np.where(occupied, np.maximum(s3 / np.where(occupied, s0, 1.0), s0), 0.0) \
+        if ratio != 0.0 else np.zeros(n)
     energy = q2 - 0.5 * s1 * v - np.array(
-        [kernel.elastic_energy(f, ref, skeleton.phi_max, modulus) for f in s0])
+        [kernel.law_energy(f, m, ref, skeleton.phi_max, modulus, ratio) for f, m in zip(s0, pm)])
     rho_f = q0 / eps
     u_f = q1 / q0
     p_f = (gamma - 1.0) * (energy / eps - 0.5 * rho_f * u_f ** 2)
     if status != kernel.STATUS_OK:
         _raise(status, t, steps, bad, dx, s0, rho_f, u_f, p_f, v, skeleton, max_steps, t_end)
-    sigma = np.array([kernel.stress(f, ref, skeleton.phi_max, modulus) for f in s0])
+    sigma = np.array([kernel.law_stress(f, m, ref, skeleton.phi_max, modulus, ratio)
+                      for f, m in zip(s0, pm)])
     solid_t = np.where(occupied, s2 / (skeleton.rho_p * skeleton.solid_cp *
                                        np.where(occupied, s0, 1.0)), np.nan)
     return DeformableResult(
@@ -362,7 +386,7 @@ def run(rho, u, p, dx, t_end, *, skeleton: Skeleton, solid_v=None, solid_T=None,
         field=field_p, field_eps=field_e, field_times=grid.field_times(),
         field_x=grid.field_x(dx, n), steps=int(steps),
         substeps=int(impulse[3]), impulse=impulse[[0, 1, 2, 4]].copy(),
-        faces=wall[3:].copy(), dilute_share=float(impulse[5]),
+        faces=wall[3:5].copy(), dilute_share=float(impulse[5]),
         chokes=int(chokes), wall_time_s=wall_s, compile_s=compile_s,
         extra={"void_merges": int(impulse[6]), "blend_time_s": float(impulse[7]),
                "friction_impulse": float(dissipation[0]), "friction_heat": float(dissipation[1]),
@@ -371,7 +395,15 @@ def run(rho, u, p, dx, t_end, *, skeleton: Skeleton, solid_v=None, solid_T=None,
                "compaction_heat_min_relative": float(dissipation[4]),
                "compaction_heat": float(dissipation[5]),
                "compaction_heat_negative_sum": float(dissipation[6]),
-               "viscous_heat": float(dissipation[7])})
+               "viscous_heat": float(dissipation[7]),
+               "plastic_heat": float(dissipation[8]),
+               "plastic_heat_min": float(dissipation[9]), "max_packing": pm,
+               "wall_max_packing": wall[5].copy()})
+
+
+def unloading_ratio(model: Model) -> float:
+    """The kernel's law code: 0 for the elastic law, else M_u / M_L (the plastic law's)."""
+    return float(model.skeleton_unloading_ratio) if model.skeleton_law == "plastic" else 0.0
 
 
 def friction_rate(model: Model, tube_width: float) -> float:
@@ -440,7 +472,8 @@ OFFSET = True
 
 #: the scene fields this level reads: the rigid level's and the skeleton's stiffness
 READS = euler.READS + ("model.skeleton", "model.skeleton_wave_speed", "model.skeleton_phi_max",
-                       "model.wall_friction", "model.janssen_k", "model.compaction_viscosity")
+                       "model.wall_friction", "model.janssen_k", "model.compaction_viscosity",
+                       "model.skeleton_law", "model.skeleton_unloading_ratio")
 
 ASSUMPTIONS = (
     "Deformable skeleton: BEYOND THE PAPER (its section 3.1 model without assumptions 9-10; "
@@ -533,6 +566,40 @@ def _dissipation_attrs(scene: Scene, res: DeformableResult) -> dict:
     }
 
 
+PLASTIC_ASSUMPTION = (
+    " Plastic skeleton law (model.skeleton_law = plastic, issue 18): the grains keep their "
+    "largest packing phi_m, unloading follows a line of slope M_u = r sigma_L'(phi_m) with "
+    "r = model.skeleton_unloading_ratio (default 5, ASSUMED from the oedometer range "
+    "Cc/Cs 3-10, e.g. Wood 1990; not checked against the text); the loop's area heats the "
+    "grains (plastic_heat_J_m2)."
+)
+
+
+def _plastic_attrs(scene: Scene, setup: Setup, res: DeformableResult) -> dict:
+    """The plastic law's record: nothing for the elastic law (its run files stay as they were)."""
+    if not unloading_ratio(scene.model):
+        return {}
+    pm = res.extra["max_packing"]
+    cells = setup.skeleton.cells
+    phi0 = setup.skeleton.reference
+    return {
+        "skeleton_law": "plastic",
+        "skeleton_unloading_ratio": float(scene.model.skeleton_unloading_ratio),
+        "plastic_heat_J_m2": res.extra["plastic_heat"],
+        "plastic_heat_min_J_m3": res.extra["plastic_heat_min"],
+        "max_packing_peak": float(np.max(pm)) if pm.size else 0.0,
+        "max_packing_wall_final": float(pm[0]),
+        "permanent_compaction_cells": int(np.count_nonzero(pm > phi0 * (1.0 + 1e-6))),
+        "max_packing_layer_mean": float(np.mean(pm[cells])),
+        "plastic_note": "H_p (plastic_heat_J_m2): the loop's area, the loading work the "
+                        "unloading branch does not give back, summed over cells and steps; "
+                        "compaction_heat_J_m2 is the scheme's part H_c = heat - friction "
+                        "heat - H_p; wall_max_packing(time) and max_packing_*: the largest "
+                        "packing phi_m reached (its final values; a permanent compaction "
+                        "where it exceeds the initial packing)",
+    }
+
+
 def solve(setup: Setup, progress=None) -> ProbeRun:
     """Run a built scene to ``output.t_end_ms``: probe traces, ``wall_stress`` and fields.
 
@@ -589,10 +656,12 @@ def solve(setup: Setup, progress=None) -> ProbeRun:
                         "Colburn correlation blended into Gunn (1978) over the same range",
         "void_merges": int(res.extra["void_merges"]),
         **_dissipation_attrs(scene, res),
-        "assumptions": ASSUMPTIONS,
+        **_plastic_attrs(scene, setup, res),
+        "assumptions": ASSUMPTIONS + (PLASTIC_ASSUMPTION if unloading_ratio(scene.model) else ""),
     }
     times = (tube.first + np.arange(res.samples.shape[2])) * sample_dt
-    return ProbeRun(names, xs, times, res.samples, attrs, field,
-                    series={"wall_stress": res.wall[0], "wall_porosity": res.wall[2],
-                            "layer_faces": res.faces.T},
-                    fields=fields)
+    series = {"wall_stress": res.wall[0], "wall_porosity": res.wall[2],
+              "layer_faces": res.faces.T}
+    if unloading_ratio(scene.model):
+        series["wall_max_packing"] = res.extra["wall_max_packing"]
+    return ProbeRun(names, xs, times, res.samples, attrs, field, series=series, fields=fields)

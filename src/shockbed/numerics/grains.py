@@ -111,6 +111,120 @@ def signal_speed(phi, phi0, phi_max, wave_speed):
     return wave_speed * (phi_max - phi0) / (phi_max - max(phi, phi0))
 
 
+# -- the plastic law (issue 18; ``ratio`` = 0: the elastic law above, bit for bit) ---------
+#
+# A state is (phi, pm) with pm the largest packing the grains reached (``ratio`` > 0).
+# Loading (phi >= pm): sigma_L(phi) = stress(phi); unloading: the line of slope
+# M_u = ratio * sigma_L'(pm) from (pm, sigma_L(pm)) down to zero stress at
+# phi_z = pm - sigma_L(pm) / M_u (the permanent compaction), 0 looser than phi_z.
+
+@inline_kernel
+def cell_max_packing(phi, s3, ratio):
+    """phi_m of a cell from its conserved s3 = phi phi_m: max(s3 / phi, phi); 0 if elastic."""
+    if ratio == 0.0 or phi == 0.0:
+        return 0.0
+    return max(s3 / phi, phi)
+
+
+@inline_kernel
+def law_stress(phi, pm, phi0, phi_max, modulus, ratio):
+    """sigma(phi; pm) of the skeleton law: :func:`stress` when elastic or loading (phi >= pm)."""
+    if ratio == 0.0 or phi >= pm:
+        return stress(phi, phi0, phi_max, modulus)
+    top = stress(pm, phi0, phi_max, modulus)
+    if top <= 0.0:
+        return 0.0
+    return max(0.0, top - ratio * stress_slope(pm, phi0, phi_max, modulus) * (pm - phi))
+
+
+@inline_kernel
+def law_slope(phi, pm, phi0, phi_max, modulus, ratio):
+    """d sigma / d phi at (phi; pm): the loading law's, or M_u while unloading and stressed."""
+    if ratio == 0.0 or phi >= pm:
+        return stress_slope(phi, phi0, phi_max, modulus)
+    if law_stress(phi, pm, phi0, phi_max, modulus, ratio) > 0.0:
+        return ratio * stress_slope(pm, phi0, phi_max, modulus)
+    return 0.0
+
+
+@inline_kernel
+def law_inverse(s, pm, phi0, phi_max, modulus, ratio):
+    """The packing of stress ``s`` on the branch of pm (phi_z, or phi0 if loose, for s <= 0)."""
+    if ratio == 0.0:
+        return stress_inverse(s, phi0, phi_max, modulus)
+    top = stress(pm, phi0, phi_max, modulus)
+    if top <= 0.0 or s >= top:
+        return stress_inverse(s, phi0, phi_max, modulus)
+    return pm - (top - max(s, 0.0)) / (ratio * stress_slope(pm, phi0, phi_max, modulus))
+
+
+@inline_kernel
+def law_energy(phi, pm, phi0, phi_max, modulus, ratio):
+    """Elastic (recoverable) energy per mixture volume at (phi; pm), J/m^3.
+
+    Elastic law: :func:`elastic_energy`.  Plastic: the work the unloading
+    branch of m = max(pm, phi) gives back down to phi_z, phi int_{phi_z}^{phi}
+    sigma_U / phi'^2 dphi' = M_u phi (ln(1 + y) - y / (1 + y)), y = (phi -
+    phi_z) / phi_z, by its series for small y (the O(y^2) result keeps its digits).
+    """
+    if ratio == 0.0:
+        return elastic_energy(phi, phi0, phi_max, modulus)
+    m = max(pm, phi)
+    top = stress(m, phi0, phi_max, modulus)
+    if top <= 0.0:
+        return 0.0
+    mu = ratio * stress_slope(m, phi0, phi_max, modulus)
+    phi_z = m - top / mu
+    x = phi - phi_z
+    if x <= 0.0:
+        return 0.0
+    y = x / phi_z
+    if y < 0.02:
+        # sum_{j >= 2} (-1)^j (j - 1) / j y^j, to j = 12 (the rest < 1e-16 of the sum)
+        f = 0.0
+        for j in range(12, 1, -1):
+            f = f * y + (1.0 if j % 2 == 0 else -1.0) * (j - 1.0) / j
+        f *= y * y
+    else:
+        f = math.log1p(y) - x / phi
+    return mu * f * phi
+
+
+@inline_kernel
+def law_speed(phi, pm, phi0, phi_max, modulus, wave_speed, ratio):
+    """A face state's wave speed: :func:`skeleton_speed`, or sqrt(ratio) times that at
+    max(pm, phi) when the plastic skeleton is stressed (its unloading wave; 0 if unstressed)."""
+    if ratio == 0.0:
+        return skeleton_speed(phi, phi0, phi_max, wave_speed)
+    if law_stress(phi, pm, phi0, phi_max, modulus, ratio) > 0.0:
+        return math.sqrt(ratio) * skeleton_speed(max(pm, phi), phi0, phi_max, wave_speed)
+    return 0.0
+
+
+@inline_kernel
+def law_signal_speed(phi, pm, phi0, phi_max, wave_speed, ratio):
+    """:func:`signal_speed`; plastic: sqrt(ratio) times that at max(pm, phi) (the unloading wave)."""
+    if ratio == 0.0:
+        return signal_speed(phi, phi0, phi_max, wave_speed)
+    return math.sqrt(ratio) * signal_speed(max(pm, phi), phi0, phi_max, wave_speed)
+
+
+@inline_kernel
+def plastic_heat(phi, pm_old, phi0, phi_max, modulus, ratio):
+    """H_p of a step that brings a cell's state to phi from the max packing pm_old (J/m^3).
+
+    0 unless it loads beyond pm_old; then the energy the loading branch's work
+    would leave, E(pm_old; pm_old) + E_L(phi) - E_L(pm_old), minus what the new
+    state (phi; phi) holds.
+    """
+    if ratio == 0.0 or not phi > pm_old:
+        return 0.0
+    e_cont = law_energy(pm_old, pm_old, phi0, phi_max, modulus, ratio) \
+        + elastic_energy(phi, phi0, phi_max, modulus) - elastic_energy(pm_old, phi0, phi_max,
+                                                                      modulus)
+    return e_cont - law_energy(phi, phi, phi0, phi_max, modulus, ratio)
+
+
 # -- the window, primitives and ghosts ------------------------------------------------------
 
 @kernel
@@ -129,9 +243,12 @@ def occupied_range(s0, lo, hi):
 
 
 @kernel
-def grain_primitives(s0, s1, s2, ph, vs, sg, tps, lo, hi, rho_p, solid_cp, phi0, phi_max,
-                     modulus, wave_speed):
-    """Grain primitives of cells lo..hi-1 (phi = 0: no grains). Returns (status, bad, speed)."""
+def grain_primitives(s0, s1, s2, s3, ph, vs, sg, tps, pm, lo, hi, rho_p, solid_cp, phi0,
+                     phi_max, modulus, wave_speed, ratio):
+    """Grain primitives of cells lo..hi-1 (phi = 0: no grains). Returns (status, bad, speed).
+
+    ``pm`` gets each cell's largest packing (:func:`cell_max_packing`; 0: elastic law).
+    """
     s_solid = 0.0
     for i in range(lo, hi):
         phi = s0[i]
@@ -141,6 +258,7 @@ def grain_primitives(s0, s1, s2, ph, vs, sg, tps, lo, hi, rho_p, solid_cp, phi0,
             vs[k] = 0.0
             sg[k] = 0.0
             tps[k] = 0.0
+            pm[k] = 0.0
             continue
         if not (phi > 0.0 and phi < phi_max):
             return STATUS_PACKING, i, s_solid
@@ -148,26 +266,31 @@ def grain_primitives(s0, s1, s2, ph, vs, sg, tps, lo, hi, rho_p, solid_cp, phi0,
         v = s1[i] / m_s
         if not math.isfinite(v):
             return STATUS_NONPHYSICAL, i, s_solid
+        top = cell_max_packing(phi, s3[i], ratio)
         ph[k] = phi
         vs[k] = v
-        sg[k] = stress(phi, phi0, phi_max, modulus)
+        sg[k] = law_stress(phi, top, phi0, phi_max, modulus, ratio)
         tps[k] = s2[i] / (m_s * solid_cp)
-        s_solid = max(s_solid, abs(v) + signal_speed(phi, phi0, phi_max, wave_speed))
+        pm[k] = top
+        s_solid = max(s_solid, abs(v) + law_signal_speed(phi, top, phi0, phi_max, wave_speed,
+                                                         ratio))
     return STATUS_OK, -1, s_solid
 
 
 @kernel
-def grain_ghosts(ph, vs, sg, tps, n, bc_right):
+def grain_ghosts(ph, vs, sg, tps, pm, n, bc_right):
     """Ghost grains: a mirror at the end-wall; at the far end a mirror (wall) or a copy."""
     sign = -1.0 if bc_right == BC_WALL else 1.0
     for g in range(NG):
         inner = NG + g
         ghost = NG - 1 - g
         ph[ghost], vs[ghost], sg[ghost], tps[ghost] = ph[inner], -vs[inner], sg[inner], tps[inner]
+        pm[ghost] = pm[inner]
         inner = NG + n - 1 - g if bc_right == BC_WALL else NG + n - 1
         ghost = NG + n + g
         ph[ghost], vs[ghost], sg[ghost], tps[ghost] = ph[inner], sign * vs[inner], sg[inner], \
             tps[inner]
+        pm[ghost] = pm[inner]
 
 
 @kernel
@@ -214,13 +337,14 @@ def grain_slopes(ph, vs, sg, wf, dph, dvs, dev, ddev, lo, hi, n, order, limiter,
 
 
 @kernel
-def merge_void(q2, s0, s1, s2, ph, vs, sg, tps, lo, hi, n, rho_p, phi0, phi_max, modulus,
-               support):
+def merge_void(q2, s0, s1, s2, s3, ph, vs, sg, tps, pm, lo, hi, n, rho_p, phi0, phi_max,
+               modulus, support, ratio):
     """Give the grains of a nearly empty cell (phi < PHI_VOID) to its fuller neighbour.
 
-    Mass, momentum and thermal energy move; the mixture energy keeps the
-    grains' mechanical energy of both cells before and after, the part the
-    merge loses (two velocities made one) heats the grains.  Returns merges.
+    Mass, momentum, thermal energy and s3 = phi phi_m (the plastic law's) move;
+    the mixture energy keeps the grains' mechanical energy of both cells
+    before and after, the part the merge loses (two velocities made one, a
+    packing's stored energy) heats the grains.  Returns merges.
     """
     merges = 0
     for i in range(lo, hi):
@@ -237,14 +361,21 @@ def merge_void(q2, s0, s1, s2, ph, vs, sg, tps, lo, hi, n, rho_p, phi0, phi_max,
             j = i + 1
         if j < 0 or not s0[j] + phi > 0.0:
             continue
+        pm_i = cell_max_packing(phi, s3[i], ratio) if phi > 0.0 else 0.0
         e_i = (0.5 * s1[i] * s1[i] / (rho_p * phi) if phi > 0.0 else 0.0) \
-            + elastic_energy(phi, phi0, phi_max, modulus)
-        e_old = 0.5 * s1[j] * s1[j] / (rho_p * s0[j]) + elastic_energy(s0[j], phi0, phi_max,
-                                                                        modulus)
+            + law_energy(phi, pm_i, phi0, phi_max, modulus, ratio)
+        e_old = 0.5 * s1[j] * s1[j] / (rho_p * s0[j]) + law_energy(
+            s0[j], cell_max_packing(s0[j], s3[j], ratio), phi0, phi_max, modulus, ratio)
         s0[j] += phi
         s1[j] += s1[i]
-        e_new = 0.5 * s1[j] * s1[j] / (rho_p * s0[j]) + elastic_energy(s0[j], phi0, phi_max,
-                                                                        modulus)
+        pm_j = 0.0
+        if ratio != 0.0:
+            s3[j] += s3[i]
+            pm_j = cell_max_packing(s0[j], s3[j], ratio)
+            s3[j] = s0[j] * pm_j
+            s3[i] = 0.0
+        e_new = 0.5 * s1[j] * s1[j] / (rho_p * s0[j]) + law_energy(s0[j], pm_j, phi0, phi_max,
+                                                                    modulus, ratio)
         q2[i] -= e_i
         q2[j] += e_new - e_old
         s2[j] += s2[i] + (e_old + e_i - e_new)
@@ -252,7 +383,7 @@ def merge_void(q2, s0, s1, s2, ph, vs, sg, tps, lo, hi, n, rho_p, phi0, phi_max,
         s1[i] = 0.0
         s2[i] = 0.0
         k = i + NG
-        ph[k], vs[k], sg[k], tps[k] = 0.0, 0.0, 0.0, 0.0
+        ph[k], vs[k], sg[k], tps[k], pm[k] = 0.0, 0.0, 0.0, 0.0, 0.0
         merges += 1
     return merges
 
@@ -260,21 +391,41 @@ def merge_void(q2, s0, s1, s2, ph, vs, sg, tps, lo, hi, n, rho_p, phi0, phi_max,
 # -- one grain step -------------------------------------------------------------------------
 
 @inline_kernel
-def _lf(al, bl, ar, br, rho_p, phi0, phi_max, modulus, wave_speed):
-    """Local Lax-Friedrichs fluxes (volume, momentum + stress, mechanical energy) of a face."""
-    sl = stress(al, phi0, phi_max, modulus)
-    sr = stress(ar, phi0, phi_max, modulus)
-    # the face's own wave speeds (0 when loose, so that grains at rest stay so)
-    s = max(abs(bl) + skeleton_speed(al, phi0, phi_max, wave_speed),
-            abs(br) + skeleton_speed(ar, phi0, phi_max, wave_speed))
+def _lf_fluxes(al, bl, ar, br, sl, sr, s, el, er, rho_p):
+    """Lax-Friedrichs fluxes of a face from its states' stresses, wave speed and energies."""
     ml = rho_p * al * bl
     mr = rho_p * ar * br
-    el = rho_p * al * 0.5 * bl * bl + elastic_energy(al, phi0, phi_max, modulus)
-    er = rho_p * ar * 0.5 * br * br + elastic_energy(ar, phi0, phi_max, modulus)
     g0 = 0.5 * (al * bl + ar * br) - 0.5 * s * (ar - al)
     g1 = 0.5 * (ml * bl + sl + mr * br + sr) - 0.5 * s * (mr - ml)
     g2 = 0.5 * (bl * (el + sl) + br * (er + sr)) - 0.5 * s * (er - el)
     return g0, g1, g2
+
+
+@inline_kernel
+def _lf(al, bl, ar, br, ml_, mr_, rho_p, phi0, phi_max, modulus, wave_speed, ratio):
+    """Local Lax-Friedrichs fluxes (volume, momentum + stress, mechanical energy) of a face.
+
+    ``ml_``, ``mr_``: the largest packings of the cells the two states come from.
+    The elastic law calls its own functions in a branch of their own: the
+    compiler then contracts the float operations as it did before the plastic
+    law (a shared call through the law_* functions moved results by ulps).
+    """
+    # the face's own wave speeds (0 when loose, so that grains at rest stay so)
+    if ratio == 0.0:
+        sl = stress(al, phi0, phi_max, modulus)
+        sr = stress(ar, phi0, phi_max, modulus)
+        s = max(abs(bl) + skeleton_speed(al, phi0, phi_max, wave_speed),
+                abs(br) + skeleton_speed(ar, phi0, phi_max, wave_speed))
+        el = rho_p * al * 0.5 * bl * bl + elastic_energy(al, phi0, phi_max, modulus)
+        er = rho_p * ar * 0.5 * br * br + elastic_energy(ar, phi0, phi_max, modulus)
+        return _lf_fluxes(al, bl, ar, br, sl, sr, s, el, er, rho_p)
+    sl = law_stress(al, ml_, phi0, phi_max, modulus, ratio)
+    sr = law_stress(ar, mr_, phi0, phi_max, modulus, ratio)
+    s = max(abs(bl) + law_speed(al, ml_, phi0, phi_max, modulus, wave_speed, ratio),
+            abs(br) + law_speed(ar, mr_, phi0, phi_max, modulus, wave_speed, ratio))
+    el = rho_p * al * 0.5 * bl * bl + law_energy(al, ml_, phi0, phi_max, modulus, ratio)
+    er = rho_p * ar * 0.5 * br * br + law_energy(ar, mr_, phi0, phi_max, modulus, ratio)
+    return _lf_fluxes(al, bl, ar, br, sl, sr, s, el, er, rho_p)
 
 
 @inline_kernel
@@ -298,19 +449,25 @@ def face_packing(a, b):
 
 
 @inline_kernel
-def _upwind(a, b, rho_p, phi0, phi_max, modulus):
-    """Free-surface fluxes of the occupied side's state (a, b) when it moves out: no traction."""
+def _upwind(a, b, top, rho_p, phi0, phi_max, modulus, ratio):
+    """Free-surface fluxes of the occupied side's state (a, b; max packing ``top``) when it
+    moves out: no traction."""
+    if ratio == 0.0:
+        # the elastic law in a branch of its own, as in :func:`_lf`
+        return a * b, rho_p * a * b * b, b * (rho_p * a * 0.5 * b * b
+                                              + elastic_energy(a, phi0, phi_max, modulus))
     return a * b, rho_p * a * b * b, b * (rho_p * a * 0.5 * b * b
-                                          + elastic_energy(a, phi0, phi_max, modulus))
+                                          + law_energy(a, top, phi0, phi_max, modulus, ratio))
 
 
 @kernel
-def grain_face_states(ph, vs, sg, wf, dph, dvs, dev, ddev, dpg, pl, vl, pr, vr, lo, hi, half,
-                      rho_p, phi0, phi_max, modulus, gravity, dx):
+def grain_face_states(ph, vs, sg, pm, wf, dph, dvs, dev, ddev, dpg, pl, vl, pr, vr, lo, hi,
+                      half, rho_p, phi0, phi_max, modulus, gravity, dx, ratio):
     """Hancock face states (phi, v) at the lower (pl, vl) and upper (pr, vr) face of each cell.
 
-    A compressed cell under gravity takes its face packings from the
-    hydrostatic reconstruction of D = sigma - W (see the module notes).
+    A stressed cell under gravity takes its face packings from the
+    hydrostatic reconstruction of D = sigma - W (see the module notes), on
+    its own branch of the law (its largest packing ``pm``).
     """
     for i in range(lo, hi):
         k = i + NG
@@ -318,10 +475,11 @@ def grain_face_states(ph, vs, sg, wf, dph, dvs, dev, ddev, dpg, pl, vl, pr, vr, 
         if phi == 0.0:
             pl[i], pr[i], vl[i], vr[i] = 0.0, 0.0, 0.0, 0.0
             continue
-        if gravity != 0.0 and phi > phi0:
+        if gravity != 0.0 and sg[k] > 0.0:
             dd = ddev[k]
-            a0 = stress_inverse(wf[i] + (dev[k] - 0.5 * dd), phi0, phi_max, modulus)
-            b0 = stress_inverse(wf[i + 1] + (dev[k] + 0.5 * dd), phi0, phi_max, modulus)
+            a0 = law_inverse(wf[i] + (dev[k] - 0.5 * dd), pm[k], phi0, phi_max, modulus, ratio)
+            b0 = law_inverse(wf[i + 1] + (dev[k] + 0.5 * dd), pm[k], phi0, phi_max, modulus,
+                             ratio)
             dphi = b0 - a0
             cphi = half * (v * dphi + phi * dv)
             cv = half * (v * dv + dd / (rho_p * phi) + dpg[i] / rho_p)
@@ -329,8 +487,8 @@ def grain_face_states(ph, vs, sg, wf, dph, dvs, dev, ddev, dpg, pl, vl, pr, vr, 
             b = b0 - cphi
         else:
             cphi = half * (v * dphi + phi * dv)
-            cv = half * (v * dv + stress_slope(phi, phi0, phi_max, modulus) * dphi / (rho_p * phi)
-                         + dpg[i] / rho_p) + half * gravity * dx
+            cv = half * (v * dv + law_slope(phi, pm[k], phi0, phi_max, modulus, ratio) * dphi
+                         / (rho_p * phi) + dpg[i] / rho_p) + half * gravity * dx
             a = phi - 0.5 * dphi - cphi
             b = phi + 0.5 * dphi - cphi
         if a > 0.0 and b > 0.0 and a < phi_max and b < phi_max:
@@ -394,9 +552,9 @@ def _static_face(ph, sg, wf, gl0, gl1, gr1, gl2, gl3, phf, f, n, occ_l, occ_r, b
 
 
 @kernel
-def grain_fluxes(ph, held, sg, tps, pl, vl, pr, vr, wf, gl0, gl1, gr1, gl2, gl3, phf, lo, hi, n,
-                 c, rho_p, solid_cp, phi0, phi_max, modulus, wave_speed, bc_right, support,
-                 fric, gravity):
+def grain_fluxes(ph, held, sg, tps, pm, pl, vl, pr, vr, wf, gl0, gl1, gr1, gl2, gl3, phf, lo, hi,
+                 n, c, rho_p, solid_cp, phi0, phi_max, modulus, wave_speed, bc_right, support,
+                 fric, gravity, ratio):
     """Fluxes of faces lo..hi: volume, momentum minus the weight (seen by the left cell in
     ``gl1``, by the right one in ``gr1``: they differ at the grid), mechanical and thermal
     energy, and the face packing the gas sees.
@@ -405,6 +563,7 @@ def grain_fluxes(ph, held, sg, tps, pl, vl, pr, vr, wf, gl0, gl1, gr1, gl2, gl3,
     PHI_VOID into the empty cell: round-off motion of a surface at rest seeds no dust.
     With wall friction (``fric`` > 0) a face whose grains the friction all held in
     the last grain step (``held``, per cell as ``ph``) is static (:func:`_static_face`).
+    A face state carries the largest packing ``pm`` of the cell it comes from.
     """
     for f in range(lo, hi + 1):
         occ_l = f > 0 and ph[f - 1 + NG] > 0.0
@@ -420,34 +579,38 @@ def grain_fluxes(ph, held, sg, tps, pl, vl, pr, vr, wf, gl0, gl1, gr1, gl2, gl3,
         if f == 0 or f == support or (f == n and bc_right == BC_WALL):
             # a wall: the mirror state's traction, pushing only; no volume flux
             if occ_l:
-                a, b = pr[f - 1], vr[f - 1]
-                _, t, _ = _lf(a, b, a, -b, rho_p, phi0, phi_max, modulus, wave_speed)
+                a, b, top = pr[f - 1], vr[f - 1], pm[f - 1 + NG]
+                _, t, _ = _lf(a, b, a, -b, top, top, rho_p, phi0, phi_max, modulus, wave_speed,
+                              ratio)
                 g1 = max(t, 0.0)
                 face = a
             if occ_r:
-                a, b = pl[f], vl[f]
-                _, t, _ = _lf(a, -b, a, b, rho_p, phi0, phi_max, modulus, wave_speed)
+                a, b, top = pl[f], vl[f], pm[f + NG]
+                _, t, _ = _lf(a, -b, a, b, top, top, rho_p, phi0, phi_max, modulus, wave_speed,
+                              ratio)
                 h1 = max(t, 0.0)
                 face = a if not occ_l else face_packing(face, a)
         elif f == n:
             # transmissive far end: the grains leave with their own flux
             if occ_l:
-                a, b = pr[f - 1], vr[f - 1]
-                g0, g1, g2 = _lf(a, b, a, b, rho_p, phi0, phi_max, modulus, wave_speed)
+                a, b, top = pr[f - 1], vr[f - 1], pm[f - 1 + NG]
+                g0, g1, g2 = _lf(a, b, a, b, top, top, rho_p, phi0, phi_max, modulus, wave_speed,
+                                 ratio)
                 h1 = g1
                 face = a
                 tl = tps[f - 1 + NG]
                 tr = tl
         elif occ_l and occ_r:
             al, bl, ar, br = pr[f - 1], vr[f - 1], pl[f], vl[f]
-            g0, g1, g2 = _lf(al, bl, ar, br, rho_p, phi0, phi_max, modulus, wave_speed)
+            g0, g1, g2 = _lf(al, bl, ar, br, pm[f - 1 + NG], pm[f + NG], rho_p, phi0, phi_max,
+                             modulus, wave_speed, ratio)
             h1 = g1
             face = face_packing(al, ar)
             tl, tr = tps[f - 1 + NG], tps[f + NG]
         elif occ_l:
             a, b = pr[f - 1], vr[f - 1]
             if b * a * c > PHI_VOID:
-                g0, g1, g2 = _upwind(a, b, rho_p, phi0, phi_max, modulus)
+                g0, g1, g2 = _upwind(a, b, pm[f - 1 + NG], rho_p, phi0, phi_max, modulus, ratio)
             h1 = g1
             face = a
             tl = tps[f - 1 + NG]
@@ -455,7 +618,7 @@ def grain_fluxes(ph, held, sg, tps, pl, vl, pr, vr, wf, gl0, gl1, gr1, gl2, gl3,
         elif occ_r:
             a, b = pl[f], vl[f]
             if -b * a * c > PHI_VOID:
-                g0, g1, g2 = _upwind(a, b, rho_p, phi0, phi_max, modulus)
+                g0, g1, g2 = _upwind(a, b, pm[f + NG], rho_p, phi0, phi_max, modulus, ratio)
             h1 = g1
             face = a
             tr = tps[f + NG]
@@ -470,8 +633,9 @@ def grain_fluxes(ph, held, sg, tps, pl, vl, pr, vr, wf, gl0, gl1, gr1, gl2, gl3,
 
 
 @kernel
-def grain_update(q2, s0, s1, s2, ph, vs, sg, held, gl0, gl1, gr1, gl2, gl3, phf, pf, pc, gcls,
-                 gfl, gfr, lo, hi, c, dx, rho_p, phi0, phi_max, modulus, gravity, fric, diag):
+def grain_update(q2, s0, s1, s2, s3, ph, vs, sg, pm, held, gl0, gl1, gr1, gl2, gl3, phf, pf, pc,
+                 gcls, gfl, gfr, lo, hi, c, dx, rho_p, phi0, phi_max, modulus, gravity, fric,
+                 ratio, diag):
     """Advance the grains of cells lo..hi-1 by one grain step (c = dt/dx) from the face fluxes.
 
     The gas-pressure force follows the face's class at the gas step's start
@@ -494,14 +658,22 @@ def grain_update(q2, s0, s1, s2, ph, vs, sg, held, gl0, gl1, gr1, gl2, gl3, phf,
     of a cell and step (2, J/m3), the count of cells and steps with H_c below
     -1e-12 of the energies it balances (3), the most negative such
     relative H_c (4), and the sums per area of H_c (5) and of its negative
-    values (6), J/m2.
+    values (6), J/m2; slot 8 the plastic heat H_p per area (J/m2), 9 its most
+    negative value in a cell and step (J/m3; starts at 0).
+
+    Plastic law (``ratio`` > 0): s3 = phi phi_m moves with the volume flux at
+    the upwind cell's phi_m; then phi_m = max(s3 / phi, phi) and s3 = phi phi_m.
+    The new state's elastic energy is the recoverable one, so the loop's area
+    joins the heat; H_p (:func:`plastic_heat`, >= 0) is its part, H_c = heat -
+    friction heat - H_p the scheme's.
     """
     work = -c * dx * rho_p * gravity * 0.5
     for i in range(lo, hi):
         k = i + NG
         if ph[k] == 0.0 and gl0[i] == 0.0 and gl0[i + 1] == 0.0:
             continue
-        old = rho_p * ph[k] * 0.5 * vs[k] * vs[k] + elastic_energy(ph[k], phi0, phi_max, modulus)
+        old = rho_p * ph[k] * 0.5 * vs[k] * vs[k] + law_energy(ph[k], pm[k], phi0, phi_max,
+                                                                modulus, ratio)
         lower = 0.0
         if gcls[i] == 1:
             lower = phf[i] * (pf[i] - pc[i])
@@ -516,12 +688,25 @@ def grain_update(q2, s0, s1, s2, ph, vs, sg, held, gl0, gl1, gr1, gl2, gl3, phf,
         s0[i] -= c * (gl0[i + 1] - gl0[i])
         s1[i] -= c * (gl1[i + 1] - gr1[i]) - push
         s2[i] -= c * (gl3[i + 1] - gl3[i])
+        if ratio != 0.0:
+            g, h = gl0[i], gl0[i + 1]
+            s3[i] -= c * (h * (pm[k] if h > 0.0 else pm[k + 1])
+                          - g * (pm[k - 1] if g > 0.0 else pm[k]))
         lift = work * (gl0[i] + gl0[i + 1])
         q2[i] += lift
         phi = s0[i]
         held[k] = 0.0
         if not phi > 0.0:
             continue
+        top = 0.0
+        h_p = 0.0
+        if ratio != 0.0:
+            before = s3[i] / phi
+            top = max(before, phi)
+            s3[i] = phi * top
+            h_p = plastic_heat(phi, before, phi0, phi_max, modulus, ratio)
+            diag[8] += h_p * dx
+            diag[9] = min(diag[9], h_p)
         rubbed = 0.0
         free = 0.0
         if fric > 0.0 and sg[k] > 0.0:
@@ -535,11 +720,11 @@ def grain_update(q2, s0, s1, s2, ph, vs, sg, held, gl0, gl1, gr1, gl2, gl3, phf,
             # the friction's work with the step's mean velocity, as the gas force's below
             rubbed = (free - s1[i]) * 0.5 * (vs[k] + v)
             diag[1] += rubbed * dx
-        new = rho_p * phi * 0.5 * v * v + elastic_energy(phi, phi0, phi_max, modulus)
+        new = rho_p * phi * 0.5 * v * v + law_energy(phi, top, phi0, phi_max, modulus, ratio)
         heat = -c * (gl2[i + 1] - gl2[i]) + 0.5 * (vs[k] + v) * push + lift - (new - old)
         q2[i] -= heat
         s2[i] += heat
-        h_c = heat - rubbed
+        h_c = heat - rubbed - h_p
         diag[5] += h_c * dx
         if h_c < diag[2]:
             diag[2] = h_c

@@ -73,10 +73,12 @@ import math
 import numpy as np
 
 from ._jit import kernel
-from .grains import (PHI_VOID, STATUS_PACKING, accumulate, elastic_energy, grain_face_states,
-                     grain_fluxes, grain_ghosts, grain_primitives, grain_slopes, grain_update,
-                     hydrostatic_weight, merge_void, occupied_range, signal_speed,
-                     skeleton_speed, stress, stress_inverse, stress_slope, viscous_step)
+from .grains import (PHI_VOID, STATUS_PACKING, accumulate, cell_max_packing, elastic_energy,
+                     grain_face_states, grain_fluxes, grain_ghosts, grain_primitives,
+                     grain_slopes, grain_update, hydrostatic_weight, law_energy, law_inverse,
+                     law_signal_speed, law_slope, law_speed, law_stress, merge_void,
+                     occupied_range, plastic_heat, signal_speed, skeleton_speed, stress,
+                     stress_inverse, stress_slope, viscous_step)
 from .porosity_jump import well_balanced_fluxes
 from .reconstruction import limited_slope
 from .sources import (BLEND_START, DRAG_NONE, HEAT_ISOTHERMAL, HEAT_NONE, SOURCES_EXACT,
@@ -87,8 +89,10 @@ from .finite_volume import (BC_TRANSMISSIVE, BC_WALL, NG, STATUS_JUMP_UNSUPPORTE
                             face_fluxes, face_states, field_values, fill_ghosts, interpolate,
                             primitives, probe_values, sample_due, sample_fraction, sample_probes)
 
-__all__ = ["PHI_VOID", "STATUS_PACKING", "advance", "elastic_energy", "signal_speed",
-           "skeleton_speed", "stress", "stress_inverse", "stress_slope"]
+__all__ = ["PHI_VOID", "STATUS_PACKING", "advance", "cell_max_packing", "elastic_energy",
+           "law_energy", "law_inverse", "law_signal_speed", "law_slope", "law_speed",
+           "law_stress", "plastic_heat", "signal_speed", "skeleton_speed", "stress",
+           "stress_inverse", "stress_slope"]
 
 #: face classes of the gas (:func:`_classify`)
 #: the bed "left Ergun's range" while more than this share of its grain volume was looser
@@ -103,8 +107,8 @@ FACE_JUMP = 2
 # -- primitives -----------------------------------------------------------------------------
 
 @kernel
-def _layer_primitives(q0, q1, q2, s0, s1, s2, r, u, p, ph, vs, sg, tps, lo, hi, gamma,
-                      rho_p, solid_cp, phi0, phi_max, modulus, wave_speed):
+def _layer_primitives(q0, q1, q2, s0, s1, s2, s3, r, u, p, ph, vs, sg, tps, pm, lo, hi, gamma,
+                      rho_p, solid_cp, phi0, phi_max, modulus, wave_speed, ratio):
     """Gas and grain primitives of cells lo..hi-1 (an empty cell as :func:`primitives`).
 
     Returns (status, bad cell, gas signal speed, grain signal speed).
@@ -122,7 +126,7 @@ def _layer_primitives(q0, q1, q2, s0, s1, s2, r, u, p, ph, vs, sg, tps, lo, hi, 
             if not (rho > 0.0 and pres > 0.0 and math.isfinite(vel)):
                 return STATUS_NONPHYSICAL, i, s_gas, s_solid
             r[k], u[k], p[k] = rho, vel, pres
-            ph[k], vs[k], sg[k], tps[k] = 0.0, 0.0, 0.0, 0.0
+            ph[k], vs[k], sg[k], tps[k], pm[k] = 0.0, 0.0, 0.0, 0.0, 0.0
             s_gas = max(s_gas, abs(vel) + math.sqrt(gamma * pres * 1.0 * inv_q0))
             continue
         if not (phi > 0.0 and phi < phi_max):
@@ -131,7 +135,8 @@ def _layer_primitives(q0, q1, q2, s0, s1, s2, r, u, p, ph, vs, sg, tps, lo, hi, 
         m_s = rho_p * phi
         v = s1[i] / m_s
         vel = q1[i] / q0[i]
-        eint = q2[i] - 0.5 * s1[i] * v - elastic_energy(phi, phi0, phi_max, modulus) \
+        top = cell_max_packing(phi, s3[i], ratio)
+        eint = q2[i] - 0.5 * s1[i] * v - law_energy(phi, top, phi0, phi_max, modulus, ratio) \
             - 0.5 * q1[i] * vel
         inv = 1.0 / eps      # explicit, so that the driver can reproduce p to the bit
         rho = q0[i] * inv
@@ -141,10 +146,12 @@ def _layer_primitives(q0, q1, q2, s0, s1, s2, r, u, p, ph, vs, sg, tps, lo, hi, 
         r[k], u[k], p[k] = rho, vel, pres
         ph[k] = phi
         vs[k] = v
-        sg[k] = stress(phi, phi0, phi_max, modulus)
+        sg[k] = law_stress(phi, top, phi0, phi_max, modulus, ratio)
         tps[k] = s2[i] / (m_s * solid_cp)
+        pm[k] = top
         s_gas = max(s_gas, abs(vel) + math.sqrt(gamma * pres / rho))
-        s_solid = max(s_solid, abs(v) + signal_speed(phi, phi0, phi_max, wave_speed))
+        s_solid = max(s_solid, abs(v) + law_signal_speed(phi, top, phi0, phi_max, wave_speed,
+                                                         ratio))
     return STATUS_OK, -1, s_gas, s_solid
 
 
@@ -328,8 +335,9 @@ def _gas_update(q0, q1, q2, f0, f1, f2, p, gcls, phf_sum, ef_sum, jl, jr, lo, hi
 # -- sources ----------------------------------------------------------------------------------
 
 @kernel
-def _apply_sources(q0, q1, q2, s0, s1, s2, lo, hi, h, d, rho_p, solid_cp, phi0, phi_max,
-                   modulus, drag, heat, ergun_a, ergun_b, gamma, r_gas, k_gas, nusselt, visc):
+def _apply_sources(q0, q1, q2, s0, s1, s2, s3, lo, hi, h, d, rho_p, solid_cp, phi0, phi_max,
+                   modulus, ratio, drag, heat, ergun_a, ergun_b, gamma, r_gas, k_gas, nusselt,
+                   visc):
     """Drag(h/2) heat(h) drag(h/2) in the grain-carrying cells of lo..hi-1, on w = u - v.
 
     The closures are the dense-to-dilute blends of ``sources`` (Ergun and the
@@ -360,7 +368,7 @@ def _apply_sources(q0, q1, q2, s0, s1, s2, lo, hi, h, d, rho_p, solid_cp, phi0, 
         m_g = q0[i]
         m_s = rho_p * phi
         rho = m_g / eps
-        el = elastic_energy(phi, phi0, phi_max, modulus)
+        el = law_energy(phi, cell_max_packing(phi, s3[i], ratio), phi0, phi_max, modulus, ratio)
         u = q1[i] / m_g
         v = s1[i] / m_s
         temp = (q2[i] - 0.5 * s1[i] * v - el - 0.5 * q1[i] * u) / (m_g * cv)
@@ -402,7 +410,7 @@ def _apply_sources(q0, q1, q2, s0, s1, s2, lo, hi, h, d, rho_p, solid_cp, phi0, 
 # -- sampling ---------------------------------------------------------------------------------
 
 @kernel
-def _wall_values(out, p, sg, ph, lo, hi, n, dx, push):
+def _wall_values(out, p, sg, ph, pm, lo, hi, n, dx, push):
     """End-wall values and the bed's faces.
 
     T5 = p + sigma of the end-wall cell (+ ``push``, the compaction viscosity's
@@ -412,11 +420,12 @@ def _wall_values(out, p, sg, ph, lo, hi, n, dx, push):
     about phi0 / 2, and still the edges of a bed expanded far below that)
     first from the end-wall and first from the far end, linearly
     interpolated between cell centres (a face on a wall is at the wall; NaN
-    without grains).
+    without grains); the end-wall cell's largest packing (0: elastic law).
     """
     out[0] = p[NG] + sg[NG] + push
     out[1] = sg[NG]
     out[2] = 1.0 - ph[NG]
+    out[5] = pm[NG]
     densest = 0.0
     for i in range(lo, hi):
         densest = max(densest, ph[i + NG])
@@ -467,10 +476,10 @@ def _dilute_share(ph, lo, hi, eps_start):
 # -- the loop ---------------------------------------------------------------------------------
 
 @kernel
-def _grain_steps(q2, s0, s1, s2, ph, vs, sg, tps, work, faces, pf, pc, dpg, gcls, gfl, gfr,
-                 phf_sum, ef_sum, sums, lo, hi, n, n_sub, c, dx, order, limiter, rho_p,
+def _grain_steps(q2, s0, s1, s2, s3, ph, vs, sg, tps, pm, work, faces, pf, pc, dpg, gcls, gfl,
+                 gfr, phf_sum, ef_sum, sums, lo, hi, n, n_sub, c, dx, order, limiter, rho_p,
                  solid_cp, phi0, phi_max, modulus, wave_speed, gravity, support, bc_right, fric,
-                 diag):
+                 ratio, diag):
     """The grains' n_sub steps inside one gas step, the gas pressure frozen.
 
     ``work`` (5, n + 2 NG): slopes of phi, v, the deviation D and its slope, the
@@ -491,34 +500,34 @@ def _grain_steps(q2, s0, s1, s2, ph, vs, sg, tps, work, faces, pf, pc, dpg, gcls
     for sub in range(n_sub):
         if sub > 0:
             lo, hi = _window(s0, lo - 1, hi + 1, n)
-            status, bad, _ = grain_primitives(s0, s1, s2, ph, vs, sg, tps, max(0, lo - 1),
+            status, bad, _ = grain_primitives(s0, s1, s2, s3, ph, vs, sg, tps, pm, max(0, lo - 1),
                                               min(n, hi + 1), rho_p, solid_cp, phi0, phi_max,
-                                              modulus, wave_speed)
+                                              modulus, wave_speed, ratio)
             if status != STATUS_OK:
                 return status, bad, ulo, uhi, merges
             ulo, uhi = min(ulo, lo), max(uhi, hi)
-        grain_ghosts(ph, vs, sg, tps, n, bc_right)
+        grain_ghosts(ph, vs, sg, tps, pm, n, bc_right)
         hydrostatic_weight(s0, wf, lo, hi, wdx)
         grain_slopes(ph, vs, sg, wf, dph, dvs, dev, ddev, lo, hi, n, order, limiter, gravity,
                      support)
-        grain_face_states(ph, vs, sg, wf, dph, dvs, dev, ddev, dpg, pl, vl, pr, vr, lo, hi,
-                          0.5 * c_sub, rho_p, phi0, phi_max, modulus, gravity, dx)
-        grain_fluxes(ph, work[4], sg, tps, pl, vl, pr, vr, wf, gl0, gl1, gr1, gl2, gl3, phf, lo,
-                     hi, n, c_sub, rho_p, solid_cp, phi0, phi_max, modulus, wave_speed,
-                     bc_right, support, fric, gravity)
-        grain_update(q2, s0, s1, s2, ph, vs, sg, work[4], gl0, gl1, gr1, gl2, gl3, phf, pf,
-                     pc, gcls, gfl, gfr, lo, hi, c_sub, dx, rho_p, phi0, phi_max, modulus,
-                     gravity, fric, diag)
+        grain_face_states(ph, vs, sg, pm, wf, dph, dvs, dev, ddev, dpg, pl, vl, pr, vr, lo, hi,
+                          0.5 * c_sub, rho_p, phi0, phi_max, modulus, gravity, dx, ratio)
+        grain_fluxes(ph, work[4], sg, tps, pm, pl, vl, pr, vr, wf, gl0, gl1, gr1, gl2, gl3, phf,
+                     lo, hi, n, c_sub, rho_p, solid_cp, phi0, phi_max, modulus, wave_speed,
+                     bc_right, support, fric, gravity, ratio)
+        grain_update(q2, s0, s1, s2, s3, ph, vs, sg, pm, work[4], gl0, gl1, gr1, gl2, gl3, phf,
+                     pf, pc, gcls, gfl, gfr, lo, hi, c_sub, dx, rho_p, phi0, phi_max, modulus,
+                     gravity, fric, ratio, diag)
         accumulate(gl0, gl1, gr1, gl2, phf, pf, wf, gcls, phf_sum, ef_sum, lo, hi, n, support,
                    weight, sums)
-        merges += merge_void(q2, s0, s1, s2, ph, vs, sg, tps, lo, hi, n, rho_p, phi0, phi_max,
-                             modulus, support)
+        merges += merge_void(q2, s0, s1, s2, s3, ph, vs, sg, tps, pm, lo, hi, n, rho_p, phi0,
+                             phi_max, modulus, support, ratio)
     return STATUS_OK, -1, ulo, uhi, merges
 
 
 @kernel
-def advance(q0, q1, q2, s0, s1, s2, dx, t_stop, cfl, gamma, r_gas, k_gas, visc,
-            flux, order, limiter, d, rho_p, solid_cp, phi0, phi_max, wave_speed,
+def advance(q0, q1, q2, s0, s1, s2, s3, dx, t_stop, cfl, gamma, r_gas, k_gas, visc,
+            flux, order, limiter, d, rho_p, solid_cp, phi0, phi_max, wave_speed, unloading,
             drag, heat, ergun_a, ergun_b, nusselt, bc_right, max_sub, g_grains, support, fric,
             mu_c, probe_cell, probe_weight, sample_t0, sample_dt, samples, wall_samples,
             field_stride, field_t0, field_dt, field_p, field_eps, max_steps, skip_uniform,
@@ -534,6 +543,9 @@ def advance(q0, q1, q2, s0, s1, s2, dx, t_stop, cfl, gamma, r_gas, k_gas, visc,
     s0, s1, s2 : ndarray
         Grains on the same grid: volume fraction phi (0: no grains),
         momentum rho_p phi v, thermal energy rho_p c_p phi T_p.
+    s3 : ndarray
+        phi phi_m, phi_m the largest packing the grains reached (the plastic law's;
+        unused with the elastic law).
     dx, t_stop, cfl : float
         Cell size, end time, Courant number of the gas (and of the grains).
     gamma, r_gas, k_gas : float
@@ -547,6 +559,9 @@ def advance(q0, q1, q2, s0, s1, s2, dx, t_stop, cfl, gamma, r_gas, k_gas, visc,
         Grain diameter (m), density (kg/m^3), heat capacity (J/(kg K)).
     phi0, phi_max, wave_speed : float
         Reference packing, limit packing and dry-skeleton wave speed c_s (m/s) of the law.
+    unloading : float
+        The skeleton law: 0 elastic, else plastic with the unloading modulus
+        M_u = ``unloading`` x sigma_L'(phi_m) (:func:`.grains.law_stress`).
     drag, heat, ergun_a, ergun_b, nusselt :
         Source options as in ``sources``.
     bc_right : int
@@ -562,9 +577,9 @@ def advance(q0, q1, q2, s0, s1, s2, dx, t_stop, cfl, gamma, r_gas, k_gas, visc,
     mu_c : float
         Compaction viscosity in Pa s (0: none; :func:`.grains.viscous_step`).
     probe_cell, probe_weight, sample_t0, sample_dt, samples :
-        Gas probes as in ``stepper.advance``; ``wall_samples`` (5, n_samples)
-        gets T5 = p + sigma, sigma and the porosity of the end-wall cell and
-        the bed's near and far face (m, :func:`_wall_values`).
+        Gas probes as in ``stepper.advance``; ``wall_samples`` (6, n_samples)
+        gets T5 = p + sigma, sigma and the porosity of the end-wall cell, the
+        bed's near and far face (m) and the end-wall cell's phi_m (:func:`_wall_values`).
     field_stride, field_t0, field_dt, field_p, field_eps :
         Pressure and porosity fields (zero-size arrays: off).
     max_steps : int
@@ -579,9 +594,10 @@ def advance(q0, q1, q2, s0, s1, s2, dx, t_stop, cfl, gamma, r_gas, k_gas, visc,
         ``sources.BLEND_START`` (past Ergun's range), slot 6 the void merges,
         slot 7 the time during which that share exceeded :data:`DILUTE_SHARE`.
     dissipation : ndarray
-        (8,): the friction impulse and heat per area and the compaction-heat
-        diagnostics (:func:`.grains.grain_update`; slots 2 and 4 start at 0), the
-        viscous heat per area (slot 7).
+        (10,): the friction impulse and heat per area and the compaction-heat
+        diagnostics (:func:`.grains.grain_update`; slots 2, 4 and 9 start at 0), the
+        viscous heat per area (slot 7), the plastic heat per area and its most
+        negative value in a cell and step (slots 8, 9).
 
     Returns
     -------
@@ -606,6 +622,8 @@ def advance(q0, q1, q2, s0, s1, s2, dx, t_stop, cfl, gamma, r_gas, k_gas, visc,
     vs = np.zeros(ng)
     sg = np.zeros(ng)
     tps = np.zeros(ng)
+    pm = np.zeros(ng)
+    ratio = unloading
     work = np.zeros((5, ng))
     faces = np.zeros((16, n + 1))
     dpg = np.zeros(n)
@@ -625,8 +643,8 @@ def advance(q0, q1, q2, s0, s1, s2, dx, t_stop, cfl, gamma, r_gas, k_gas, visc,
     n_samples = samples.shape[2]
     prev = np.zeros((n_probes, 3))
     now = np.zeros((n_probes, 3))
-    wprev = np.zeros(5)
-    wnow = np.zeros(5)
+    wprev = np.zeros(6)
+    wnow = np.zeros(6)
     n_field_t = field_p.shape[0]
     n_field_x = field_p.shape[1] if n_field_t > 0 else 0
     fprev = np.zeros(n_field_x)
@@ -641,9 +659,9 @@ def advance(q0, q1, q2, s0, s1, s2, dx, t_stop, cfl, gamma, r_gas, k_gas, visc,
         bad, _ = primitives(q0, q1, q2, r, u, p, n, 0, 1.0, gamma, hi, n)
     if bad >= 0:
         return STATUS_NONPHYSICAL, 0, 0.0, bad, 0
-    status, bad, _, _ = _layer_primitives(q0, q1, q2, s0, s1, s2, r, u, p, ph, vs, sg, tps,
-                                          lo, hi, gamma, rho_p, solid_cp, phi0, phi_max,
-                                          modulus, wave_speed)
+    status, bad, _, _ = _layer_primitives(q0, q1, q2, s0, s1, s2, s3, r, u, p, ph, vs, sg, tps,
+                                          pm, lo, hi, gamma, rho_p, solid_cp, phi0, phi_max,
+                                          modulus, wave_speed, ratio)
     if status != STATUS_OK:
         return status, 0, 0.0, bad, 0
     for i in range(n):
@@ -675,8 +693,8 @@ def advance(q0, q1, q2, s0, s1, s2, dx, t_stop, cfl, gamma, r_gas, k_gas, visc,
         if bad >= 0:
             return STATUS_NONPHYSICAL, steps, t, bad, chokes
         status, bad, s_layer, s_solid = _layer_primitives(
-            q0, q1, q2, s0, s1, s2, r, u, p, ph, vs, sg, tps, glo, ghi, gamma, rho_p, solid_cp,
-            phi0, phi_max, modulus, wave_speed)
+            q0, q1, q2, s0, s1, s2, s3, r, u, p, ph, vs, sg, tps, pm, glo, ghi, gamma, rho_p,
+            solid_cp, phi0, phi_max, modulus, wave_speed, ratio)
         if status != STATUS_OK:
             return status, steps, t, bad, chokes
         s_gas = max(s_gas, s_layer)
@@ -688,7 +706,7 @@ def advance(q0, q1, q2, s0, s1, s2, dx, t_stop, cfl, gamma, r_gas, k_gas, visc,
             frac = sample_fraction(next_sample, sample_t0, sample_dt, t_prev, t)
             sample_probes(samples, next_sample, probe_cell, probe_weight, r, u, p, r_gas, frac,
                           prev, now)
-            _wall_values(wnow, p, sg, ph, lo, hi, n, dx, tau_wall)
+            _wall_values(wnow, p, sg, ph, pm, lo, hi, n, dx, tau_wall)
             interpolate(wall_samples[:, next_sample], wprev, wnow, frac)
             next_sample += 1
         while sample_due(next_field, n_field_t, field_t0, field_dt, t):
@@ -705,7 +723,7 @@ def advance(q0, q1, q2, s0, s1, s2, dx, t_stop, cfl, gamma, r_gas, k_gas, visc,
         if steps >= max_steps:
             return STATUS_MAX_STEPS, steps, t, -1, chokes
         probe_values(prev, probe_cell, probe_weight, r, u, p, r_gas)
-        _wall_values(wprev, p, sg, ph, lo, hi, n, dx, tau_wall)
+        _wall_values(wprev, p, sg, ph, pm, lo, hi, n, dx, tau_wall)
         field_values(fprev, p, field_stride)
         _porosity_values(feprev, ph, field_stride)
         t_prev = t
@@ -724,18 +742,18 @@ def advance(q0, q1, q2, s0, s1, s2, dx, t_stop, cfl, gamma, r_gas, k_gas, visc,
         c = dt / dx
 
         if has_sources:
-            _apply_sources(q0, q1, q2, s0, s1, s2, lo, hi, 0.5 * dt, d, rho_p, solid_cp, phi0,
-                           phi_max, modulus, drag, heat, ergun_a, ergun_b, gamma, r_gas, k_gas,
-                           nusselt, visc)
+            _apply_sources(q0, q1, q2, s0, s1, s2, s3, lo, hi, 0.5 * dt, d, rho_p, solid_cp,
+                           phi0, phi_max, modulus, ratio, drag, heat, ergun_a, ergun_b, gamma,
+                           r_gas, k_gas, nusselt, visc)
             status, bad, _, _ = _layer_primitives(
-                q0, q1, q2, s0, s1, s2, r, u, p, ph, vs, sg, tps, lo, hi, gamma, rho_p,
-                solid_cp, phi0, phi_max, modulus, wave_speed)
+                q0, q1, q2, s0, s1, s2, s3, r, u, p, ph, vs, sg, tps, pm, lo, hi, gamma, rho_p,
+                solid_cp, phi0, phi_max, modulus, wave_speed, ratio)
             if status != STATUS_OK:
                 return status, steps, t, bad, chokes
             fill_ghosts(r, u, p, n, BC_WALL, bc_right, 1.0, 1.0)
 
         # gas face states, the porosity jumps first order, the moving-porosity terms
-        grain_ghosts(ph, vs, sg, tps, n, bc_right)
+        grain_ghosts(ph, vs, sg, tps, pm, n, bc_right)
         grain_slopes(ph, vs, sg, faces[10], work[0], work[1], work[2], work[3], lo, hi, n,
                      order, limiter, 0.0, support)
         face_states(r, u, p, rlf, ulf, plf, rrf, urf, prf, m + 3, order, limiter, 0.5 * c,
@@ -754,9 +772,10 @@ def advance(q0, q1, q2, s0, s1, s2, dx, t_stop, cfl, gamma, r_gas, k_gas, visc,
         for j in range(4):
             sums[j] = 0.0
         status, bad, ulo, uhi, merges = _grain_steps(
-            q2, s0, s1, s2, ph, vs, sg, tps, work, faces, pf, pc, dpg, gcls, gfl, gfr, phf_sum,
-            ef_sum, sums, lo, hi, n, n_sub, c, dx, order, limiter, rho_p, solid_cp, phi0,
-            phi_max, modulus, wave_speed, g_grains, support, bc_right, fric, dissipation)
+            q2, s0, s1, s2, s3, ph, vs, sg, tps, pm, work, faces, pf, pc, dpg, gcls, gfl, gfr,
+            phf_sum, ef_sum, sums, lo, hi, n, n_sub, c, dx, order, limiter, rho_p, solid_cp,
+            phi0, phi_max, modulus, wave_speed, g_grains, support, bc_right, fric, ratio,
+            dissipation)
         if status != STATUS_OK:
             return status, steps, t, bad, chokes
         if mu_c > 0.0:
@@ -790,9 +809,9 @@ def advance(q0, q1, q2, s0, s1, s2, dx, t_stop, cfl, gamma, r_gas, k_gas, visc,
 
         if has_sources:
             lo, hi = _window(s0, ulo - 1, uhi + 1, n)
-            _apply_sources(q0, q1, q2, s0, s1, s2, lo, hi, 0.5 * dt, d, rho_p, solid_cp, phi0,
-                           phi_max, modulus, drag, heat, ergun_a, ergun_b, gamma, r_gas, k_gas,
-                           nusselt, visc)
+            _apply_sources(q0, q1, q2, s0, s1, s2, s3, lo, hi, 0.5 * dt, d, rho_p, solid_cp,
+                           phi0, phi_max, modulus, ratio, drag, heat, ergun_a, ergun_b, gamma,
+                           r_gas, k_gas, nusselt, visc)
         lo, hi = _window(s0, ulo - 1, uhi + 1, n)
         if skipping:
             extent = max(disturbed_extent(q0, q1, q2, m, far0, far1, far2), uhi + 1)
