@@ -32,6 +32,9 @@ VARIABLES = {
                           "intergranular stress (T5, the unscreened transducer)", None),
     "wall_porosity": ("1", "porosity (gas volume fraction) of the granular bed in the cell at "
                            "the end-wall (1 when the grains have left it)", None),
+    "wall_max_packing": ("1", "largest solid fraction phi_m the grains in the cell at the "
+                              "end-wall have reached (plastic skeleton law; 0 without grains)",
+                         None),
     "porosity_field": ("1", "porosity (gas volume fraction) in the tube", None),
     "face": ("1", "face of the granular bed: near (nearest the end-wall) or far", None),
     "layer_faces": ("m", "distance from the end-wall of the granular bed's near and far face "
