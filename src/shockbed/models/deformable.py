@@ -329,9 +329,7 @@ def run(rho, u, p, dx, t_end, *, skeleton: Skeleton, solid_v=None, solid_T=None,
         skeleton.phi_array())
     q0, q1, q2, s0, s1, s2 = initial_conserved(rho, u, p, skeleton, solid_v, solid_T, gamma,
                                                r_gas, ratio, top)
-    s3 = np.zeros(n)
-    if ratio != 0.0:
-        s3[skeleton.cells] = s0[skeleton.cells] * top
+    s3 = _max_packing_array(n, skeleton, top, ratio)
 
     # the end-wall values are sampled on the probes' grid, with or without probes
     grid = sample_grid(n, t_end, sample_t0=sample_t0, sample_dt=sample_dt,
@@ -366,8 +364,7 @@ def run(rho, u, p, dx, t_end, *, skeleton: Skeleton, solid_v=None, solid_T=None,
     eps = 1.0 - s0
     v = np.where(occupied, s1 / (skeleton.rho_p * np.where(occupied, s0, 1.0)), 0.0)
     modulus = skeleton.rho_p * skeleton.wave_speed ** 2
-    pm = np.where(occupied, np.maximum(s3 / np.where(occupied, s0, 1.0), s0), 0.0) \
-        if ratio != 0.0 else np.zeros(n)
+    pm = np.array([kernel.cell_max_packing(f, g, ratio) for f, g in zip(s0, s3)])
     energy = q2 - 0.5 * s1 * v - np.array(
         [kernel.law_energy(f, m, ref, skeleton.phi_max, modulus, ratio) for f, m in zip(s0, pm)])
     rho_f = q0 / eps
@@ -399,6 +396,14 @@ def run(rho, u, p, dx, t_end, *, skeleton: Skeleton, solid_v=None, solid_T=None,
                "plastic_heat": float(dissipation[8]),
                "plastic_heat_min": float(dissipation[9]), "max_packing": pm,
                "wall_max_packing": wall[5].copy()})
+
+
+def _max_packing_array(n, skeleton: Skeleton, top, ratio):
+    """The kernel's s3 = phi phi_m (zeros for the elastic law, which does not read it)."""
+    s3 = np.zeros(n)
+    if ratio != 0.0:
+        s3[skeleton.cells] = skeleton.phi_array() * top
+    return s3
 
 
 def unloading_ratio(model: Model) -> float:
