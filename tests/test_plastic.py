@@ -305,3 +305,30 @@ def test_closed_box_plastic_conserves_energy_to_round_off_with_drag_and_heat():
     # s3 = phi phi_m is transported conservatively and only grows (the max on loading)
     occ = res.phi > 0
     assert np.sum(res.phi[occ] * res.extra["max_packing"][occ]) >= np.sum(phi * pm) * (1 - 1e-14)
+
+
+@pytest.mark.xfail(strict=True, reason="KNOWN DEFECT (docs/deformable.md, 'Irreversible "
+                   "compaction'): a plastic bed at rest under gravity is not a discrete "
+                   "equilibrium; round-off unloading of a cell (phi below phi_m by ulps) puts "
+                   "it on the r times steeper unloading line and the Lax-Friedrichs term "
+                   "amplifies it (N4 138 mm: 0.05 m/s in 5 ms; r = 1 stays at rest)")
+def test_a_bed_at_rest_under_gravity_stays_at_rest_with_the_plastic_law():
+    # N4 138 mm on the end-wall in its hydrostatic state (on the loading branch, phi_m = phi),
+    # drag and heat exchange on, 5 ms: the reconstruction inverts the cell's own branch
+    from shockbed.models.deformable import hydrostatic_packing
+    rho_p, d, cp, phi0, g, dx, n, layer, t_end = 7410.0, 0.45e-3, 449.0, 0.6, 9.81, 0.5e-3, \
+        400, 276, 5e-3
+    p0 = 1.0e5
+    phi = hydrostatic_packing(layer, phi0, rho_p, C_S, g, dx)
+    skel = Skeleton(layer, phi, d, rho_p, cp, C_S, phi0=phi0)
+    res = run(np.full(n, p0 / (gas.R_AIR * T0)), np.zeros(n), np.full(n, p0), dx, t_end,
+              skeleton=skel, solid_T=T0, gravity=g, bc_right="wall",
+              model=Model(skeleton_law="plastic"))
+    # the drift one ulp of the stress gives in t_end, with the unloading line r times as steep
+    v_ulp = R * rho_p * C_S ** 2 * np.spacing(PHI_MAX) * t_end / (dx * rho_p * phi0)
+    assert res.steps > 2000
+    assert np.max(np.abs(res.v)) < 20 * v_ulp
+    assert np.max(np.abs(res.phi[:layer] - phi)) < 1e-11
+    assert np.all(res.phi[layer:] == 0.0)
+    assert np.max(np.abs(res.p / p0 - 1.0)) < 1e-12
+    assert abs(res.extra["plastic_heat"]) < 1e-9

@@ -258,7 +258,8 @@ def initial_conserved(rho, u, p, skeleton: Skeleton, solid_v=None, solid_T=None,
 
 
 def run(rho, u, p, dx, t_end, *, skeleton: Skeleton, solid_v=None, solid_T=None,
-        solid_max_packing=None, model: Model = Model(), numerics: Numerics = Numerics(), bc_right="transmissive",
+        solid_max_packing=None, model: Model = Model(), numerics: Numerics = Numerics(),
+        bc_right="transmissive",
         gravity=0.0, support=None, tube_width=TUBE_WIDTH_MM * 1e-3,
         probe_cells=(), probe_weights=(), sample_t0=0.0, sample_dt=None,
         field_stride=0, field_t0=0.0, field_dt=None, field_cells=None, max_steps=10_000_000,
