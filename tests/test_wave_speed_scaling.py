@@ -72,3 +72,14 @@ def test_bad_scaling_is_rejected():
     # the scaled speed must stay in the field's range: N1 scales by 0.43
     with pytest.raises(ValueError, match=r"skeleton_wave_speed \(scaled by 'hertz'\)"):
         _scene("N1", "hertz", c=2.0)
+
+
+def test_the_deformable_level_runs_at_the_materials_own_speed():
+    # the level itself (not only the study) takes the scaled speed of its material
+    from shockbed.models import deformable
+    scene = Scene().with_overrides({"layer.material": "N4", "layer.depth_mm": 37.0,
+                                    "model.skeleton": "deformable",
+                                    "model.skeleton_wave_speed_scaling": "hertz"})
+    setup = deformable.build(scene)
+    assert setup.skeleton.wave_speed == effective_wave_speed(scene)
+    assert setup.skeleton.wave_speed != scene.model.skeleton_wave_speed

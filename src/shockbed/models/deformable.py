@@ -34,7 +34,7 @@ from ..numerics.fluxes import FLUX_CODES
 from ..numerics.reconstruction import LIMITER_CODES
 from ..numerics.sources import BLEND_START, DRAG_CODES, HEAT_CODES, NUSSELT_CODES
 from ..scene import (DEFAULT_SKELETON_WAVE_SPEED, SKELETON_PHI_MAX, TUBE_WIDTH_MM, Model,
-                     Numerics, Scene, check_deformable)
+                     Numerics, Scene, check_deformable, effective_wave_speed)
 from . import euler
 from .common import ProbeRun, SimulationError, run_loop, sample_grid
 
@@ -479,13 +479,16 @@ OFFSET = True
 #: the scene fields this level reads: the rigid level's and the skeleton's stiffness
 READS = euler.READS + ("model.skeleton", "model.skeleton_wave_speed", "model.skeleton_phi_max",
                        "model.wall_friction", "model.janssen_k", "model.compaction_viscosity",
-                       "model.skeleton_law", "model.skeleton_unloading_ratio")
+                       "model.skeleton_law", "model.skeleton_unloading_ratio",
+                       "model.skeleton_wave_speed_scaling")
 
 ASSUMPTIONS = (
     "Deformable skeleton: BEYOND THE PAPER (its section 3.1 model without assumptions 9-10; "
     "the paper computes a rigid layer). Intergranular stress law of shockbed.numerics.grains "
     "with an ASSUMED dry-skeleton wave speed (model.skeleton_wave_speed, attribute "
-    "skeleton_wave_speed_m_s), limit packing model.skeleton_phi_max; the skeleton bears no "
+    "skeleton_wave_speed_m_s; under model.skeleton_wave_speed_scaling = hertz that of the "
+    "reference material N2, the others' scaled after Hertz-Mindlin with ASSUMED grain "
+    "moduli, data/grain_moduli.csv), limit packing model.skeleton_phi_max; the skeleton bears no "
     "tension; both faces of the bed are free surfaces (no lid), held by the end-wall or the "
     "support grid only where gravity presses the grains on them; gravity acts on the grains "
     "(geometry.gravity_m_s2, the gravity pre-stress in the initial state); the gas neglects "
@@ -535,7 +538,7 @@ def build(scene: Scene) -> Setup:
         support = None        # the grid would lie on the end-wall or the far end: a wall
     gravity = float(geo.gravity_m_s2)
     phi_max = float(scene.model.skeleton_phi_max)
-    c_s = scene.model.skeleton_wave_speed
+    c_s = effective_wave_speed(scene)
     phi = hydrostatic_packing(tube.n_layer, 1.0 - eps, material.rho_p, c_s,
                               gravity if where != "none" else 0.0, tube.dx, phi_max)
     return Setup(tube=tube, skeleton=Skeleton(tube.n_layer, phi, d_mm * 1e-3, material.rho_p,
