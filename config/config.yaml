@@ -160,7 +160,14 @@ model_studies:
   # and depth, results/runs_deformable/) are drawn beside the rigid model in figures 5-13, at
   # the scene's ASSUMED skeleton wave speed (model.skeleton_wave_speed, default 200 m/s).
   beyond:
-    deformable: {model.skeleton: deformable}
+    # the production deformable level (figures 5-13, the ledger's C1-C7, X1): side-wall
+    # friction mu_w = 0.3, ASSUMED (glass and ceramic beads on steel or aluminium walls give
+    # 0.2-0.4 in shear-cell wall tests: Nedderman 1992, Statics and Kinematics of Granular
+    # Materials, ch. 3, from memory, not checked against the text), with Janssen's K = 0.5
+    # (Jaky 1944, 1 - sin 30 deg; the scene's default) and the paper's 31 mm tube; the
+    # elastic law (the plastic law, model.skeleton_law, is not stable at rest under gravity:
+    # docs/deformable.md); no compaction viscosity
+    deformable: {model.skeleton: deformable, model.wall_friction: 0.3}
   # Levels studied on every material (the candidates of the choice). The Euler levels save
   # 8-20 % of a run (measured, results/studies/model_hierarchy_summary.csv): less than their
   # own validation would cost, so they and the alternatives are reported on report_materials.
@@ -222,10 +229,12 @@ compaction_study:
   # depths: an L* resolved to those four only), c_s 50, 200, 800, 1600 m/s (the decades of
   # the full range): 5 x 4 x (4 + 1 rigid) = 100 runs a set against 385 for the full grid.
   option_sets:
-    - {name: elastic, overrides: {}}
-    # side-wall friction mu_w (ASSUMED; 0.3 proposed after Nedderman 1992; mu_w = 0 is elastic)
-    - {name: friction_01, overrides: {model.wall_friction: 0.1}, <<: &subset {depths_mm: [22, 37, 84, 138], wave_speeds_m_s: [50, 200, 800, 1600]}}
-    - {name: friction_03, overrides: {model.wall_friction: 0.3}, <<: *subset}
+    # the production level (model_studies.beyond.deformable: elastic law, mu_w = 0.3)
+    - {name: production, overrides: {}}
+    # the level without side-wall friction: the lossless elastic skeleton of before
+    - {name: frictionless, overrides: {model.wall_friction: 0.0}, <<: &subset {depths_mm: [22, 37, 84, 138], wave_speeds_m_s: [50, 200, 800, 1600]}}
+    # side-wall friction mu_w (ASSUMED range 0.2-0.5 around the production 0.3)
+    - {name: friction_01, overrides: {model.wall_friction: 0.1}, <<: *subset}
     - {name: friction_05, overrides: {model.wall_friction: 0.5}, <<: *subset}
     # compaction viscosity 1e3 Pa s: the geometric middle of the issue's documented range
     # 1e2-1e4 Pa s (ASSUMED, docs/deformable.md)
@@ -233,9 +242,11 @@ compaction_study:
     # per-material stiffness after Hertz-Mindlin, c_s the reference N2's (grain moduli ASSUMED:
     # data/grain_moduli.csv)
     - {name: hertz, overrides: {model.skeleton_wave_speed_scaling: hertz}, <<: *subset}
-    # after the merge of the plastic law (issue 19, model.skeleton_law), uncomment:
-    # - {name: plastic, overrides: {model.skeleton_law: plastic}, <<: *subset}
-    # - {name: dissipative, overrides: {model.skeleton_law: plastic, model.wall_friction: 0.3}, <<: *subset}
+    # the plastic law (unloading ratio 5, ASSUMED) without gravity, since with gravity a bed
+    # at rest is not its discrete equilibrium (docs/deformable.md); its elastic comparison
+    # without gravity beside it
+    - {name: plastic_no_gravity, overrides: {model.skeleton_law: plastic, geometry.gravity_m_s2: 0.0}, <<: *subset}
+    - {name: elastic_no_gravity, overrides: {geometry.gravity_m_s2: 0.0}, <<: *subset}
 
 # Issue 18, the convergence study (target convergence_study, not in `all`: cost): the
 # deformable level's readings (first T5 maximum, compaction-front arrival, T4/T3, T4 rate
@@ -249,10 +260,10 @@ convergence_study:
   materials: [N2, N4]           # C1 reads N2 and N4 at 138 mm
   depths_mm: [37, 138]
   wave_speeds_m_s: [50, 200, 800, 1600]
-  # named sets of deformable-level scene overrides; the dissipative defaults (model.wall_friction,
-  # model.skeleton_law, model.compaction_viscosity) are one more entry once the level has them
+  # named sets of deformable-level scene overrides over the production level's
   option_sets:
-    - {name: elastic, overrides: {}}
+    - {name: production, overrides: {}}                            # mu_w = 0.3
+    - {name: frictionless, overrides: {model.wall_friction: 0.0}}  # the lossless elastic level
 
 # `snakemake smoke`: merged over the sections above (lists replaced), outputs under
 # results/smoke/. A coarse grid that exercises every rule in well under two minutes.
@@ -302,7 +313,7 @@ smoke:
     wave_speeds_m_s: [200, 1600]
     # a tiny subset of the option sets: the code path of a second set and of the hertz scaling
     option_sets:
-      - {name: elastic, overrides: {}}
+      - {name: production, overrides: {}}
       - {name: hertz, overrides: {model.skeleton_wave_speed_scaling: hertz}, wave_speeds_m_s: [200]}
   convergence_study:
     cells_per_mm: [0.5, 1.0, 2.0]
@@ -310,3 +321,5 @@ smoke:
     materials: [N2, N4]
     depths_mm: [37]
     wave_speeds_m_s: [200]
+    option_sets:
+      - {name: production, overrides: {}}

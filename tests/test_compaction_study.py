@@ -219,16 +219,16 @@ def test_consistent_region():
 
 def test_option_set_specs(cfg):
     sets = S.option_sets(cfg)
-    assert list(sets) == ["elastic", "hertz"]          # the smoke subset
+    assert list(sets) == ["production", "hertz"]          # the smoke subset
     assert sets["hertz"]["wave_speeds_m_s"] == [200] and sets["hertz"]["materials"] == ["N2", "N4"]
-    assert S.case_files(cfg, "r") == ["r/studies/compaction/elastic/N2.csv",
-                                      "r/studies/compaction/elastic/N4.csv",
+    assert S.case_files(cfg, "r") == ["r/studies/compaction/production/N2.csv",
+                                      "r/studies/compaction/production/N4.csv",
                                       "r/studies/compaction/hertz/N2.csv",
                                       "r/studies/compaction/hertz/N4.csv"]
-    # the elastic set's scenes are the study's scenes of before the option sets, bit for bit
+    # the first set's scenes are the study's scenes of before the option sets, bit for bit
     cs = cfg["compaction_study"]
     for m in cs["materials"]:
-        spec = S.spec_material(cfg, m, "elastic")
+        spec = S.spec_material(cfg, m, "production")
         assert spec == S.spec_material(cfg, m)
         for c in cs["wave_speeds_m_s"]:
             for d in cs["depths_mm"]:
@@ -248,22 +248,22 @@ def test_option_set_specs(cfg):
                                                    "depths_mm": [37]})
     with pytest.raises(ValueError, match=r"option_sets\[x\].depths_mm lacks \[138\]"):
         S.check(bad)
-    bad["compaction_study"]["option_sets"][-1] = {"name": "elastic", "overrides": {}}
-    with pytest.raises(ValueError, match="name 'elastic' must be a unique"):
+    bad["compaction_study"]["option_sets"][-1] = {"name": "production", "overrides": {}}
+    with pytest.raises(ValueError, match="name 'production' must be a unique"):
         S.check(bad)
 
 
-def test_elastic_run_is_the_direct_run(cfg):
-    """One real run through the study's job (elastic set) against the scene simulated
+def test_a_study_run_is_the_direct_run(cfg):
+    """One real run through the study's job (the first set) against the scene simulated
     directly: the same numbers (a small grid)."""
     from shockbed.metrics import run_metrics
     from shockbed.scene import Scene
     from shockbed.simulate import simulate
 
-    spec = S.spec_material(cfg, "N2", "elastic")
+    spec = S.spec_material(cfg, "N2", "production")
     spec["depths_mm"], spec["wave_speeds_m_s"] = [37], [200.0]
     got = S.run_material(spec, progress=None)
-    assert list(got["option_set"]) == ["elastic", "elastic"]
+    assert list(got["option_set"]) == ["production", "production"]
     assert got["c_material_m_s"].iloc[1] == 200.0
     direct = run_metrics(simulate(Scene.from_dict(spec["scenes"]["200"]["37"])))
     for k, v in direct.items():
@@ -275,7 +275,7 @@ def test_a_shared_rigid_run_gives_the_rows_of_one_computed_in_the_job(cfg, tmp_p
     """The rigid run every option set shares (rule compaction_rigid) read from its file:
     the same rows as the job computing it itself (a small grid); a file of another
     scene is refused."""
-    spec = S.spec_material(cfg, "N2", "elastic")
+    spec = S.spec_material(cfg, "N2", "production")
     spec["depths_mm"], spec["wave_speeds_m_s"] = [37], [200.0]
     path = S.rigid_path(str(tmp_path), "N2", 37)
     assert path.endswith("studies/compaction/rigid/N2_L037.nc")

@@ -53,11 +53,17 @@ def test_c1_margin_is_n2s_delay_minus_the_bound_and_twice_n4s_in_samples_and_cel
 def test_the_config_section_is_checked_and_names_its_jobs():
     cfg = yaml.safe_load(open("config/config.yaml"))
     conv.check(cfg)
-    assert ("elastic", "N2", "138") in conv.cases(cfg)
+    assert ("production", "N2", "138") in conv.cases(cfg)
+    assert ("frictionless", "N4", "37") in conv.cases(cfg)
     bad = {**cfg, "convergence_study": {**cfg["convergence_study"],
                                         "production_cells_per_mm": 8.0}}
     with pytest.raises(ValueError, match="production_cells_per_mm"):
         conv.check(bad)
-    spec = conv.spec_case(cfg, "elastic", "N2", "37")
+    spec = conv.spec_case(cfg, "production", "N2", "37")
     assert set(spec["deformable"]) == {"50", "200", "800", "1600"}
     assert spec["deformable"]["200"]["2"]["numerics"]["cells_per_mm"] == 2.0
+    # the production set is the production deformable level (its side-wall friction), the
+    # frictionless set the lossless elastic skeleton
+    assert spec["deformable"]["200"]["2"]["model"]["wall_friction"] == 0.3
+    free = conv.spec_case(cfg, "frictionless", "N2", "37")
+    assert free["deformable"]["200"]["2"]["model"]["wall_friction"] == 0.0

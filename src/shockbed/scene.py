@@ -276,16 +276,10 @@ WAVE_SPEED_SCALINGS = ("uniform", "hertz")
 #: allowed ``model.skeleton_wave_speed`` (m/s); the top stands for the rigid limit
 SKELETON_WAVE_SPEED_RANGE = (1.0, 1.0e6)
 
-#: ``model.wall_friction`` default: 0, no side-wall friction (today's level bit for bit).
-#: The value proposed for the paper's grains on its tube's walls is
-#: :data:`PROPOSED_WALL_FRICTION` (docs/deformable.md), which the lead may make the default.
+#: ``model.wall_friction`` default: 0, no side-wall friction (the level's neutral value).
+#: The production deformable runs set the ASSUMED mu_w = 0.3 of the paper's grains on its
+#: tube's walls (config/config.yaml, model_studies.beyond.deformable; docs/deformable.md).
 DEFAULT_WALL_FRICTION = 0.0
-
-PROPOSED_WALL_FRICTION = 0.3
-"""Proposed side-wall friction coefficient mu_w: an ASSUMPTION, not in the paper.  Glass
-and ceramic beads on steel or aluminium walls give mu_w = 0.2-0.4 in shear-cell wall
-tests (Nedderman 1992, Statics and Kinematics of Granular Materials, Cambridge Univ.
-Press, ch. 3); the issue's range 0.2-0.5."""
 
 INTERNAL_FRICTION_ANGLE_DEG = 30.0
 """Internal friction angle phi_f of the grains behind Janssen's K: an ASSUMPTION, not in the
@@ -352,7 +346,7 @@ class Model:
     and each material's is scaled by :func:`effective_wave_speed`); raise it for a denser
     packing, e.g. 0.65 for well-shaken glass beads).  ``wall_friction`` is the
     side-wall friction coefficient mu_w of the deformable grains (default 0:
-    none; :data:`PROPOSED_WALL_FRICTION` is the cited proposal) and
+    none; the production runs' ASSUMED 0.3 is set in the config) and
     ``janssen_k`` Janssen's ratio K of wall-normal to axial stress (default
     :data:`DEFAULT_JANSSEN_K`, Jaky's): the wall shear per volume is mu_w K
     sigma 4 / ``geometry.tube_width_mm``.  ``compaction_viscosity`` mu_c (Pa s,
