@@ -340,9 +340,13 @@ def _deformable_sentence(cfg: dict, number) -> str:
     if number is None or int(number) not in DEFORMABLE_FIGURES:
         return ""
     scene = _deformable_scene(cfg)
+    m = scene.model
+    friction = (f", ASSUMED side-wall friction mu_w = {m.wall_friction:g} with Janssen's K = "
+                f"{m.janssen_k:g}" if m.wall_friction > 0.0 else ", no side-wall friction")
     return (f"Beyond the paper: deformable skeleton, ASSUMED skeleton wave speed c_s = "
-            f"{scene.model.skeleton_wave_speed:g} m/s (model.skeleton_wave_speed; sources in "
-            f"docs/deformable.md), on the study grid ({scene.numerics.cells_per_mm:g} cells/mm).")
+            f"{m.skeleton_wave_speed:g} m/s (model.skeleton_wave_speed){friction}, "
+            f"{m.skeleton_law} law (sources in docs/deformable.md), on the study grid "
+            f"({scene.numerics.cells_per_mm:g} cells/mm).")
 
 
 def figure_note(cfg: dict, variant: str = "production", number: int | None = None,
