@@ -285,6 +285,18 @@ def test_x1_threshold(ratio, expected):
     assert "rigid max ratio 1.00" in row["notes"]
 
 
+def test_x1_notes_the_screened_diagnostic_without_changing_the_outcome():
+    df = deformable_rows({("N2", 138.0, "T4_T3_ratio_max"): 1.5})
+    plain = rows_of(df)["X1"]
+    df["X1_screened_ratio_0.20"] = 1.2
+    df.loc[(df["material"] == "N4") & (df["depth_mm"] == 138.0), "X1_screened_ratio_0.20"] = 2.5
+    df.loc[df["material"] == "N1", "X1_screened_ratio_0.20"] = 9.0     # not an X1 material
+    row = rows_of(df)["X1"]
+    assert row["outcome"] == plain["outcome"] == C.NOT_REPRODUCED
+    assert "diagnostic, not a claim" in row["notes"] and "kappa 0.20: 2.50 (N4 138 mm)" in row["notes"]
+    assert "diagnostic" not in plain["notes"]
+
+
 def test_x1_counts_n2_n4_with_t3_in_the_layer_only():
     df = deformable_rows({("N2", 138.0, "T4_T3_ratio_max"): 1.5})
     extra = pd.DataFrame([dict(df.iloc[0]) | dict(material="N1", depth_mm=138.0,

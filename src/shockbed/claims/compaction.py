@@ -85,7 +85,7 @@ def check_X1(rigid: pd.DataFrame, deformable: pd.DataFrame | None = None) -> dic
     ok = best >= X1_RATIO
     mat, depth = r.loc[k, "material"], r.loc[k, "depth_mm"]
     notes = [f"deformable max {best:.2f} ({mat} L={depth:g})",
-             _x1_increments(deformable, rigid, ok), rigid_note]
+             _x1_increments(deformable, rigid, ok), _x1_screened(deformable), rigid_note]
     row = ledger_row("X1", _ratio_text(r), test, outcome_of(ok),
                      "; ".join(n for n in notes if n),
                      headline=f"max {best:.2f} ({mat} {depth:g} mm)")
@@ -94,6 +94,23 @@ def check_X1(rigid: pd.DataFrame, deformable: pd.DataFrame | None = None) -> dic
                        **({"increments ratio": outcome_of(inc >= X1_RATIO)}
                           if inc_row is not None else {})}
     return row
+
+
+def _x1_screened(table: pd.DataFrame) -> str:
+    """The note of X1's diagnostic (never a claim): the largest ratio with T4 read as
+    p + kappa sigma (``X1_screened_ratio_{kappa}``) for each kappa, N2/N4 with T3 in the layer."""
+    r = table[table["material"].isin(["N2", "N4"]) & (table["depth_mm"].astype(float) > T3_MM)]
+    cols = sorted(c for c in r.columns if c.startswith("X1_screened_ratio_"))
+    parts = []
+    for c in cols:
+        v = r[c].astype(float)
+        if v.notna().any():
+            k = v.idxmax()
+            parts.append(f"kappa {c.rsplit('_', 1)[1]}: {v[k]:.2f} ({r.loc[k, 'material']} "
+                         f"{float(r.loc[k, 'depth_mm']):g} mm)")
+    return ("diagnostic, not a claim: with T4 read as p + kappa sigma (a screen letting a "
+            "share kappa of the grain stress through) the largest ratio is "
+            + ", ".join(parts)) if parts else ""
 
 
 def _x1_largest_increment(table: pd.DataFrame | None):
