@@ -306,8 +306,9 @@ RIGID_LAYER = "rigid layer"
 DEFORMABLE_LEVEL = "deformable-skeleton level"
 #: the compaction study's own caveat, after its note
 NOTE_SKELETON = ("Beyond the paper: the deformable-skeleton level (moving grains, intergranular "
-                 "stress); its skeleton wave speed c_s is ASSUMED, the values on the x axes; the "
-                 "rigid model is the paper's.")
+                 "stress); its skeleton wave speed c_s is ASSUMED, the values on the x axes, and "
+                 "so are the option sets' friction, viscosity, grain moduli and law "
+                 "(docs/deformable.md); the rigid model is the paper's.")
 
 
 def _assumed(cfg: dict) -> dict:

@@ -189,7 +189,9 @@ def _grid(ax, table, consistent):
     starts = [j for j, (n, _) in enumerate(cols) if j == 0 or cols[j - 1][0] != n]
     for k, j in enumerate(starts):
         end = starts[k + 1] if k + 1 < len(starts) else len(cols)
-        ax.text((j + end - 1) / 2, -0.8, cols[j][0], ha="center", va="bottom", fontsize=6)
+        # slanted: the subset sets have four columns, narrower than their names
+        ax.text(j - 0.4, -0.8, cols[j][0], ha="left", va="bottom", fontsize=6, rotation=30,
+                rotation_mode="anchor")
         if j:
             ax.axvline(j - 0.5, color="k", lw=0.8)
     claim_starts = [i for i, (cid, _) in enumerate(rows) if i and rows[i - 1][0] != cid]
@@ -246,7 +248,8 @@ def _region(ax, region):
     ax.set_xlabel("$c_{N2}$ (m/s)")
     ax.set_ylabel("$c_{N4}$ (m/s)")
     if len(names) > 1:
-        ax.legend(fontsize=5, loc="upper left", title="equal $c_s$", title_fontsize=5)
+        ax.legend(fontsize=5, loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=2,
+                  title="equal $c_s$", title_fontsize=5)
 
 
 @styled
@@ -269,7 +272,7 @@ def compaction_figure(table, region=None, consistent=None, *, note: str = ""):
     axes = axes[0]
     _grid(axes[0], table, consistent or {})
     axes[0].set_title("(a) claims, readings: reproduced (green), not (red), n.a. (grey)",
-                      loc="left", pad=12, fontsize=7)
+                      loc="left", pad=40, fontsize=7)
     _region(axes[1], region)
     first = region["option_set"].iloc[0] if region is not None and len(region) else ""
     axes[1].set_title(f"(b) C1 at {DEEP_DEPTH_MM:g} mm\n(cells: {first})", loc="left",
