@@ -16,6 +16,8 @@ from shockbed.models.deformable import PHI_MAX, Skeleton, initial_conserved, run
 from shockbed.numerics import skeleton as sk
 from shockbed.scene import DEFAULT_UNLOADING_RATIO, Model, Scene
 
+from test_deformable import _rankine_hugoniot as elastic_jump
+
 T0 = 293.0
 RHO_P, CP_S, D = 960.0, 775.0, 1.67e-3     # N2's grains
 PHI0, C_S = 0.54, 200.0
@@ -143,13 +145,7 @@ def test_plastic_heat_is_nonnegative_and_telescopes_to_the_loop_area():
 
 def _rankine_hugoniot(speed):
     """Packing and front speed of the compaction shock of the loading law (the elastic one)."""
-    lo, hi = PHI0 + 1e-12, PHI_MAX - 1e-12
-    f = lambda ph: sk.stress(ph, PHI0, PHI_MAX, M0) * (ph - PHI0) - RHO_P * PHI0 * ph * speed ** 2
-    for _ in range(200):
-        mid = 0.5 * (lo + hi)
-        lo, hi = (mid, hi) if f(mid) < 0 else (lo, mid)
-    phi1 = 0.5 * (lo + hi)
-    return phi1, PHI0 * speed / (phi1 - PHI0)
+    return elastic_jump(PHI0, speed, C_S, RHO_P)
 
 
 def _bed(n, phi, pm=None, v=0.0, model=PLASTIC, t_end=0.5e-3, length=0.2, cells=None,
