@@ -303,12 +303,12 @@ def test_closed_box_plastic_conserves_energy_to_round_off_with_drag_and_heat():
     assert np.sum(res.phi[occ] * res.extra["max_packing"][occ]) >= np.sum(phi * pm) * (1 - 1e-14)
 
 
-@pytest.mark.xfail(strict=True, reason="KNOWN DEFECT (docs/deformable.md, 'Irreversible "
-                   "compaction'): a plastic bed at rest under gravity is not a discrete "
-                   "equilibrium; round-off unloading of a cell (phi below phi_m by ulps) puts "
-                   "it on the r times steeper unloading line and the Lax-Friedrichs term "
-                   "amplifies it (N4 138 mm: 0.05 m/s in 5 ms; r = 1 stays at rest)")
 def test_a_bed_at_rest_under_gravity_stays_at_rest_with_the_plastic_law():
+    # (this was a strict xfail: round-off "unloading" put cells on the r-times steeper line,
+    # whose face states then differed from their neighbours' at equal stress, and the
+    # Lax-Friedrichs packing dissipation amplified it, 0.05 m/s in 5 ms. A loading cell's
+    # face states now follow the loading curve (grains.face_top), and a phi_m within 1e-12
+    # of phi is phi (grains.cell_max_packing): the bed stays at rest, also over 50 ms)
     # N4 138 mm on the end-wall in its hydrostatic state (on the loading branch, phi_m = phi),
     # drag and heat exchange on, 5 ms: the reconstruction inverts the cell's own branch
     from shockbed.models.deformable import hydrostatic_packing

@@ -120,10 +120,26 @@ def signal_speed(phi, phi0, phi_max, wave_speed):
 
 @inline_kernel
 def cell_max_packing(phi, s3, ratio):
-    """phi_m of a cell from its conserved s3 = phi phi_m: max(s3 / phi, phi); 0 if elastic."""
+    """phi_m of a cell from its conserved s3 = phi phi_m: max(s3 / phi, phi); 0 if elastic.
+
+    A phi_m within 1e-12 (relative) of phi is phi: the round-off of the product s3 =
+    phi phi_m, which would otherwise ratchet phi_m up and put a cell at rest on its
+    unloading line (r times steeper), where its round-off is amplified.  An unloading
+    slower than 1e-12 of the packing per grain step is therefore reversible.
+    """
     if ratio == 0.0 or phi == 0.0:
         return 0.0
-    return max(s3 / phi, phi)
+    top = s3 / phi
+    # s3 / phi of a cell on its loading branch (s3 = phi phi) is phi to round-off
+    return phi if top <= phi * (1.0 + 1e-12) else top
+
+
+@inline_kernel
+def face_top(phi, pm):
+    """The largest packing a cell's face states take: 0 (the loading curve) for a cell on
+    its loading branch, whose profile within the cell was loaded point by point; its own
+    phi_m for a cell that has unloaded."""
+    return 0.0 if phi >= pm else pm
 
 
 @inline_kernel
@@ -477,8 +493,9 @@ def grain_face_states(ph, vs, sg, pm, wf, dph, dvs, dev, ddev, dpg, pl, vl, pr, 
             continue
         if gravity != 0.0 and sg[k] > 0.0:
             dd = ddev[k]
-            a0 = law_inverse(wf[i] + (dev[k] - 0.5 * dd), pm[k], phi0, phi_max, modulus, ratio)
-            b0 = law_inverse(wf[i + 1] + (dev[k] + 0.5 * dd), pm[k], phi0, phi_max, modulus,
+            top = face_top(phi, pm[k])
+            a0 = law_inverse(wf[i] + (dev[k] - 0.5 * dd), top, phi0, phi_max, modulus, ratio)
+            b0 = law_inverse(wf[i + 1] + (dev[k] + 0.5 * dd), top, phi0, phi_max, modulus,
                              ratio)
             dphi = b0 - a0
             cphi = half * (v * dphi + phi * dv)
@@ -579,13 +596,13 @@ def grain_fluxes(ph, held, sg, tps, pm, pl, vl, pr, vr, wf, gl0, gl1, gr1, gl2, 
         if f == 0 or f == support or (f == n and bc_right == BC_WALL):
             # a wall: the mirror state's traction, pushing only; no volume flux
             if occ_l:
-                a, b, top = pr[f - 1], vr[f - 1], pm[f - 1 + NG]
+                a, b, top = pr[f - 1], vr[f - 1], face_top(ph[f - 1 + NG], pm[f - 1 + NG])
                 _, t, _ = _lf(a, b, a, -b, top, top, rho_p, phi0, phi_max, modulus, wave_speed,
                               ratio)
                 g1 = max(t, 0.0)
                 face = a
             if occ_r:
-                a, b, top = pl[f], vl[f], pm[f + NG]
+                a, b, top = pl[f], vl[f], face_top(ph[f + NG], pm[f + NG])
                 _, t, _ = _lf(a, -b, a, b, top, top, rho_p, phi0, phi_max, modulus, wave_speed,
                               ratio)
                 h1 = max(t, 0.0)
@@ -593,7 +610,7 @@ def grain_fluxes(ph, held, sg, tps, pm, pl, vl, pr, vr, wf, gl0, gl1, gr1, gl2, 
         elif f == n:
             # transmissive far end: the grains leave with their own flux
             if occ_l:
-                a, b, top = pr[f - 1], vr[f - 1], pm[f - 1 + NG]
+                a, b, top = pr[f - 1], vr[f - 1], face_top(ph[f - 1 + NG], pm[f - 1 + NG])
                 g0, g1, g2 = _lf(a, b, a, b, top, top, rho_p, phi0, phi_max, modulus, wave_speed,
                                  ratio)
                 h1 = g1
@@ -602,7 +619,8 @@ def grain_fluxes(ph, held, sg, tps, pm, pl, vl, pr, vr, wf, gl0, gl1, gr1, gl2, 
                 tr = tl
         elif occ_l and occ_r:
             al, bl, ar, br = pr[f - 1], vr[f - 1], pl[f], vl[f]
-            g0, g1, g2 = _lf(al, bl, ar, br, pm[f - 1 + NG], pm[f + NG], rho_p, phi0, phi_max,
+            g0, g1, g2 = _lf(al, bl, ar, br, face_top(ph[f - 1 + NG], pm[f - 1 + NG]),
+                             face_top(ph[f + NG], pm[f + NG]), rho_p, phi0, phi_max,
                              modulus, wave_speed, ratio)
             h1 = g1
             face = face_packing(al, ar)
@@ -610,7 +628,8 @@ def grain_fluxes(ph, held, sg, tps, pm, pl, vl, pr, vr, wf, gl0, gl1, gr1, gl2, 
         elif occ_l:
             a, b = pr[f - 1], vr[f - 1]
             if b * a * c > PHI_VOID:
-                g0, g1, g2 = _upwind(a, b, pm[f - 1 + NG], rho_p, phi0, phi_max, modulus, ratio)
+                g0, g1, g2 = _upwind(a, b, face_top(ph[f - 1 + NG], pm[f - 1 + NG]), rho_p, phi0,
+                                     phi_max, modulus, ratio)
             h1 = g1
             face = a
             tl = tps[f - 1 + NG]
@@ -618,7 +637,8 @@ def grain_fluxes(ph, held, sg, tps, pm, pl, vl, pr, vr, wf, gl0, gl1, gr1, gl2, 
         elif occ_r:
             a, b = pl[f], vl[f]
             if -b * a * c > PHI_VOID:
-                g0, g1, g2 = _upwind(a, b, pm[f + NG], rho_p, phi0, phi_max, modulus, ratio)
+                g0, g1, g2 = _upwind(a, b, face_top(ph[f + NG], pm[f + NG]), rho_p, phi0,
+                                     phi_max, modulus, ratio)
             h1 = g1
             face = a
             tr = tps[f + NG]
@@ -662,7 +682,7 @@ def grain_update(q2, s0, s1, s2, s3, ph, vs, sg, pm, held, gl0, gl1, gr1, gl2, g
     negative value in a cell and step (J/m3; starts at 0).
 
     Plastic law (``ratio`` > 0): s3 = phi phi_m moves with the volume flux at
-    the upwind cell's phi_m; then phi_m = max(s3 / phi, phi) and s3 = phi phi_m.
+    the upwind cell's phi_m; then phi_m = :func:`cell_max_packing` and s3 = phi phi_m.
     The new state's elastic energy is the recoverable one, so the loop's area
     joins the heat; H_p (:func:`plastic_heat`, >= 0) is its part, H_c = heat -
     friction heat - H_p the scheme's.
@@ -702,7 +722,7 @@ def grain_update(q2, s0, s1, s2, s3, ph, vs, sg, pm, held, gl0, gl1, gr1, gl2, g
         h_p = 0.0
         if ratio != 0.0:
             before = s3[i] / phi
-            top = max(before, phi)
+            top = cell_max_packing(phi, s3[i], ratio)
             s3[i] = phi * top
             h_p = plastic_heat(phi, before, phi0, phi_max, modulus, ratio)
             diag[8] += h_p * dx
