@@ -165,8 +165,8 @@ model_studies:
     # 0.2-0.4 in shear-cell wall tests: Nedderman 1992, Statics and Kinematics of Granular
     # Materials, ch. 3, from memory, not checked against the text), with Janssen's K = 0.5
     # (Jaky 1944, 1 - sin 30 deg; the scene's default) and the paper's 31 mm tube; the
-    # elastic law (the plastic law, model.skeleton_law, is not stable at rest under gravity:
-    # docs/deformable.md); no compaction viscosity
+    # elastic law (the plastic law, model.skeleton_law, is an option set of the compaction
+    # study); no compaction viscosity
     deformable: {model.skeleton: deformable, model.wall_friction: 0.3}
   # Levels studied on every material (the candidates of the choice). The Euler levels save
   # 8-20 % of a run (measured, results/studies/model_hierarchy_summary.csv): less than their
@@ -242,11 +242,10 @@ compaction_study:
     # per-material stiffness after Hertz-Mindlin, c_s the reference N2's (grain moduli ASSUMED:
     # data/grain_moduli.csv)
     - {name: hertz, overrides: {model.skeleton_wave_speed_scaling: hertz}, <<: *subset}
-    # the plastic law (unloading ratio 5, ASSUMED) without gravity, since with gravity a bed
-    # at rest is not its discrete equilibrium (docs/deformable.md); its elastic comparison
-    # without gravity beside it
-    - {name: plastic_no_gravity, overrides: {model.skeleton_law: plastic, geometry.gravity_m_s2: 0.0}, <<: *subset}
-    - {name: elastic_no_gravity, overrides: {geometry.gravity_m_s2: 0.0}, <<: *subset}
+    # the plastic law (irreversible compaction, unloading ratio 5: ASSUMED, docs/deformable.md),
+    # with the production friction and without it
+    - {name: plastic, overrides: {model.skeleton_law: plastic}, <<: *subset}
+    - {name: plastic_frictionless, overrides: {model.skeleton_law: plastic, model.wall_friction: 0.0}, <<: *subset}
 
 # Issue 18, the convergence study (target convergence_study, not in `all`: cost): the
 # deformable level's readings (first T5 maximum, compaction-front arrival, T4/T3, T4 rate
