@@ -40,11 +40,12 @@ from ..constants import DEEP_DEPTH_MM, FIG03_DEPTH_MM
 from ..io import atomic_output, read_dataset, write_csv, write_netcdf
 from ..materials import data_path
 from ..metrics import against_reference, run_metrics
-from ..runs import DEFORMABLE, deformable_overrides, require_scene, scene_for
+from ..runs import DEFORMABLE, require_scene
 from ..scene import DEFAULT_SKELETON_WAVE_SPEED, Scene, effective_wave_speed
 from ..simulate import simulate
 from .convergence import named_sets
-from .rule_files import file_list
+from .convergence import study_scene as convergence_scene
+from .rule_files import config_section, file_list
 
 #: the ``skeleton`` column of the study's runs: the rigid model (the paper's), or the
 #: deformable level (:data:`shockbed.runs.DEFORMABLE`) at one of the study's stiffnesses
@@ -65,13 +66,7 @@ CLAIMS = tuple(compaction_ids())
 # ------------------------------------------------------------------ config
 def study_config(cfg: dict) -> dict:
     """The ``compaction_study`` section of a variant config (KeyError names what is missing)."""
-    if "compaction_study" not in cfg:
-        raise KeyError("compaction_study is missing")
-    cs = cfg["compaction_study"]
-    for key in KEYS:
-        if key not in cs:
-            raise KeyError(f"compaction_study.{key} is missing")
-    return cs
+    return config_section(cfg, "compaction_study", KEYS)
 
 
 def option_sets(cfg: dict) -> dict:
@@ -101,10 +96,8 @@ def study_scene(cfg: dict, material: str, depth_mm: float, wave_speed: float | N
     """Scene of one study run: the production scene on the study grid, rigid when
     ``wave_speed`` is None, else deformable with that skeleton wave speed (m/s; the
     reference material's under ``hertz`` scaling) and the option set's ``overrides``."""
-    over = {} if wave_speed is None else {**deformable_overrides(cfg), **(overrides or {}),
-                                          "model.skeleton_wave_speed": float(wave_speed)}
-    over["numerics.cells_per_mm"] = float(study_config(cfg)["cells_per_mm"])   # its own grid
-    scene = scene_for(cfg, material, depth_mm, over)
+    scene = convergence_scene(cfg, material, depth_mm, study_config(cfg)["cells_per_mm"],
+                              wave_speed, overrides)             # on the study's own grid
     return scene if wave_speed is None else _resolved(scene)
 
 

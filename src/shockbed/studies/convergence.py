@@ -51,7 +51,7 @@ from ..metrics import against_reference, run_metrics
 from ..runs import deformable_overrides, scene_for
 from ..scene import Scene
 from ..simulate import simulate
-from .rule_files import file_list
+from .rule_files import config_section, file_list
 
 KEYS = ("cells_per_mm", "production_cells_per_mm", "materials", "depths_mm",
         "wave_speeds_m_s", "option_sets")
@@ -82,13 +82,7 @@ TOLERANCES = {k: (kind, tol) for k, (_, kind, tol) in READINGS.items()}
 # ------------------------------------------------------------------ config
 def study_config(cfg: dict) -> dict:
     """The ``convergence_study`` section of a variant config (KeyError names what is missing)."""
-    if "convergence_study" not in cfg:
-        raise KeyError("convergence_study is missing")
-    cs = cfg["convergence_study"]
-    for key in KEYS:
-        if key not in cs:
-            raise KeyError(f"convergence_study.{key} is missing")
-    return cs
+    return config_section(cfg, "convergence_study", KEYS)
 
 
 def named_sets(entries, where: str) -> dict:
