@@ -12,6 +12,8 @@ from shockbed.models.deformable import PHI_MAX, Skeleton, initial_conserved, run
 from shockbed.numerics import skeleton as sk
 from shockbed.scene import Model
 
+from helpers.ode import rk4_march
+
 T0 = 293.0
 RHO_P, CP_S, D = 960.0, 775.0, 1.67e-3     # N2's grains
 PHI0, C_S, SPEED = 0.54, 200.0, 10.0
@@ -40,23 +42,7 @@ def _front_ode(mu_c, xi):
     j = PHI0 * (SPEED + front)
     rhs = lambda ph: (1 - ph) * ph / (mu_c * j) * (
         sk.stress(ph, PHI0, PHI_MAX, MODULUS) - RHO_P * j * j * (1 / PHI0 - 1 / ph))
-    out = np.empty(xi.size)
-    for sign in (1.0, -1.0):
-        sel = np.nonzero(xi * sign >= 0)[0]
-        sel = sel[np.argsort(np.abs(xi[sel]))]
-        z, ph = 0.0, 0.5 * (PHI0 + phi1)
-        for j_ in sel:
-            steps = max(1, int(np.ceil(abs(xi[j_] - z) / 2e-6)))
-            h = (xi[j_] - z) / steps
-            for _ in range(steps):
-                k1 = rhs(ph)
-                k2 = rhs(ph + 0.5 * h * k1)
-                k3 = rhs(ph + 0.5 * h * k2)
-                k4 = rhs(ph + h * k3)
-                ph += h * (k1 + 2 * k2 + 2 * k3 + k4) / 6
-            z = xi[j_]
-            out[j_] = ph
-    return out
+    return rk4_march(rhs, 0.5 * (PHI0 + phi1), xi, 2e-6)
 
 
 def _piston(mu_c, n, t_end=0.5e-3, length=0.2, **kw):

@@ -15,6 +15,8 @@ from shockbed.models.deformable import (PHI_MAX, Skeleton, friction_rate, hydros
 from shockbed.numerics import skeleton as sk
 from shockbed.scene import Model, Scene
 
+from helpers.ode import rk4_march
+
 P0, T0 = 1.0e5, 293.0
 RHO0 = P0 / (gas.R_AIR * T0)
 RHO_P, CP_S, D = 7410.0, 449.0, 0.45e-3      # N4's grains (iron)
@@ -46,27 +48,13 @@ def _column(phi, dx, model=FRICTION, t_end=3e-3, n_gas=40):
 def _continuous_janssen(depth, fric, h_max=2e-5):
     """sigma(z) of dsigma/dz = rho_p phi(sigma) g - fric sigma, sigma(0) = 0 (z below the top).
 
-    Classical RK4 from one sorted depth to the next in steps of at most ``h_max``
+    Classical RK4 (:func:`helpers.ode.rk4_march`) in steps of at most ``h_max``
     (error ~ (h fric)^4, 1e-15 relative).
     """
     span = PHI_MAX - PHI0
     modulus = RHO_P * C_S ** 2
     rhs = lambda s: RHO_P * (PHI0 + s * span / (modulus * span + s)) * G - fric * s
-    order = np.argsort(depth)
-    out = np.empty(depth.size)
-    z, s = 0.0, 0.0
-    for j in order:
-        steps = max(1, int(np.ceil((depth[j] - z) / h_max)))
-        h = (depth[j] - z) / steps
-        for _ in range(steps):
-            k1 = rhs(s)
-            k2 = rhs(s + 0.5 * h * k1)
-            k3 = rhs(s + 0.5 * h * k2)
-            k4 = rhs(s + h * k3)
-            s += h * (k1 + 2 * k2 + 2 * k3 + k4) / 6.0
-        z = depth[j]
-        out[j] = s
-    return out
+    return rk4_march(rhs, 0.0, depth, h_max)
 
 
 def _janssen_state(cells_per_mm, length=0.138, slack=1e-6):
