@@ -57,3 +57,30 @@ def test_second_order_states_are_measured_not_assumed():
     assert x["compaction_heat"] > 0.0
     assert x["compaction_heat_negative_sum"] <= 0.0
     assert abs(x["compaction_heat_negative_sum"]) < x["compaction_heat"]
+
+
+def _trace_above_bed(order: int, grain_flux: str, v_trace: float):
+    """An unstressed bed (phi0) with a trace of grains (phi = 0.01) moving in the cell above it."""
+    n_bed = 101
+    phi = np.full(n_bed, 0.55)
+    phi[-1] = 0.01
+    v = np.zeros(n_bed)
+    v[-1] = v_trace
+    p = np.full(N, 1.0)
+    return run(p / (gas.R_AIR * 293.0), np.zeros(N), p, DX, 1e-3,
+               skeleton=Skeleton(n_bed, phi, 1e-3, 2500.0, 800.0, 200.0, phi0=0.55),
+               solid_v=v, model=Model(drag="none", heat_exchange="none"),
+               numerics=Numerics(order=order, grain_flux=grain_flux), bc_right="wall")
+
+
+@pytest.mark.parametrize("v_trace", [-5.0, 5.0])
+@pytest.mark.parametrize("order", [1, 2])
+def test_a_trace_of_grains_beside_the_bed_gains_no_energy_with_the_continuous_flux(order,
+                                                                                 v_trace):
+    # grain_flux._lf_continuous diffuses the velocity at the looser packing: at the mean
+    # packing the trace took 28 times its share of the face's momentum in one step and the
+    # negative compaction heat was -395 J/m2 (against a total of 0.31); measured now
+    # -1e-9 (first order) and -3.5e-5 (second) of 0.31, Lax-Friedrichs' -2.6e-6 and -2.4e-9
+    x = _trace_above_bed(order, "continuous", v_trace).extra
+    assert x["compaction_heat"] > 0.0
+    assert abs(x["compaction_heat_negative_sum"]) < 1e-3 * x["compaction_heat"]

@@ -35,12 +35,14 @@ def _lf_continuous(al, bl, ar, br, rho_p, phi0, phi_max, modulus, wave_speed):
     the compression speed at the denser state, :func:`signal_speed`, never 0): on a
     compressed face of the linear law Lax-Friedrichs' (|v| + c) [phi] / 2, and blind to a
     packing jump between zero-stress states (a loose or partly filled cell beside one at
-    phi0).  Momentum: D1 = rho_p (v D0 + phi s [v] / 2), s = max|v| + c (the mass D0
-    moves carries the mean velocity; the velocity's own diffusion).  Energy: D2 = w_phi
-    D0 + v D1 with w_phi = dE_s/dphi = -rho_p v^2 / 2 + (E_el + sigma) / phi, means of the
-    two states, so that the grains' mechanical energy the face removes, [w] . D =
-    D0 [dE_el/dphi] + rho_p phi s [v]^2 / 2, is >= 0 (E_el convex).  Lax-Friedrichs' own
-    speed jumps from |v| to |v| + c_s when a face state crosses phi0 and multiplies a
+    phi0).  Momentum: D1 = rho_p (v D0 + phi_lo s [v] / 2), s = max|v| + c, phi_lo the
+    looser state's packing (the mass D0 moves carries the mean velocity; the velocity's own
+    diffusion, which so changes a cell's velocity by at most (dt/dx) s [v] / 2 per face:
+    with the mean packing a trace of grains beside a dense cell overshot by phi_mean /
+    phi_trace, docs/deformable.md).  Energy: D2 = w_phi D0 + v D1 with w_phi = dE_s/dphi =
+    -rho_p v^2 / 2 + (E_el + sigma) / phi, means of the two states, so that the grains'
+    mechanical energy the face removes, [w] . D = D0 [dE_el/dphi] + rho_p phi_lo s [v]^2 /
+    2, is >= 0 (E_el convex).  Lax-Friedrichs' own speed jumps from |v| to |v| + c_s when a face state crosses phi0 and multiplies a
     jump of phi0 U / dx beside a free surface sunk by U into its cell: a slug of packing
     moved in one step, a pressure pulse gamma p0 dphi / eps in the gas
     (docs/deformable.md, "Free top").
@@ -55,7 +57,9 @@ def _lf_continuous(al, bl, ar, br, rho_p, phi0, phi_max, modulus, wave_speed):
     er = rho_p * ar * 0.5 * br * br + xr
     vbar = 0.5 * (bl + br)
     d0 = 0.5 * vm * (ar - al) + (sr - sl) / (2.0 * rho_p * c)
-    d1 = rho_p * (vbar * d0 + 0.5 * (al + ar) * 0.5 * (vm + c) * (br - bl))
+    # the velocity's diffusion at the looser packing: at the mean, a trace of grains beside
+    # a dense cell took phi_mean / phi_trace times its share of momentum in one step
+    d1 = rho_p * (vbar * d0 + min(al, ar) * 0.5 * (vm + c) * (br - bl))
     wl = -0.5 * rho_p * bl * bl + (xl + sl) / al
     wr = -0.5 * rho_p * br * br + (xr + sr) / ar
     d2 = 0.5 * (wl + wr) * d0 + vbar * d1
