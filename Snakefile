@@ -22,6 +22,15 @@ configfile: "config/config.yaml"
 report: "workflow/report/workflow.rst"
 
 
+onstart:
+    # the kernel cache filled in child processes first: the jobs, threads of this process,
+    # then load every loop from it, so that results do not depend on the cache's state
+    # (shockbed.warmup)
+    from shockbed.warmup import warm_in_children
+
+    warm_in_children()
+
+
 include: "workflow/rules/common.smk"
 include: "workflow/rules/simulate.smk"
 include: "workflow/rules/metrics.smk"

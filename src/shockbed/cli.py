@@ -76,8 +76,16 @@ def _bench(args):
 
 
 def _warm(args):
-    from .warmup import warm    # lazy: xarray (module docstring)
+    from .warmup import warm, warm_in_children    # lazy: xarray (module docstring)
 
+    if args.children:
+        if args.level:
+            raise ValueError("shockbed warm: --children warms every level; give no --level")
+        try:
+            warm_in_children()
+        except RuntimeError as exc:     # each child printed its own error above
+            sys.exit(f"shockbed: error: {exc}")
+        return
     for level, seconds in warm(args.level or None).items():
         print(f"{level}: {seconds:.1f} s", flush=True)
 
@@ -126,6 +134,9 @@ def main(argv=None):
     warm = sub.add_parser("warm", help="compile the kernels of each model level into the cache")
     warm.add_argument("--level", action="append", help="euler, filtration or deformable "
                                                         "(repeatable; default: all)")
+    warm.add_argument("--children", action="store_true",
+                      help="every level in child processes, the deformable loop beside the "
+                           "others (what the workflow does before its jobs)")
     warm.set_defaults(func=_warm)
 
     cmp = sub.add_parser("compare", help="are two results folders bit-identical? a line a file")
