@@ -166,8 +166,11 @@ model_studies:
     # Materials, ch. 3, from memory, not checked against the text), with Janssen's K = 0.5
     # (Jaky 1944, 1 - sin 30 deg; the scene's default) and the paper's 31 mm tube; the
     # elastic law (the plastic law, model.skeleton_law, is an option set of the compaction
-    # study); no compaction viscosity
-    deformable: {model.skeleton: deformable, model.wall_friction: 0.3}
+    # study); no compaction viscosity; the grains' continuous flux (numerics.grain_flux: the
+    # one whose free top converges on Schanz & Cheng's exact column, and whose first T5
+    # maximum is converged at 2 cells/mm in 13 of 16 cases against 5 for Lax-Friedrichs:
+    # docs/deformable.md)
+    deformable: {model.skeleton: deformable, model.wall_friction: 0.3, numerics.grain_flux: continuous}
   # Levels studied on every material (the candidates of the choice). The Euler levels save
   # 8-20 % of a run (measured, results/studies/model_hierarchy_summary.csv): less than their
   # own validation would cost, so they and the alternatives are reported on report_materials.
@@ -242,10 +245,13 @@ compaction_study:
     # per-material stiffness after Hertz-Mindlin, c_s the reference N2's (grain moduli ASSUMED:
     # data/grain_moduli.csv)
     - {name: hertz, overrides: {model.skeleton_wave_speed_scaling: hertz}, <<: *subset}
+    # the production level with the Lax-Friedrichs grain flux (the plastic law's only scheme):
+    # the elastic reference of the two plastic sets below
+    - {name: lax_friedrichs, overrides: {numerics.grain_flux: lax_friedrichs}, <<: *subset}
     # the plastic law (irreversible compaction, unloading ratio 5: ASSUMED, docs/deformable.md),
     # with the production friction and without it
-    - {name: plastic, overrides: {model.skeleton_law: plastic}, <<: *subset}
-    - {name: plastic_frictionless, overrides: {model.skeleton_law: plastic, model.wall_friction: 0.0}, <<: *subset}
+    - {name: plastic, overrides: {model.skeleton_law: plastic, numerics.grain_flux: lax_friedrichs}, <<: *subset}
+    - {name: plastic_frictionless, overrides: {model.skeleton_law: plastic, model.wall_friction: 0.0, numerics.grain_flux: lax_friedrichs}, <<: *subset}
 
 # Issue 18, the convergence study (target convergence_study, not in `all`: cost): the
 # deformable level's readings (first T5 maximum, compaction-front arrival, T4/T3, T4 rate

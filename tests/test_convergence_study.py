@@ -67,3 +67,7 @@ def test_the_config_section_is_checked_and_names_its_jobs():
     assert spec["deformable"]["200"]["2"]["model"]["wall_friction"] == 0.3
     free = conv.spec_case(cfg, "frictionless", "N2", "37")
     assert free["deformable"]["200"]["2"]["model"]["wall_friction"] == 0.0
+    # both with the production level's grain flux (config model_studies.beyond.deformable)
+    for s in (spec, free):
+        assert s["deformable"]["200"]["2"]["numerics"]["grain_flux"] == "continuous"
+    assert spec["rigid"]["2"]["numerics"]["grain_flux"] == "lax_friedrichs"   # unused, default
