@@ -436,23 +436,30 @@ def _lf_fluxes(al, bl, ar, br, sl, sr, s, el, er, rho_p):
 
 
 @inline_kernel
-def _lf(al, bl, ar, br, ml_, mr_, rho_p, phi0, phi_max, modulus, wave_speed, ratio):
-    """Local Lax-Friedrichs fluxes (volume, momentum + stress, mechanical energy) of a face.
-
-    ``ml_``, ``mr_``: the largest packings of the cells the two states come from.
-    The elastic law calls its own functions in a branch of their own: the
-    compiler then contracts the float operations as it did before the plastic
-    law (a shared call through the law_* functions moved results by ulps).
-    """
+def _lf_elastic(al, bl, ar, br, rho_p, phi0, phi_max, modulus, wave_speed):
+    """:func:`_lf` of the elastic law, which calls its own functions in a branch of their
+    own: the compiler then contracts the float operations as it did before the plastic
+    law (a shared call through the law_* functions moved results by ulps)."""
     # the face's own wave speeds (0 when loose, so that grains at rest stay so)
+    sl = stress(al, phi0, phi_max, modulus)
+    sr = stress(ar, phi0, phi_max, modulus)
+    s = max(abs(bl) + skeleton_speed(al, phi0, phi_max, wave_speed),
+            abs(br) + skeleton_speed(ar, phi0, phi_max, wave_speed))
+    el = rho_p * al * 0.5 * bl * bl + elastic_energy(al, phi0, phi_max, modulus)
+    er = rho_p * ar * 0.5 * br * br + elastic_energy(ar, phi0, phi_max, modulus)
+    return _lf_fluxes(al, bl, ar, br, sl, sr, s, el, er, rho_p)
+
+
+@kernel
+def _lf_law(al, bl, ar, br, ml_, mr_, rho_p, phi0, phi_max, modulus, wave_speed, ratio):
+    """:func:`_lf` compiled once, not inlined: the plastic law's fluxes.
+
+    The whole function, elastic branch first: the plastic branch's law_* calls then
+    know ``ratio`` != 0 and compile to what inlining gave (a copy of the plastic
+    branch alone moved the plastic law's results by ulps).
+    """
     if ratio == 0.0:
-        sl = stress(al, phi0, phi_max, modulus)
-        sr = stress(ar, phi0, phi_max, modulus)
-        s = max(abs(bl) + skeleton_speed(al, phi0, phi_max, wave_speed),
-                abs(br) + skeleton_speed(ar, phi0, phi_max, wave_speed))
-        el = rho_p * al * 0.5 * bl * bl + elastic_energy(al, phi0, phi_max, modulus)
-        er = rho_p * ar * 0.5 * br * br + elastic_energy(ar, phi0, phi_max, modulus)
-        return _lf_fluxes(al, bl, ar, br, sl, sr, s, el, er, rho_p)
+        return _lf_elastic(al, bl, ar, br, rho_p, phi0, phi_max, modulus, wave_speed)
     sl = law_stress(al, ml_, phi0, phi_max, modulus, ratio)
     sr = law_stress(ar, mr_, phi0, phi_max, modulus, ratio)
     s = max(abs(bl) + law_speed(al, ml_, phi0, phi_max, modulus, wave_speed, ratio),
@@ -460,6 +467,21 @@ def _lf(al, bl, ar, br, ml_, mr_, rho_p, phi0, phi_max, modulus, wave_speed, rat
     el = rho_p * al * 0.5 * bl * bl + law_energy(al, ml_, phi0, phi_max, modulus, ratio)
     er = rho_p * ar * 0.5 * br * br + law_energy(ar, mr_, phi0, phi_max, modulus, ratio)
     return _lf_fluxes(al, bl, ar, br, sl, sr, s, el, er, rho_p)
+
+
+@inline_kernel
+def _lf(al, bl, ar, br, ml_, mr_, rho_p, phi0, phi_max, modulus, wave_speed, ratio):
+    """Local Lax-Friedrichs fluxes (volume, momentum + stress, mechanical energy) of a face.
+
+    ``ml_``, ``mr_``: the largest packings of the cells the two states come from.
+    The elastic law's branch is inlined at every call (its bits depend on it: with the
+    whole function called, the elastic results moved by ulps); the plastic law's is
+    the call of :func:`_lf_law`, so that its law_* functions are not inlined four
+    times into :func:`grain_fluxes` (the cold compile of that kernel: 52 -> 12 s).
+    """
+    if ratio == 0.0:
+        return _lf_elastic(al, bl, ar, br, rho_p, phi0, phi_max, modulus, wave_speed)
+    return _lf_law(al, bl, ar, br, ml_, mr_, rho_p, phi0, phi_max, modulus, wave_speed, ratio)
 
 
 @inline_kernel

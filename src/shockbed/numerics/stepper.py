@@ -142,7 +142,9 @@ def _primitives(q0, q1, q2, r, u, p, n, n_gap, n_layer, eps, gamma, lo, hi):
     if n_gap == 0:
         return primitives(q0, q1, q2, r, u, p, n, n_layer, eps, gamma, lo, hi)
     end = n_gap + n_layer
-    bad, s_gap = primitives(q0, q1, q2, r, u, p, n, 0, eps, gamma, lo, min(hi, n_gap))
+    # np.int64(0), not 0: a literal argument compiles a kernel of its own
+    no_layer = np.int64(0)
+    bad, s_gap = primitives(q0, q1, q2, r, u, p, n, no_layer, eps, gamma, lo, min(hi, n_gap))
     if bad >= 0:
         return bad, s_gap
     # n_layer = n: every cell of the range is porous
@@ -150,7 +152,7 @@ def _primitives(q0, q1, q2, r, u, p, n, n_gap, n_layer, eps, gamma, lo, hi):
                             min(hi, end))
     if bad >= 0:
         return bad, max(s_gap, s_bed)
-    bad, s_top = primitives(q0, q1, q2, r, u, p, n, 0, eps, gamma, max(lo, end), hi)
+    bad, s_top = primitives(q0, q1, q2, r, u, p, n, no_layer, eps, gamma, max(lo, end), hi)
     return bad, max(s_gap, max(s_bed, s_top))
 
 
@@ -216,12 +218,13 @@ def _face_fluxes(rlf, ulf, plf, rrf, urf, prf, f0, f1, f2, f_hi, n, n_gap, n_lay
         gas side (3), near jump's flux seen from the layer side (3)); status 2
         if either jump is unsupported, else 1 if a jump choked.
     """
+    # one call for both cases (with a gap, the plain flux: no porous face, no jump), so
+    # that the kernel compiles for one signature (a literal 0 would be a second)
+    layer = n_layer if n_gap == 0 else 0
+    status, j0, j1, j2 = face_fluxes(rlf, ulf, plf, rrf, urf, prf, f0, f1, f2, f_hi, n, layer,
+                                     eps, flux, interface, gamma)
     if n_gap == 0:
-        status, j0, j1, j2 = face_fluxes(rlf, ulf, plf, rrf, urf, prf, f0, f1, f2, f_hi, n,
-                                         n_layer, eps, flux, interface, gamma)
         return status, n_layer, j0, j1, j2, 0.0, 0.0, 0.0
-    face_fluxes(rlf, ulf, plf, rrf, urf, prf, f0, f1, f2, f_hi, n, 0, eps, flux, interface,
-                gamma)
     end = n_gap + n_layer
     for f in range(n_gap + 1, min(end, f_hi)):
         f0[f] *= eps
@@ -425,9 +428,11 @@ def advance(q0, q1, q2, tp, n_gap, n_layer, dx, t_stop, cfl, gamma, r_gas, k_gas
                 return STATUS_JUMP_UNSUPPORTED, steps, t, bad_face, chokes
             _update(w0, w1, w2, q0, q1, q2, f0, f1, f2, j0, j1, j2, k0, k1, k2, c, m, n_near,
                     n_far, n)
-            w0[m:] = q0[m:]
-            w1[m:] = q1[m:]
-            w2[m:] = q2[m:]
+            # a loop, not a slice copy: the copy's shape check compiles an error message
+            for i in range(m, n):
+                w0[i] = q0[i]
+                w1[i] = q1[i]
+                w2[i] = q2[i]
             bad, _ = _primitives(w0, w1, w2, r, u, p, n, n_gap, n_layer, eps, gamma, 0, hi)
             if bad >= 0:
                 return STATUS_NONPHYSICAL, steps, t, bad, chokes
