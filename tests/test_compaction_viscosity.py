@@ -1,7 +1,8 @@
 """The compaction viscosity of the deformable skeleton: a steady viscous compaction front.
 
 tau = (mu_c phi / eps) v_x on the grains (Baer & Nunziato's compaction relaxation with
-incompressible grains), integrated implicitly (``shockbed.numerics.grains.viscous_step``).
+incompressible grains), integrated implicitly
+(``shockbed.numerics.compaction_viscosity.viscous_step``).
 """
 
 import numpy as np

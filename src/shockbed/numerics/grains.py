@@ -33,7 +33,7 @@ rho_p g phi x it is exactly conserved (summation by parts).
 Side-wall friction (issue 18) is an implicit Coulomb projection of each
 cell's momentum after its update (:func:`grain_update`); a face between
 cells the friction held is static (:func:`_static_face`).  The compaction
-viscosity is a backward-Euler tridiagonal step (:func:`viscous_step`).
+viscosity is a backward-Euler tridiagonal step (:mod:`.compaction_viscosity`).
 
 A cell whose packing falls below :data:`PHI_VOID` (its grains have all
 but left) gives them to its fuller neighbour (mass, momentum and thermal
@@ -206,6 +206,22 @@ def law_energy(phi, pm, phi0, phi_max, modulus, ratio):
     return mu * f * phi
 
 
+@kernel
+def _law_energy_law(phi, pm, phi0, phi_max, modulus, ratio):
+    """:func:`law_energy` compiled once, not inlined (the whole function, as :func:`_lf_law`)."""
+    return law_energy(phi, pm, phi0, phi_max, modulus, ratio)
+
+
+@inline_kernel
+def _law_energy_called(phi, pm, phi0, phi_max, modulus, ratio):
+    """:func:`law_energy`, the elastic law inlined and the plastic law's a call of
+    :func:`_law_energy_law` (a shorter compile), in :func:`cell_energy` and :func:`merge_void`
+    only: used everywhere, the call moved the plastic law's results by ulps."""
+    if ratio == 0.0:
+        return elastic_energy(phi, phi0, phi_max, modulus)
+    return _law_energy_law(phi, pm, phi0, phi_max, modulus, ratio)
+
+
 @inline_kernel
 def cell_energy(memo, k, phi, pm, phi0, phi_max, modulus, ratio):
     """:func:`law_energy` of cell ``k``'s state (phi; pm), remembered: ``memo`` rows 0-2
@@ -217,7 +233,7 @@ def cell_energy(memo, k, phi, pm, phi0, phi_max, modulus, ratio):
     """
     if memo[0, k] == phi and memo[1, k] == pm:
         return memo[2, k]
-    e = law_energy(phi, pm, phi0, phi_max, modulus, ratio)
+    e = _law_energy_called(phi, pm, phi0, phi_max, modulus, ratio)
     memo[0, k] = phi
     memo[1, k] = pm
     memo[2, k] = e
@@ -397,8 +413,8 @@ def merge_void(q2, s0, s1, s2, s3, ph, vs, sg, tps, pm, lo, hi, n, rho_p, phi0, 
             continue
         pm_i = cell_max_packing(phi, s3[i], ratio) if phi > 0.0 else 0.0
         e_i = (0.5 * s1[i] * s1[i] / (rho_p * phi) if phi > 0.0 else 0.0) \
-            + law_energy(phi, pm_i, phi0, phi_max, modulus, ratio)
-        e_old = 0.5 * s1[j] * s1[j] / (rho_p * s0[j]) + law_energy(
+            + _law_energy_called(phi, pm_i, phi0, phi_max, modulus, ratio)
+        e_old = 0.5 * s1[j] * s1[j] / (rho_p * s0[j]) + _law_energy_called(
             s0[j], cell_max_packing(s0[j], s3[j], ratio), phi0, phi_max, modulus, ratio)
         s0[j] += phi
         s1[j] += s1[i]
@@ -408,8 +424,8 @@ def merge_void(q2, s0, s1, s2, s3, ph, vs, sg, tps, pm, lo, hi, n, rho_p, phi0, 
             pm_j = cell_max_packing(s0[j], s3[j], ratio)
             s3[j] = s0[j] * pm_j
             s3[i] = 0.0
-        e_new = 0.5 * s1[j] * s1[j] / (rho_p * s0[j]) + law_energy(s0[j], pm_j, phi0, phi_max,
-                                                                    modulus, ratio)
+        e_new = 0.5 * s1[j] * s1[j] / (rho_p * s0[j]) + _law_energy_called(
+            s0[j], pm_j, phi0, phi_max, modulus, ratio)
         q2[i] -= e_i
         q2[j] += e_new - e_old
         s2[j] += s2[i] + (e_old + e_i - e_new)
@@ -477,7 +493,7 @@ def _lf(al, bl, ar, br, ml_, mr_, rho_p, phi0, phi_max, modulus, wave_speed, rat
     The elastic law's branch is inlined at every call (its bits depend on it: with the
     whole function called, the elastic results moved by ulps); the plastic law's is
     the call of :func:`_lf_law`, so that its law_* functions are not inlined four
-    times into :func:`grain_fluxes` (the cold compile of that kernel: 52 -> 12 s).
+    times into :func:`grain_fluxes` (its cold compile about 4x shorter; docs/performance.md).
     """
     if ratio == 0.0:
         return _lf_elastic(al, bl, ar, br, rho_p, phi0, phi_max, modulus, wave_speed)
@@ -505,15 +521,30 @@ def face_packing(a, b):
 
 
 @inline_kernel
-def _upwind(a, b, top, rho_p, phi0, phi_max, modulus, ratio):
-    """Free-surface fluxes of the occupied side's state (a, b; max packing ``top``) when it
-    moves out: no traction."""
+def _upwind_elastic(a, b, rho_p, phi0, phi_max, modulus):
+    """:func:`_upwind` of the elastic law (in a branch of its own, as in :func:`_lf`)."""
+    return a * b, rho_p * a * b * b, b * (rho_p * a * 0.5 * b * b
+                                          + elastic_energy(a, phi0, phi_max, modulus))
+
+
+@kernel
+def _upwind_law(a, b, top, rho_p, phi0, phi_max, modulus, ratio):
+    """:func:`_upwind` compiled once, not inlined: the plastic law's (the whole function, as
+    :func:`_lf_law`)."""
     if ratio == 0.0:
-        # the elastic law in a branch of its own, as in :func:`_lf`
-        return a * b, rho_p * a * b * b, b * (rho_p * a * 0.5 * b * b
-                                              + elastic_energy(a, phi0, phi_max, modulus))
+        return _upwind_elastic(a, b, rho_p, phi0, phi_max, modulus)
     return a * b, rho_p * a * b * b, b * (rho_p * a * 0.5 * b * b
                                           + law_energy(a, top, phi0, phi_max, modulus, ratio))
+
+
+@inline_kernel
+def _upwind(a, b, top, rho_p, phi0, phi_max, modulus, ratio):
+    """Free-surface fluxes of the occupied side's state (a, b; max packing ``top``) when it
+    moves out: no traction.  The elastic law inlined, the plastic law's a call of
+    :func:`_upwind_law` (as :func:`_lf`)."""
+    if ratio == 0.0:
+        return _upwind_elastic(a, b, rho_p, phi0, phi_max, modulus)
+    return _upwind_law(a, b, top, rho_p, phi0, phi_max, modulus, ratio)
 
 
 @kernel
@@ -823,83 +854,3 @@ def accumulate(gl0, gl1, gr1, gl2, phf, pf, wf, gcls, phf_sum, ef_sum, lo, hi, n
     if 0 < support < n and lo <= support <= hi:
         sums[2] += weight * (gr1[support] - gl1[support])
     sums[3] -= weight * wf[lo]
-
-
-# -- the compaction viscosity ---------------------------------------------------------------
-
-@kernel
-def viscous_step(q2, s0, s1, s2, held, lo, hi, n, c, dx, rho_p, mu_c, support, bc_right,
-                 scratch, diag, sums, weight):
-    """The bulk-viscous stress tau = (mu_c phi / eps) v_x on the grains, backward Euler.
-
-    Baer & Nunziato's compaction relaxation with incompressible grains.  One
-    tridiagonal solve (Thomas) on the grains' velocities of cells lo..hi-1:
-    rho_p phi_i (v_i - v*_i) = c (tau_{i+1} - tau_i), tau_f = k_f (v_f - v_{f-1}),
-    k_f = mu_c phi_f / (eps_f dx) with phi_f the mean of the face's cells;
-    no stress at a free surface, the support grid or a transmissive end; at
-    the end-wall and a closed far end the grains' velocity is 0 half a cell
-    beyond the cell (k doubled), and the wall's push goes to ``sums`` (as
-    :func:`accumulate`).  The kinetic energy it removes heats the grains
-    cell by cell: heat_i = c (tau_{i+1} vbar_{i+1} - tau_i vbar_i) - dKE_i =
-    rho_p phi_i (v_i - v*_i)^2 / 2 + c (tau_{i+1} (v_{i+1} - v_i) + tau_i (v_i -
-    v_{i-1})) / 2 >= 0 (vbar the faces' mean velocity, 0 at a wall), and the
-    mixture energy keeps the faces' work c tau vbar: total energy exact.
-    ``scratch`` (5, n + 1); ``diag`` slot 7 accumulates the viscous heat per area.
-    """
-    kf, sub, dia, sup, rhs = scratch[0], scratch[1], scratch[2], scratch[3], scratch[4]
-    for f in range(lo, hi + 1):
-        occ_l = f > 0 and s0[f - 1] > 0.0
-        occ_r = f < n and s0[f] > 0.0
-        k = 0.0
-        if f == 0 and occ_r:
-            k = 2.0 * mu_c * s0[0] / ((1.0 - s0[0]) * dx)
-        elif f == n and occ_l and bc_right == BC_WALL:
-            k = 2.0 * mu_c * s0[n - 1] / ((1.0 - s0[n - 1]) * dx)
-        elif 0 < f < n and f != support and occ_l and occ_r:
-            phi_f = 0.5 * (s0[f - 1] + s0[f])
-            k = mu_c * phi_f / ((1.0 - phi_f) * dx)
-        kf[f] = k
-    # the system: sub v_{i-1} + dia v_i + sup v_{i+1} = rhs (a wall's velocity is 0)
-    for i in range(lo, hi):
-        if s0[i] > 0.0:
-            m = rho_p * s0[i]
-            sub[i] = -c * kf[i] if i > 0 else 0.0
-            sup[i] = -c * kf[i + 1] if i < n - 1 else 0.0
-            dia[i] = m + c * (kf[i] + kf[i + 1])
-            rhs[i] = s1[i]
-        else:
-            sub[i], dia[i], sup[i], rhs[i] = 0.0, 1.0, 0.0, 0.0
-    for i in range(lo + 1, hi):
-        w = sub[i] / dia[i - 1]
-        dia[i] -= w * sup[i - 1]
-        rhs[i] -= w * rhs[i - 1]
-    rhs[hi - 1] /= dia[hi - 1]
-    for i in range(hi - 2, lo - 1, -1):
-        rhs[i] = (rhs[i] - sup[i] * rhs[i + 1]) / dia[i]
-    # rhs holds v; the faces' stress and work, then the cells' energy
-    for f in range(lo, hi + 1):
-        vl = rhs[f - 1] if f > lo and f - 1 < n and s0[f - 1] > 0.0 else 0.0
-        vr = rhs[f] if f < hi and s0[f] > 0.0 else 0.0
-        tau = kf[f] * (vr - vl)
-        sub[f] = tau
-        sup[f] = 0.0 if (f == 0 or f == n) else c * tau * 0.5 * (vl + vr)
-    if lo == 0:
-        sums[0] -= weight * sub[0]
-    if hi == n:
-        sums[1] -= weight * sub[n]
-    heat_sum = 0.0
-    for i in range(lo, hi):
-        if not s0[i] > 0.0:
-            continue
-        m = rho_p * s0[i]
-        v_old = s1[i] / m
-        v = rhs[i]
-        d_ke = 0.5 * m * (v * v - v_old * v_old)
-        heat = sup[i + 1] - sup[i] - d_ke
-        s1[i] = m * v
-        q2[i] += d_ke
-        s2[i] += heat
-        heat_sum += heat
-        if v != 0.0:
-            held[i + NG] = 0.0
-    diag[7] += heat_sum * dx

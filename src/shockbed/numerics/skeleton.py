@@ -53,7 +53,7 @@ Dissipation (issue 18; all off by default): side-wall friction mu_w K sigma P/A
 on the grains, static Coulomb friction at rest (``fric``; an implicit
 projection in :func:`.grains.grain_update`, held beds exactly at rest), and
 the compaction viscosity tau = (mu_c phi / eps) v_x (``mu_c``; one implicit
-tridiagonal step per gas step, :func:`.grains.viscous_step`).  Their work
+tridiagonal step per gas step, :func:`.compaction_viscosity.viscous_step`).  Their work
 heats the grains: the right-hand side of the E equation above gains
 -H_w - H_v and the solid thermal energy's +H_w + H_v, and the momentum of
 the grains the friction force and tau_x.
@@ -80,7 +80,8 @@ from .grains import (PHI_VOID, STATUS_PACKING, accumulate, cell_energy, cell_max
                      grain_slopes, grain_update, hydrostatic_weight, law_energy, law_inverse,
                      law_signal_speed, law_slope, law_speed, law_stress, merge_void,
                      occupied_range, plastic_heat, signal_speed, skeleton_speed, stress,
-                     stress_inverse, stress_slope, viscous_step)
+                     stress_inverse, stress_slope)
+from .compaction_viscosity import viscous_step
 from .porosity_jump import well_balanced_fluxes
 from .reconstruction import limited_slope
 from .sources import (BLEND_START, DRAG_NONE, HEAT_ISOTHERMAL, HEAT_NONE, SOURCES_EXACT,
@@ -598,7 +599,7 @@ def advance(q0, q1, q2, s0, s1, s2, s3, dx, t_stop, cfl, gamma, r_gas, k_gas, vi
     fric : float
         Side-wall friction rate mu_w K P/A in 1/m (0: none; :func:`.grains.grain_update`).
     mu_c : float
-        Compaction viscosity in Pa s (0: none; :func:`.grains.viscous_step`).
+        Compaction viscosity in Pa s (0: none; :func:`.compaction_viscosity.viscous_step`).
     probe_cell, probe_weight, sample_t0, sample_dt, samples :
         Gas probes as in ``stepper.advance``; ``wall_samples`` (6, n_samples)
         gets T5 = p + sigma, sigma and the porosity of the end-wall cell, the
