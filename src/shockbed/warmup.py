@@ -109,8 +109,8 @@ def warm_in_children(python: str = sys.executable) -> None:
     children = [(levels, subprocess.Popen(
         [python, "-m", "shockbed.cli", "warm", *[f"--level={lv}" for lv in levels]]))
         for levels in SPLIT]
-    failed = [(levels, child.wait()) for levels, child in children]
-    failed = [(levels, code) for levels, code in failed if code != 0]
+    codes = [(levels, child.wait()) for levels, child in children]
+    failed = [(levels, code) for levels, code in codes if code != 0]
     if failed:
         raise RuntimeError("shockbed warm failed: " + "; ".join(
             f"levels {', '.join(levels)} exited with {code}" for levels, code in failed))

@@ -20,7 +20,7 @@ causes and the fix".
 
 from ._jit import inline_kernel, kernel
 from .finite_volume import NG
-from .grains import PHI_VOID, _upwind, elastic_energy, signal_speed, stress
+from .grains import PHI_VOID, _upwind, elastic_energy, signal_speed, store_face, stress
 
 #: ``numerics.grain_flux``: 0, the Lax-Friedrichs scheme of sessions 1-4, is the default
 GRAIN_FLUX_CODES = {"lax_friedrichs": 0, "continuous": 1}
@@ -126,9 +126,4 @@ def continuous_fluxes(ph, held, tps, pl, vl, pr, vr, wf, gl0, gl1, gr1, gl2, gl3
                 g0, g1, g2 = g0 * (cross / b), g1 * (cross / b), g2 * (cross / b)
         tl = tps[f - 1 + NG] if occ_l else tps[f + NG]
         tr = tps[f + NG] if occ_r else tl
-        w = wf[f]
-        gl0[f] = g0
-        gl1[f] = g1 - w
-        gr1[f] = g1 - w
-        gl2[f] = g2
-        gl3[f] = rho_p * solid_cp * g0 * (tl if g0 > 0.0 else tr)
+        store_face(gl0, gl1, gr1, gl2, gl3, f, g0, g1, g1, g2, wf[f], tl, tr, rho_p, solid_cp)

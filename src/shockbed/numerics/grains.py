@@ -639,6 +639,18 @@ def _static_face(ph, sg, wf, gl0, gl1, gr1, gl2, gl3, phf, f, n, occ_l, occ_r, b
     phf[f] = face
 
 
+@inline_kernel
+def store_face(gl0, gl1, gr1, gl2, gl3, f, g0, g1, h1, g2, w, tl, tr, rho_p, solid_cp):
+    """Store face f's fluxes: volume g0, momentum g1 (h1) minus the weight w as the left
+    (right) cell sees it, mechanical energy g2, and the thermal energy the volume flux
+    carries from its upwind cell (temperatures tl, tr)."""
+    gl0[f] = g0
+    gl1[f] = g1 - w
+    gr1[f] = h1 - w
+    gl2[f] = g2
+    gl3[f] = rho_p * solid_cp * g0 * (tl if g0 > 0.0 else tr)
+
+
 @kernel
 def grain_fluxes(ph, held, sg, tps, pm, pl, vl, pr, vr, wf, gl0, gl1, gr1, gl2, gl3, phf, lo, hi,
                  n, c, rho_p, solid_cp, phi0, phi_max, modulus, wave_speed, bc_right, support,
@@ -714,12 +726,7 @@ def grain_fluxes(ph, held, sg, tps, pm, pl, vl, pr, vr, wf, gl0, gl1, gr1, gl2, 
             face = a
             tr = tps[f + NG]
             tl = tr
-        w = wf[f]
-        gl0[f] = g0
-        gl1[f] = g1 - w
-        gr1[f] = h1 - w
-        gl2[f] = g2
-        gl3[f] = rho_p * solid_cp * g0 * (tl if g0 > 0.0 else tr)
+        store_face(gl0, gl1, gr1, gl2, gl3, f, g0, g1, h1, g2, wf[f], tl, tr, rho_p, solid_cp)
         phf[f] = face
 
 
