@@ -116,6 +116,29 @@ def test_the_skeleton_selects_the_level():
     assert Scene.from_dict(deformable.to_dict()) == deformable
 
 
+def test_to_dict_is_dataclasses_asdict_with_the_probes_as_a_mapping():
+    """The hand-written copy (the Snakefile's start-up) gives asdict's dict, key order and
+    value types included, and copies a mutable value instead of sharing it."""
+    import dataclasses
+
+    for scene in (Scene(), Scene().with_overrides({"model.skeleton": "deformable",
+                                                  "geometry.layer_offset_mm": 10.0,
+                                                  "probes.P1_mm": 40.0, "layer.d_mm": None})):
+        expected = dataclasses.asdict(scene)
+        expected["probes"] = scene.probes.to_dict()
+        got = scene.to_dict()
+        assert repr(got) == repr(expected)
+    from shockbed.scene import _copied
+
+    value = [1.0, 2.0]
+    assert _copied(value) == value and _copied(value) is not value
+
+
+def test_no_overrides_is_the_scene_itself():
+    scene = Scene().with_overrides({"layer.material": "N4"})
+    assert scene.with_overrides({}) is scene
+
+
 def test_shock_must_start_inside_the_domain():
     with pytest.raises(ValueError, match="geometry.column_mm"):
         Scene().with_overrides({"geometry.column_mm": 50.0})

@@ -197,7 +197,12 @@ def scene_for(cfg: dict, material: str, depth_mm: float, overrides: dict | None 
         The full, validated scene (:meth:`shockbed.scene.Scene.to_dict`).
     """
     layer = {"material": str(material), "depth_mm": float(depth_mm)}
-    scene = Scene.from_dict(merge(cfg["scene"], {"layer": layer}))
+    base = cfg["scene"]
+    # merge()'s result without its deep copy: from_dict only reads (the Snakefile builds
+    # thousands of scenes at start-up)
+    above = base.get("layer")
+    scene = Scene.from_dict({**base, "layer": {**above, **layer} if isinstance(above, dict)
+                             else layer})
     return scene.with_overrides(overrides or {}).to_dict()
 
 

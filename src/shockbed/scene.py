@@ -14,6 +14,7 @@ nested dicts (the workflow's config) or changed with dotted keys
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 import json
 import math
@@ -676,6 +677,16 @@ class Geometry:
 
 _SECTIONS = {"layer": Layer, "ambient": Ambient, "probes": Probes, "model": Model,
              "numerics": Numerics, "output": Output, "geometry": Geometry, "gas": Gas}
+#: each section's field names, in order: the Snakefile builds thousands of scenes, and
+#: ``dataclasses.fields`` and ``asdict`` were most of its start-up
+_FIELD_NAMES = {key: tuple(f.name for f in fields(cls)) for key, cls in _SECTIONS.items()}
+_SHARED = (bool, int, float, str, type(None))
+
+
+def _copied(value):
+    """A field's value as :func:`dataclasses.asdict` copies it (an immutable scalar is
+    itself; the rest, e.g. a list, a deep copy)."""
+    return value if type(value) in _SHARED else copy.deepcopy(value)
 
 
 @dataclass(frozen=True)
@@ -779,8 +790,8 @@ class Scene:
                 kwargs[key] = Probes.from_value(value)
             elif key in _SECTIONS:
                 section = _SECTIONS[key]
-                valid = {f.name for f in fields(section)}
-                unknown = set(value or {}) - valid
+                valid = _FIELD_NAMES[key]
+                unknown = set(value or {}) - set(valid)
                 if unknown:
                     raise ValueError(f"unknown key(s) {sorted(unknown)} in '{key}'; valid: {sorted(valid)}")
                 kwargs[key] = section(**(value or {}))
@@ -792,8 +803,11 @@ class Scene:
 
     def to_dict(self) -> dict:
         """Nested dict of every field (the inverse of :meth:`from_dict`)."""
-        out = dataclasses.asdict(self)
-        out["probes"] = self.probes.to_dict()
+        out = {"ms": _copied(self.ms)}
+        for key, names in _FIELD_NAMES.items():
+            section = getattr(self, key)
+            out[key] = (section.to_dict() if key == "probes"
+                        else {name: _copied(getattr(section, name)) for name in names})
         return out
 
     def to_json(self) -> str:
@@ -805,6 +819,8 @@ class Scene:
 
         String values (from the command line) are converted to the field's type.
         """
+        if not overrides:
+            return self     # frozen and valid: the copy would equal it
         data = self.to_dict()
         for key, value in overrides.items():
             parts = key.split(".")

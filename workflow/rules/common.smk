@@ -27,11 +27,13 @@ validate(config, "../schemas/config.schema.yaml")
 
 # One config per output root: production as written, smoke with `smoke:` merged over it.
 # Both are validated and every scene (of the figures and of every study) is built here,
-# so a bad value fails before any job.
+# so a bad value fails before any job. Production is the config validated above (less
+# `smoke:`): validating it again would only read the schema again (0.3 s).
 CONFIGS = {}
 for _root, _variant in runs.VARIANTS.items():
     CONFIGS[_root] = runs.variant_config(config, _variant)
-    validate(CONFIGS[_root], "../schemas/config.schema.yaml")
+    if _variant != "production":
+        validate(CONFIGS[_root], "../schemas/config.schema.yaml")
     try:
         pipeline.check_variant(CONFIGS[_root], _variant)
     except ValueError as err:
