@@ -100,6 +100,28 @@ def test_skip_leaves_out_what_only_another_step_runs(package):
             "shockbed.numerics.kernel"} <= computing
 
 
+def test_the_cached_graph_is_the_parsed_one_and_an_edited_source_is_parsed_again(
+        package, tmp_path):
+    files = codegraph.module_files(package)
+    cache = tmp_path / "cache" / "imports.json"
+    parsed = {name: codegraph.imports_of(name, files) for name in files}
+    assert codegraph.import_graph(files, cache) == parsed and cache.is_file()
+    assert codegraph.import_graph(files, cache) == parsed           # read from the cache
+    (package / "figures" / "traces.py").write_text("from ..io import read\nfrom .. import scene\n")
+    edited = codegraph.import_graph(files, cache)
+    assert edited["shockbed.figures.traces"] == {"shockbed.io", "shockbed.scene"}
+    cache.write_text("{not json")                                   # a broken cache is ignored
+    assert codegraph.import_graph(files, cache) == edited
+
+
+def test_only_this_packages_graph_goes_to_its_cache(package, tmp_path, monkeypatch):
+    monkeypatch.setattr(codegraph, "CACHE", tmp_path / "package.json")
+    codegraph.import_graph(codegraph.module_files(package))          # another package
+    assert not codegraph.CACHE.exists()
+    assert codegraph.import_graph() == codegraph.import_graph(cache=tmp_path / "fresh.json")
+    assert codegraph.CACHE.is_file()
+
+
 def test_an_unknown_root_is_named():
     with pytest.raises(KeyError, match="shockbed.nothing"):
         codegraph.code_files(["shockbed.nothing"])

@@ -16,7 +16,8 @@ Functions
 module_files
     Dotted module name -> source file, for the package.
 imports_of, import_graph
-    The package modules one module imports; the whole graph.
+    The package modules one module imports; the whole graph (each source's imports kept
+    in a cache keyed by its contents).
 closure, code_files
     Everything that runs when some modules are imported: names, or their files.
 """
@@ -24,10 +25,16 @@ closure, code_files
 from __future__ import annotations
 
 import ast
+import hashlib
+import json
+import os
 from pathlib import Path
 
 #: the package's own folder (``src/shockbed``)
 PACKAGE = Path(__file__).resolve().parent
+#: the import targets of each source already parsed, keyed by its contents (so never stale):
+#: every Snakemake start reads the graph, and parsing the package took 0.4 s of it
+CACHE = PACKAGE / "__pycache__" / "codegraph-imports.json"
 
 
 def module_files(package: Path = PACKAGE) -> dict[str, Path]:
@@ -57,14 +64,13 @@ def _parents(name: str) -> list[str]:
     return [".".join(parts[:k]) for k in range(1, len(parts) + 1)]
 
 
-def imports_of(name: str, files: dict[str, Path]) -> set[str]:
-    """Modules of ``files`` that module ``name`` imports, anywhere in its body."""
-    tree = ast.parse(files[name].read_text(encoding="utf-8"), filename=str(files[name]))
-    here = name if _is_package(name, files) else name.rpartition(".")[0]
-    found = set()
-    for node in ast.walk(tree):
+def _import_targets(text: str, here: str, filename: str = "<source>") -> list[str]:
+    """Every dotted name an ``import`` statement of ``text`` names, anywhere in its body;
+    relative imports resolved against the package ``here``."""
+    targets = []
+    for node in ast.walk(ast.parse(text, filename=filename)):
         if isinstance(node, ast.Import):
-            targets = [alias.name for alias in node.names]
+            targets += [alias.name for alias in node.names]
         elif isinstance(node, ast.ImportFrom):
             if node.level:
                 base = here.split(".")
@@ -73,20 +79,72 @@ def imports_of(name: str, files: dict[str, Path]) -> set[str]:
             else:
                 base = node.module or ""
             # "from X import y" imports X, and X.y when y is a module
-            targets = [base] + [f"{base}.{alias.name}" for alias in node.names]
-        else:
-            continue
-        for target in targets:
-            # the packages above the target run first
-            found.update(m for m in _parents(target) if m in files)
+            targets += [base] + [f"{base}.{alias.name}" for alias in node.names]
+    return targets
+
+
+def _edges(name: str, targets, files: dict[str, Path]) -> set[str]:
+    """The modules of ``files`` that importing ``targets`` runs, for the importer ``name``."""
+    # the packages above a target run first
+    found = {m for target in targets for m in _parents(target) if m in files}
     # the packages holding the importer are running already: not an edge
     return {m for m in found if not (name == m or name.startswith(m + "."))}
 
 
-def import_graph(files: dict[str, Path] | None = None) -> dict[str, set[str]]:
-    """Module -> the package modules it imports (default: the installed package)."""
+def _here(name: str, files: dict[str, Path]) -> str:
+    """The package a module's relative imports start from."""
+    return name if _is_package(name, files) else name.rpartition(".")[0]
+
+
+def imports_of(name: str, files: dict[str, Path]) -> set[str]:
+    """Modules of ``files`` that module ``name`` imports, anywhere in its body."""
+    text = files[name].read_text(encoding="utf-8")
+    return _edges(name, _import_targets(text, _here(name, files), str(files[name])), files)
+
+
+def _read_cache(path: Path) -> dict:
+    try:
+        return json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return {}
+
+
+def _write_cache(path: Path, entries: dict) -> None:
+    """Atomically, and not at all where the package cannot be written to."""
+    try:
+        path.parent.mkdir(exist_ok=True)
+        tmp = path.with_name(f"{path.name}.{os.getpid()}.tmp")
+        tmp.write_text(json.dumps(entries, sort_keys=True), encoding="utf-8")
+        os.replace(tmp, path)
+    except OSError:
+        pass
+
+
+def import_graph(files: dict[str, Path] | None = None,
+                 cache: Path | None = None) -> dict[str, set[str]]:
+    """Module -> the package modules it imports (default: the installed package).
+
+    Each source's import targets are kept in the JSON file ``cache`` under a hash of its
+    text and package, so that a source is parsed again only when it changes. Default:
+    :data:`CACHE` when ``files`` are this package's own, else no cache.
+    """
     files = files or module_files()
-    return {name: imports_of(name, files) for name in files}
+    if cache is None and all(PACKAGE in Path(p).resolve().parents for p in files.values()):
+        cache = CACHE
+    known = _read_cache(cache) if cache else {}
+    kept, graph = {}, {}
+    for name, path in files.items():
+        text = path.read_text(encoding="utf-8")
+        here = _here(name, files)
+        key = hashlib.sha1(f"{here}\n{text}".encode()).hexdigest()
+        targets = known.get(key)
+        if targets is None:
+            targets = _import_targets(text, here, str(path))
+        kept[key] = targets
+        graph[name] = _edges(name, targets, files)
+    if cache and kept != known:
+        _write_cache(cache, kept)
+    return graph
 
 
 def _within(name: str, packages) -> bool:
