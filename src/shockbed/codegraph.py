@@ -33,7 +33,7 @@ from pathlib import Path
 #: the package's own folder (``src/shockbed``)
 PACKAGE = Path(__file__).resolve().parent
 #: the import targets of each source already parsed, keyed by its contents (so never stale):
-#: every Snakemake start reads the graph, and parsing the package took 0.4 s of it
+#: every Snakemake start reads the graph, and parsing the package took 0.4-0.6 s of it
 CACHE = PACKAGE / "__pycache__" / "codegraph-imports.json"
 
 

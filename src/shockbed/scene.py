@@ -678,7 +678,7 @@ class Geometry:
 _SECTIONS = {"layer": Layer, "ambient": Ambient, "probes": Probes, "model": Model,
              "numerics": Numerics, "output": Output, "geometry": Geometry, "gas": Gas}
 #: each section's field names, in order: the Snakefile builds thousands of scenes, and
-#: ``dataclasses.fields`` and ``asdict`` were most of its start-up
+#: ``dataclasses.fields`` and ``asdict`` were a third of its start-up
 _FIELD_NAMES = {key: tuple(f.name for f in fields(cls)) for key, cls in _SECTIONS.items()}
 _SHARED = (bool, int, float, str, type(None))
 
