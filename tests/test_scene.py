@@ -121,6 +121,8 @@ def test_to_dict_is_dataclasses_asdict_with_the_probes_as_a_mapping():
     value types included, and copies a mutable value instead of sharing it."""
     import dataclasses
 
+    from shockbed.scene import _copied
+
     for scene in (Scene(), Scene().with_overrides({"model.skeleton": "deformable",
                                                   "geometry.layer_offset_mm": 10.0,
                                                   "probes.P1_mm": 40.0, "layer.d_mm": None})):
@@ -128,8 +130,6 @@ def test_to_dict_is_dataclasses_asdict_with_the_probes_as_a_mapping():
         expected["probes"] = scene.probes.to_dict()
         got = scene.to_dict()
         assert repr(got) == repr(expected)
-    from shockbed.scene import _copied
-
     value = [1.0, 2.0]
     assert _copied(value) == value and _copied(value) is not value
 

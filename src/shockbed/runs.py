@@ -198,11 +198,9 @@ def scene_for(cfg: dict, material: str, depth_mm: float, overrides: dict | None 
     """
     layer = {"material": str(material), "depth_mm": float(depth_mm)}
     base = cfg["scene"]
-    # merge()'s result without its deep copy: from_dict only reads (the Snakefile builds
-    # thousands of scenes at start-up)
-    above = base.get("layer")
-    scene = Scene.from_dict({**base, "layer": {**above, **layer} if isinstance(above, dict)
-                             else layer})
+    # merge()'s result without its deep copy (the schema makes `layer` a mapping, and
+    # from_dict only reads): the Snakefile builds thousands of scenes at start-up
+    scene = Scene.from_dict({**base, "layer": {**(base.get("layer") or {}), **layer}})
     return scene.with_overrides(overrides or {}).to_dict()
 
 
