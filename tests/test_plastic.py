@@ -14,7 +14,7 @@ import pytest
 from shockbed import gas
 from shockbed.models.deformable import PHI_MAX, Skeleton, initial_conserved, run
 from shockbed.numerics import skeleton as sk
-from shockbed.scene import DEFAULT_UNLOADING_RATIO, Model, Scene
+from shockbed.scene import DEFAULT_UNLOADING_RATIO, Model, Numerics, Scene
 
 from test_deformable import _rankine_hugoniot as elastic_jump
 
@@ -25,6 +25,8 @@ M0 = RHO_P * C_S ** 2
 R = DEFAULT_UNLOADING_RATIO
 PLASTIC = Model(drag="none", heat_exchange="none", skeleton_law="plastic")
 ELASTIC = Model(drag="none", heat_exchange="none")
+#: the loop's tests run with both grain fluxes (numerics.grain_flux)
+GRAIN_FLUXES = pytest.mark.parametrize("grain_flux", ["lax_friedrichs", "continuous"])
 
 
 def _law(phi, pm, ratio=R):
@@ -149,7 +151,7 @@ def _rankine_hugoniot(speed):
 
 
 def _bed(n, phi, pm=None, v=0.0, model=PLASTIC, t_end=0.5e-3, length=0.2, cells=None,
-         bc_right="transmissive"):
+         bc_right="transmissive", grain_flux="lax_friedrichs"):
     """Grains (in gas at 1 Pa, no drag) on an n-cell grid of ``length``; the end-wall at x = 0."""
     dx = length / n
     p_gas = 1.0
@@ -160,17 +162,20 @@ def _bed(n, phi, pm=None, v=0.0, model=PLASTIC, t_end=0.5e-3, length=0.2, cells=
                           unloading=R if model.skeleton_law == "plastic" else 0.0,
                           max_packing=pm)
     res = run(rho, np.zeros(n), np.full(n, p_gas), dx, t_end, skeleton=skel, solid_v=v,
-              solid_T=T0, solid_max_packing=pm, model=model, bc_right=bc_right)
+              solid_T=T0, solid_max_packing=pm, model=model, bc_right=bc_right,
+              numerics=Numerics(grain_flux=grain_flux))
     return res, q, dx
 
 
+@GRAIN_FLUXES
 @pytest.mark.parametrize("speed", [2.0, 10.0])
-def test_piston_drives_the_loading_branchs_rankine_hugoniot_jump_and_heats_by_the_loop(speed):
+def test_piston_drives_the_loading_branchs_rankine_hugoniot_jump_and_heats_by_the_loop(speed,
+                                                                                       grain_flux):
     n, t_end = 800, 0.5e-3
     phi1, front = _rankine_hugoniot(speed)
     runs = {}
     for name, model in (("elastic", ELASTIC), ("plastic", PLASTIC)):
-        res, q, dx = _bed(n, PHI0, v=-speed, model=model, t_end=t_end)
+        res, q, dx = _bed(n, PHI0, v=-speed, model=model, t_end=t_end, grain_flux=grain_flux)
         x = (np.arange(n) + 0.5) * dx
         behind = x < 0.5 * front * t_end
         position = x[np.argmax(res.phi < 0.5 * (PHI0 + phi1))]
@@ -208,16 +213,18 @@ def test_piston_drives_the_loading_branchs_rankine_hugoniot_jump_and_heats_by_th
     assert res.extra["plastic_heat_min"] >= -1e-12 * sigma1
 
 
-def _release(n=800, t_end=0.2e-3, phi1=0.56, ratio=R):
+def _release(n=800, t_end=0.2e-3, phi1=0.56, grain_flux="lax_friedrichs"):
     """A bed pre-compressed to phi1 (= phi_m), at rest on the end-wall, its top face free."""
     cells = n // 2
-    res, q, dx = _bed(n, phi1, pm=phi1, t_end=t_end, cells=cells, length=0.4)
+    res, q, dx = _bed(n, phi1, pm=phi1, t_end=t_end, cells=cells, length=0.4,
+                      grain_flux=grain_flux)
     return res, dx, cells
 
 
-def test_unloading_front_travels_at_sqrt_mu_over_rho_p():
+@GRAIN_FLUXES
+def test_unloading_front_travels_at_sqrt_mu_over_rho_p(grain_flux):
     phi1, t_end = 0.56, 0.2e-3
-    res, dx, cells = _release(phi1=phi1, t_end=t_end)
+    res, dx, cells = _release(phi1=phi1, t_end=t_end, grain_flux=grain_flux)
     mu = R * sk.stress_slope(phi1, PHI0, PHI_MAX, M0)
     c_u = np.sqrt(mu / RHO_P)              # 559 m/s: 112 mm in 0.2 ms, 447 cells
     sigma1 = sk.stress(phi1, PHI0, PHI_MAX, M0)
@@ -236,13 +243,18 @@ def test_unloading_front_travels_at_sqrt_mu_over_rho_p():
     # behind the front the grains are unloaded to zero stress at phi_z, and keep phi_m
     z = _phi_z(phi1)
     zone = inside & (x > cells * dx - 0.8 * predicted) & (x < cells * dx - 0.2 * predicted)
-    assert np.all(res.sigma[zone] < 1e-6 * sigma1)
+    # stress-free: measured 2.7e-8 sigma1 (Lax-Friedrichs) and 1.8e-6 sigma1, 1.7 Pa of 0.96
+    # MPa (continuous, blind to packing jumps between zero-stress states: the front's tail
+    # decays more slowly), whose packing is the closer to phi_z (5.6e-9 against 5.5e-6 off)
+    quiet = {"lax_friedrichs": 1e-6, "continuous": 1e-5}[grain_flux]
+    assert np.all(res.sigma[zone] < quiet * sigma1)
     assert np.allclose(res.phi[zone], z, rtol=0, atol=2e-5)
     assert np.allclose(res.extra["max_packing"][zone], phi1, rtol=0, atol=1e-5)
     assert res.extra["plastic_heat"] == pytest.approx(0.0, abs=1e-9)
 
 
-def test_load_unload_cycle_leaves_the_permanent_compaction_phi_z():
+@GRAIN_FLUXES
+def test_load_unload_cycle_leaves_the_permanent_compaction_phi_z(grain_flux):
     # grains at 5 m/s onto the end-wall: a loading shock up the bed, reflected at the free
     # top face as an unloading wave; once it has crossed the bed, the grains leave the
     # wall stress-free at the zero-stress packing of the shocked state's branch
@@ -251,7 +263,8 @@ def test_load_unload_cycle_leaves_the_permanent_compaction_phi_z():
     phi1, front = _rankine_hugoniot(speed)
     c_u = np.sqrt(R * sk.stress_slope(phi1, PHI0, PHI_MAX, M0) / RHO_P)
     t_cycle = cells * length / n * (1.0 / front + 1.0 / c_u)
-    res, _, dx = _bed(n, PHI0, v=-speed, t_end=1.5 * t_cycle, length=length, cells=cells)
+    res, _, dx = _bed(n, PHI0, v=-speed, t_end=1.5 * t_cycle, length=length, cells=cells,
+                      grain_flux=grain_flux)
     z = _phi_z(phi1)
     occupied = res.phi > 0.0
     first = np.argmax(occupied)
@@ -260,7 +273,10 @@ def test_load_unload_cycle_leaves_the_permanent_compaction_phi_z():
     # grains left it in a loosening zone, 60 cells when smeared by the scheme)
     core = slice(first + 100, last - 20)
     sigma1 = sk.stress(phi1, PHI0, PHI_MAX, M0)
-    assert np.all(res.sigma[core] < 1e-5 * sigma1)            # stress-free (ripples ~2 Pa)
+    # stress-free: ripples of 0 (Lax-Friedrichs) and up to 6.4 Pa, 1.1e-5 sigma1 in 65 of 280
+    # cells (continuous: a patch left on its unloading line, which the flux does not diffuse)
+    quiet = {"lax_friedrichs": 1e-5, "continuous": 2e-5}[grain_flux]
+    assert np.all(res.sigma[core] < quiet * sigma1)
     assert np.all(res.v[core] > 0.0)                          # leaving the wall
     pm = res.extra["max_packing"][core]
     assert np.median(pm) == pytest.approx(phi1, abs=2e-3 * (phi1 - PHI0))
@@ -271,13 +287,14 @@ def test_load_unload_cycle_leaves_the_permanent_compaction_phi_z():
     assert z - PHI0 > 0.8 * (phi1 - PHI0)                     # most of it stays
     # the elastic law gives it all back: the bed leaves at its initial packing
     el, _, _ = _bed(n, PHI0, v=-speed, t_end=1.5 * t_cycle, length=length, cells=cells,
-                    model=ELASTIC)
+                    model=ELASTIC, grain_flux=grain_flux)
     occ = el.phi > 0.0
     f0, f1 = np.argmax(occ), occ.size - np.argmax(occ[::-1])
     assert np.median(el.phi[f0 + 20:f1 - 20]) == pytest.approx(PHI0, abs=1e-3 * (phi1 - PHI0))
 
 
-def test_closed_box_plastic_conserves_energy_to_round_off_with_drag_and_heat():
+@GRAIN_FLUXES
+def test_closed_box_plastic_conserves_energy_to_round_off_with_drag_and_heat(grain_flux):
     n, dx = 120, 1e-3
     x = (np.arange(n) + 0.5) / n
     p = 1.0e5 * (1.0 + 0.8 * np.exp(-((x - 0.3) / 0.05) ** 2))
@@ -290,7 +307,8 @@ def test_closed_box_plastic_conserves_energy_to_round_off_with_drag_and_heat():
                 skeleton_law="plastic", wall_friction=0.3)
     q = initial_conserved(rho, 0.0, p, skel, v0, T0 + 20.0 * x, unloading=R, max_packing=pm)
     res = run(rho, np.zeros(n), p, dx, 3e-3, skeleton=skel, solid_v=v0, solid_T=T0 + 20.0 * x,
-              solid_max_packing=pm, bc_right="wall", model=mdl)
+              solid_max_packing=pm, bc_right="wall", model=mdl,
+              numerics=Numerics(grain_flux=grain_flux))
     e = res.conserved
     assert abs(e[0].sum() / q[0].sum() - 1) < 1e-14 and abs(e[3].sum() / q[3].sum() - 1) < 1e-14
     assert abs((e[2].sum() + e[5].sum()) / (q[2].sum() + q[5].sum()) - 1) < 1e-14
@@ -303,7 +321,8 @@ def test_closed_box_plastic_conserves_energy_to_round_off_with_drag_and_heat():
     assert np.sum(res.phi[occ] * res.extra["max_packing"][occ]) >= np.sum(phi * pm) * (1 - 1e-14)
 
 
-def test_a_bed_at_rest_under_gravity_stays_at_rest_with_the_plastic_law():
+@GRAIN_FLUXES
+def test_a_bed_at_rest_under_gravity_stays_at_rest_with_the_plastic_law(grain_flux):
     # (this was a strict xfail: round-off "unloading" put cells on the r-times steeper line,
     # whose face states then differed from their neighbours' at equal stress, and the
     # Lax-Friedrichs packing dissipation amplified it, 0.05 m/s in 5 ms. A loading cell's
@@ -319,7 +338,7 @@ def test_a_bed_at_rest_under_gravity_stays_at_rest_with_the_plastic_law():
     skel = Skeleton(layer, phi, d, rho_p, cp, C_S, phi0=phi0)
     res = run(np.full(n, p0 / (gas.R_AIR * T0)), np.zeros(n), np.full(n, p0), dx, t_end,
               skeleton=skel, solid_T=T0, gravity=g, bc_right="wall",
-              model=Model(skeleton_law="plastic"))
+              model=Model(skeleton_law="plastic"), numerics=Numerics(grain_flux=grain_flux))
     # the drift one ulp of the stress gives in t_end, with the unloading line r times as steep
     v_ulp = R * rho_p * C_S ** 2 * np.spacing(PHI_MAX) * t_end / (dx * rho_p * phi0)
     assert res.steps > 2000

@@ -95,16 +95,15 @@ def test_options_the_deformable_skeleton_does_not_implement_are_refused(key, val
         Scene().with_overrides({**overrides, "model.skeleton": "deformable"})
 
 
-def test_the_grain_flux_is_a_choice_and_continuous_needs_the_elastic_law():
+def test_the_grain_flux_is_a_choice_for_both_skeleton_laws():
     assert Scene().numerics.grain_flux == "lax_friedrichs"
     with pytest.raises(ValueError, match=r"numerics\.grain_flux = 'lf' is not valid; "
                                          r"choose one of \['continuous', 'lax_friedrichs'\]"):
         Scene().with_overrides({"numerics.grain_flux": "lf"})
     base = {"model.skeleton": "deformable", "numerics.grain_flux": "continuous"}
     assert Scene().with_overrides(base).numerics.grain_flux == "continuous"
-    with pytest.raises(ValueError, match=r"numerics\.grain_flux = 'continuous' is implemented "
-                                         r"for model\.skeleton_law = 'elastic' only"):
-        Scene().with_overrides({**base, "model.skeleton_law": "plastic"})
+    plastic = Scene().with_overrides({**base, "model.skeleton_law": "plastic"})
+    assert (plastic.numerics.grain_flux, plastic.model.skeleton_law) == ("continuous", "plastic")
 
 
 def test_the_skeleton_selects_the_level():

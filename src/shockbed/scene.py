@@ -449,7 +449,7 @@ class Numerics:
     filtration_dt_us: float = 5.0      # time step of the implicit filtration level
     # the deformable grains' interior and free-surface fluxes (issue 18): "lax_friedrichs"
     # (sessions 1-4, bit for bit) or "continuous" (a dissipation continuous across phi0 and
-    # a free-surface cell filled before it passes grains; the elastic law only)
+    # a free-surface cell filled before it passes grains; both skeleton laws)
     grain_flux: str = "lax_friedrichs"
 
     def __post_init__(self):
@@ -521,10 +521,6 @@ def check_deformable(model: Model, numerics: Numerics):
         if value != only:
             raise ValueError(f"{section}.{name} = {value!r}: model.skeleton = 'deformable' "
                              f"implements {only!r} only")
-    if numerics.grain_flux != "lax_friedrichs" and model.skeleton_law != "elastic":
-        raise ValueError(f"numerics.grain_flux = {numerics.grain_flux!r} is implemented for "
-                         f"model.skeleton_law = 'elastic' only, not "
-                         f"{model.skeleton_law!r}: allowed 'lax_friedrichs'")
 
 
 @dataclass(frozen=True)

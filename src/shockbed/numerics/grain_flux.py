@@ -13,14 +13,18 @@ shrink with the grid.  This pass, after :func:`.grains.grain_fluxes`, replaces t
 fluxes of the faces between two occupied cells (:func:`_lf_continuous`) and of free
 surfaces (:func:`surface_speed`); walls, the grid, the far end and the faces the
 friction holds keep the default's.  A module and a pass of its own, so that the
-default's compiled code stays bit for bit.  The elastic law only
-(:func:`shockbed.scene.check_deformable`).  See docs/deformable.md, "Free top: the
-causes and the fix".
+default's compiled code stays bit for bit.  Both skeleton laws: the plastic law's
+interior faces take each state's stress and energy on its own branch
+(:func:`_lf_continuous_law`).  See docs/deformable.md, "Free top: the causes and the
+fix".
 """
+
+import math
 
 from ._jit import inline_kernel, kernel
 from .finite_volume import NG
-from .grains import PHI_VOID, _upwind, elastic_energy, signal_speed, store_face, stress
+from .grains import (PHI_VOID, _upwind, elastic_energy, face_top, law_energy, law_stress,
+                     signal_speed, store_face, stress)
 
 #: ``numerics.grain_flux``: 0, the Lax-Friedrichs scheme of sessions 1-4, is the default
 GRAIN_FLUX_CODES = {"lax_friedrichs": 0, "continuous": 1}
@@ -50,9 +54,17 @@ def _lf_continuous(al, bl, ar, br, rho_p, phi0, phi_max, modulus, wave_speed):
     sl = stress(al, phi0, phi_max, modulus)
     sr = stress(ar, phi0, phi_max, modulus)
     c = signal_speed(max(al, ar), phi0, phi_max, wave_speed)
-    vm = max(abs(bl), abs(br))
     xl = elastic_energy(al, phi0, phi_max, modulus)
     xr = elastic_energy(ar, phi0, phi_max, modulus)
+    return _continuous_of(al, bl, ar, br, sl, sr, c, xl, xr, rho_p)
+
+
+@inline_kernel
+def _continuous_of(al, bl, ar, br, sl, sr, c, xl, xr, rho_p):
+    """The fluxes of :func:`_lf_continuous` from the face states, their stresses ``sl``,
+    ``sr`` and elastic energies ``xl``, ``xr``, and the compression speed ``c``: one
+    formula for both laws."""
+    vm = max(abs(bl), abs(br))
     el = rho_p * al * 0.5 * bl * bl + xl
     er = rho_p * ar * 0.5 * br * br + xr
     vbar = 0.5 * (bl + br)
@@ -67,6 +79,40 @@ def _lf_continuous(al, bl, ar, br, rho_p, phi0, phi_max, modulus, wave_speed):
     g1 = 0.5 * (rho_p * al * bl * bl + sl + rho_p * ar * br * br + sr) - d1
     g2 = 0.5 * (bl * (el + sl) + br * (er + sr)) - d2
     return g0, g1, g2
+
+
+@inline_kernel
+def compression_speed(phi, top, phi0, phi_max, wave_speed, ratio):
+    """The speed of a compression from a face state (phi; largest packing ``top``, 0 on the
+    loading curve), never 0: :func:`.grains.signal_speed` on the loading curve (elastic law,
+    or a cell on its loading branch); the reloading line's, sqrt(ratio) times that at
+    ``top``, for a state that has unloaded (stressed or not: it reloads along that line)."""
+    if ratio == 0.0 or phi >= top:
+        return signal_speed(phi, phi0, phi_max, wave_speed)
+    return math.sqrt(ratio) * signal_speed(top, phi0, phi_max, wave_speed)
+
+
+@kernel
+def _lf_continuous_law(al, bl, ar, br, ml_, mr_, rho_p, phi0, phi_max, modulus, wave_speed,
+                       ratio):
+    """:func:`_lf_continuous` of the plastic law (``ml_``, ``mr_``: the states' largest
+    packings, :func:`.grains.face_top`), compiled once and called, as :func:`.grains._lf_law`.
+
+    Each state's stress and recoverable energy are those of its own branch; the compression
+    speed is the faster of the two states' (:func:`compression_speed`), so that on a face
+    whose states lie on one line of slope M (the loading curve near phi0, or one unloading
+    line) the volume's dissipation is Lax-Friedrichs' (|v| + sqrt(M / rho_p)) [phi] / 2 as
+    in the elastic law, and between two zero-stress states (loose, or unloaded to their
+    permanent compaction phi_z) it is blind to the packing jump: a compacted bed of
+    nonuniform phi_z stays at rest.
+    """
+    sl = law_stress(al, ml_, phi0, phi_max, modulus, ratio)
+    sr = law_stress(ar, mr_, phi0, phi_max, modulus, ratio)
+    c = max(compression_speed(al, ml_, phi0, phi_max, wave_speed, ratio),
+            compression_speed(ar, mr_, phi0, phi_max, wave_speed, ratio))
+    xl = law_energy(al, ml_, phi0, phi_max, modulus, ratio)
+    xr = law_energy(ar, mr_, phi0, phi_max, modulus, ratio)
+    return _continuous_of(al, bl, ar, br, sl, sr, c, xl, xr, rho_p)
 
 
 @inline_kernel
@@ -88,9 +134,9 @@ def surface_speed(b, phi, inner, c):
 
 
 @kernel
-def continuous_fluxes(ph, held, tps, pl, vl, pr, vr, wf, gl0, gl1, gr1, gl2, gl3, lo, hi, n, c,
-                      rho_p, solid_cp, phi0, phi_max, modulus, wave_speed, bc_right, support,
-                      fric):
+def continuous_fluxes(ph, held, tps, pm, pl, vl, pr, vr, wf, gl0, gl1, gr1, gl2, gl3, lo, hi, n,
+                      c, rho_p, solid_cp, phi0, phi_max, modulus, wave_speed, bc_right, support,
+                      fric, ratio):
     """``numerics.grain_flux = 'continuous'`` (elastic law): after :func:`.grains.grain_fluxes`,
     the fluxes of faces lo..hi between two occupied cells from :func:`_lf_continuous`,
     and of a free surface with the crossing speed of :func:`surface_speed`.
@@ -108,21 +154,28 @@ def continuous_fluxes(ph, held, tps, pl, vl, pr, vr, wf, gl0, gl1, gr1, gl2, gl3
                 and not (occ_r and held[f + NG] == 0.0):
             continue
         g0, g1, g2 = 0.0, 0.0, 0.0
-        if occ_l and occ_r:
+        if occ_l and occ_r and ratio == 0.0:
             g0, g1, g2 = _lf_continuous(pr[f - 1], vr[f - 1], pl[f], vl[f], rho_p, phi0,
                                         phi_max, modulus, wave_speed)
+        elif occ_l and occ_r:
+            g0, g1, g2 = _lf_continuous_law(pr[f - 1], vr[f - 1], pl[f], vl[f],
+                                            face_top(ph[f - 1 + NG], pm[f - 1 + NG]),
+                                            face_top(ph[f + NG], pm[f + NG]), rho_p, phi0,
+                                            phi_max, modulus, wave_speed, ratio)
         elif occ_l:
             a, b = pr[f - 1], vr[f - 1]
             cross = surface_speed(b, ph[f - 1 + NG], ph[f - 2 + NG], c) if b > 0.0 else b
             if cross * a * c > PHI_VOID:
-                g0, g1, g2 = _upwind(a, b, 0.0, rho_p, phi0, phi_max, modulus, 0.0)
+                g0, g1, g2 = _upwind(a, b, face_top(ph[f - 1 + NG], pm[f - 1 + NG]), rho_p,
+                                     phi0, phi_max, modulus, ratio)
                 # the grains that cross carry their own velocity and energy
                 g0, g1, g2 = g0 * (cross / b), g1 * (cross / b), g2 * (cross / b)
         else:
             a, b = pl[f], vl[f]
             cross = -surface_speed(-b, ph[f + NG], ph[f + 1 + NG], c) if b < 0.0 else b
             if -cross * a * c > PHI_VOID:
-                g0, g1, g2 = _upwind(a, b, 0.0, rho_p, phi0, phi_max, modulus, 0.0)
+                g0, g1, g2 = _upwind(a, b, face_top(ph[f + NG], pm[f + NG]), rho_p, phi0,
+                                     phi_max, modulus, ratio)
                 g0, g1, g2 = g0 * (cross / b), g1 * (cross / b), g2 * (cross / b)
         tl = tps[f - 1 + NG] if occ_l else tps[f + NG]
         tr = tps[f + NG] if occ_r else tl

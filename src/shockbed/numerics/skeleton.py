@@ -536,9 +536,9 @@ def _grain_steps(q2, s0, s1, s2, s3, ph, vs, sg, tps, pm, work, faces, pf, pc, d
                      lo, hi, n, c_sub, rho_p, solid_cp, phi0, phi_max, modulus, wave_speed,
                      bc_right, support, fric, gravity, ratio)
         if scheme == 1:
-            continuous_fluxes(ph, work[4], tps, pl, vl, pr, vr, wf, gl0, gl1, gr1, gl2, gl3, lo,
-                              hi, n, c_sub, rho_p, solid_cp, phi0, phi_max, modulus, wave_speed,
-                              bc_right, support, fric)
+            continuous_fluxes(ph, work[4], tps, pm, pl, vl, pr, vr, wf, gl0, gl1, gr1, gl2, gl3,
+                              lo, hi, n, c_sub, rho_p, solid_cp, phi0, phi_max, modulus,
+                              wave_speed, bc_right, support, fric, ratio)
         grain_update(q2, s0, s1, s2, s3, ph, vs, sg, pm, work[4], gl0, gl1, gr1, gl2, gl3, phf,
                      pf, pc, gcls, gfl, gfr, lo, hi, c_sub, dx, rho_p, phi0, phi_max, modulus,
                      gravity, fric, ratio, diag, memo)
