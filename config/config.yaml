@@ -167,7 +167,7 @@ model_studies:
     # docs/deformable.md, "Cited values, checked"), with Janssen's K = 0.5 (Jaky's at-rest
     # K0 in its simplified form, 1 - sin 30 deg; the scene's default) and the paper's 31 mm
     # tube; the elastic law (the plastic law, model.skeleton_law, is an option set of the
-    # compaction study); no compaction viscosity; the grains' continuous flux (numerics.grain_flux: the
+    # compaction and convergence studies); no compaction viscosity; the grains' continuous flux (numerics.grain_flux: the
     # one whose free top converges on Schanz & Cheng's exact column, and whose first T5
     # maximum is converged at 2 cells/mm in 13 of 16 cases against 5 for Lax-Friedrichs:
     # docs/deformable.md)
@@ -246,13 +246,13 @@ compaction_study:
     # per-material stiffness after Hertz-Mindlin, c_s the reference N2's (grain moduli ASSUMED:
     # data/grain_moduli.csv)
     - {name: hertz, overrides: {model.skeleton_wave_speed_scaling: hertz}, <<: *subset}
-    # the production level with the Lax-Friedrichs grain flux (the plastic law's only scheme):
-    # the elastic reference of the two plastic sets below
+    # the production level with the Lax-Friedrichs grain flux of sessions 1-4: the verdicts'
+    # sensitivity to the grains' scheme
     - {name: lax_friedrichs, overrides: {numerics.grain_flux: lax_friedrichs}, <<: *subset}
     # the plastic law (irreversible compaction, unloading ratio 5: ASSUMED, docs/deformable.md),
-    # with the production friction and without it
-    - {name: plastic, overrides: {model.skeleton_law: plastic, numerics.grain_flux: lax_friedrichs}, <<: *subset}
-    - {name: plastic_frictionless, overrides: {model.skeleton_law: plastic, model.wall_friction: 0.0, numerics.grain_flux: lax_friedrichs}, <<: *subset}
+    # with the production friction and without it, on the production grain flux
+    - {name: plastic, overrides: {model.skeleton_law: plastic}, <<: *subset}
+    - {name: plastic_frictionless, overrides: {model.skeleton_law: plastic, model.wall_friction: 0.0}, <<: *subset}
 
 # Issue 18, the convergence study (target convergence_study, not in `all`: cost): the
 # deformable level's readings (first T5 maximum, compaction-front arrival, T4/T3, T4 rate
@@ -270,6 +270,7 @@ convergence_study:
   option_sets:
     - {name: production, overrides: {}}                            # mu_w = 0.3
     - {name: frictionless, overrides: {model.wall_friction: 0.0}}  # the lossless elastic level
+    - {name: plastic, overrides: {model.skeleton_law: plastic}}    # irreversible compaction
 
 # `snakemake smoke`: merged over the sections above (lists replaced), outputs under
 # results/smoke/. A coarse grid that exercises every rule in well under two minutes.

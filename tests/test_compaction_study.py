@@ -326,21 +326,22 @@ def test_combine_writes_the_region_the_summary_and_both_figures(tmp_path):
         assert (out / f"{name}.png").exists() and (out / f"{name}.pdf").exists()
 
 
-def test_the_plastic_sets_are_compared_with_the_elastic_level_on_their_own_scheme():
-    # the production level's continuous grain flux is the elastic law's only: the plastic
-    # sets run Lax-Friedrichs, and so does the elastic set they are compared with
+def test_the_plastic_sets_run_the_production_scheme_on_a_subset_of_its_grid():
+    # the continuous grain flux serves both laws: the plastic sets are compared with the
+    # production set itself, whose grid holds theirs
     with open(ROOT / "config" / "config.yaml") as fh:
         prod = runs.variant_config(yaml.safe_load(fh), "production")
     S.check(prod)
     sets = S.option_sets(prod)
-    plastic = [s for s in sets.values()
-               if s["overrides"].get("model.skeleton_law") == "plastic"]
-    assert plastic and all(s["overrides"]["numerics.grain_flux"] == "lax_friedrichs"
-                           for s in plastic)
-    ref = sets["lax_friedrichs"]
-    assert ref["overrides"] == {"numerics.grain_flux": "lax_friedrichs"}
-    for s in plastic:
-        assert [ref[k] for k in ("materials", "depths_mm", "wave_speeds_m_s")] == \
-            [s[k] for k in ("materials", "depths_mm", "wave_speeds_m_s")]
+    plastic = {name: s for name, s in sets.items()
+               if s["overrides"].get("model.skeleton_law") == "plastic"}
+    assert plastic and all("numerics.grain_flux" not in s["overrides"] for s in plastic.values())
+    ref = sets["production"]
+    for name, s in plastic.items():
+        for k in ("materials", "depths_mm", "wave_speeds_m_s"):
+            assert set(s[k]) <= set(ref[k]), k
+        scene = S.spec_material(prod, "N2", name)["scenes"]["200"]["138"]
+        assert scene["numerics"]["grain_flux"] == "continuous"
+        assert scene["model"]["skeleton_law"] == "plastic"
     n2 = S.spec_material(prod, "N2", "production")["scenes"]["200"]["138"]
     assert n2["numerics"]["grain_flux"] == "continuous"
