@@ -126,6 +126,20 @@ DISSIPATIVE_OPTIONS = {"friction": {"model.wall_friction": 0.3},
                        "plastic": {"model.skeleton_law": "plastic"}}
 
 
+#: the workflow's configuration: its production deformable level is a bench case
+CONFIG = Path(__file__).resolve().parents[2] / "config" / "config.yaml"
+
+
+def production_options() -> dict:
+    """The overrides of the figures' deformable level (``model_studies.beyond.deformable`` of
+    config/config.yaml: side-wall friction and the continuous grain flux), read when a case
+    asks for them, without ``model.skeleton`` (the deformable case sets it)."""
+    data = yaml.safe_load(CONFIG.read_text(encoding="utf-8"))
+    options = dict(data["model_studies"]["beyond"]["deformable"])
+    options.pop("model.skeleton", None)
+    return options
+
+
 #: the ``lifted_bed`` cases: the experiment of Rogue et al. (1998), a 4.5 m shock tube to
 #: 8 ms with a bed off the end-wall; one case per shot (model level) of the file
 LIFTED_BED = Path(__file__).resolve().parents[2] / "config" / "experiments" / "lifted_bed.yaml"
@@ -154,7 +168,10 @@ CASES = {"sod": _sod_case, "full": lambda: _full(1), "full_4x": lambda: _full(4)
          "deformable": _deformable_case, "lifted_bed": lambda: _lifted_bed_case("rigid"),
          "lifted_bed_deformable": lambda: _lifted_bed_case("deformable"),
          **{f"deformable_{name}": (lambda o=options: _deformable_case(o))
-            for name, options in DISSIPATIVE_OPTIONS.items()}}
+            for name, options in DISSIPATIVE_OPTIONS.items()},
+         "deformable_production": lambda: _deformable_case(production_options()),
+         "deformable_production_plastic": lambda: _deformable_case(
+             {**production_options(), "model.skeleton_law": "plastic"})}
 
 
 # ------------------------------------------------------------------ PyClaw
