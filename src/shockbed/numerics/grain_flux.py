@@ -137,9 +137,10 @@ def surface_speed(b, phi, inner, c):
 def continuous_fluxes(ph, held, tps, pm, pl, vl, pr, vr, wf, gl0, gl1, gr1, gl2, gl3, lo, hi, n,
                       c, rho_p, solid_cp, phi0, phi_max, modulus, wave_speed, bc_right, support,
                       fric, ratio):
-    """``numerics.grain_flux = 'continuous'`` (elastic law): after :func:`.grains.grain_fluxes`,
-    the fluxes of faces lo..hi between two occupied cells from :func:`_lf_continuous`,
-    and of a free surface with the crossing speed of :func:`surface_speed`.
+    """``numerics.grain_flux = 'continuous'``: after :func:`.grains.grain_fluxes`, the fluxes
+    of faces lo..hi between two occupied cells from :func:`_lf_continuous` (the plastic law,
+    ``ratio`` > 0: :func:`_lf_continuous_law`, each state on the branch of its cell's largest
+    packing ``pm``), and of a free surface with the crossing speed of :func:`surface_speed`.
 
     Walls, the grid, the far end and the faces the friction holds keep
     :func:`.grains.grain_fluxes`' (and the face packing the gas sees is the same); a pass of
