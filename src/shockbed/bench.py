@@ -126,8 +126,10 @@ DISSIPATIVE_OPTIONS = {"friction": {"model.wall_friction": 0.3},
                        "plastic": {"model.skeleton_law": "plastic"}}
 
 
+#: the checkout's config folder (the bench reads the workflow's scenes from it)
+CONFIG_DIR = Path(__file__).resolve().parents[2] / "config"
 #: the workflow's configuration: its production deformable level is a bench case
-CONFIG = Path(__file__).resolve().parents[2] / "config" / "config.yaml"
+CONFIG = CONFIG_DIR / "config.yaml"
 
 
 def production_options() -> dict:
@@ -142,7 +144,7 @@ def production_options() -> dict:
 
 #: the ``lifted_bed`` cases: the experiment of Rogue et al. (1998), a 4.5 m shock tube to
 #: 8 ms with a bed off the end-wall; one case per shot (model level) of the file
-LIFTED_BED = Path(__file__).resolve().parents[2] / "config" / "experiments" / "lifted_bed.yaml"
+LIFTED_BED = CONFIG_DIR / "experiments" / "lifted_bed.yaml"
 
 
 def lifted_bed_scene(shot: str) -> Scene:
@@ -171,7 +173,7 @@ CASES = {"sod": _sod_case, "full": lambda: _full(1), "full_4x": lambda: _full(4)
             for name, options in DISSIPATIVE_OPTIONS.items()},
          "deformable_production": lambda: _deformable_case(production_options()),
          "deformable_production_plastic": lambda: _deformable_case(
-             {**production_options(), "model.skeleton_law": "plastic"})}
+             {**production_options(), **DISSIPATIVE_OPTIONS["plastic"]})}
 
 
 # ------------------------------------------------------------------ PyClaw
