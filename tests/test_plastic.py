@@ -125,6 +125,8 @@ def test_elastic_law_is_todays_law():
             phi, PHI0, PHI_MAX, C_S)
         assert sk.law_signal_speed(phi, pm, PHI0, PHI_MAX, C_S, 0.0) == sk.signal_speed(
             phi, PHI0, PHI_MAX, C_S)
+        assert sk.law_compression_speed(phi, pm, PHI0, PHI_MAX, C_S, 0.0) == sk.signal_speed(
+            phi, PHI0, PHI_MAX, C_S)
         s = sk.stress(phi, PHI0, PHI_MAX, M0)
         assert sk.law_inverse(s, pm, PHI0, PHI_MAX, M0, 0.0) == sk.stress_inverse(
             s, PHI0, PHI_MAX, M0)

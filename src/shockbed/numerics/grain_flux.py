@@ -19,12 +19,10 @@ interior faces take each state's stress and energy on its own branch
 fix".
 """
 
-import math
-
 from ._jit import inline_kernel, kernel
 from .finite_volume import NG
-from .grains import (PHI_VOID, _upwind, elastic_energy, face_top, law_energy, law_stress,
-                     signal_speed, store_face, stress)
+from .grains import (PHI_VOID, _upwind, elastic_energy, face_top, law_compression_speed,
+                     law_energy, law_stress, signal_speed, store_face, stress)
 
 #: ``numerics.grain_flux``: 0, the Lax-Friedrichs scheme of sessions 1-4, is the default
 GRAIN_FLUX_CODES = {"lax_friedrichs": 0, "continuous": 1}
@@ -46,10 +44,10 @@ def _lf_continuous(al, bl, ar, br, rho_p, phi0, phi_max, modulus, wave_speed):
     phi_trace, docs/deformable.md).  Energy: D2 = w_phi D0 + v D1 with w_phi = dE_s/dphi =
     -rho_p v^2 / 2 + (E_el + sigma) / phi, means of the two states, so that the grains'
     mechanical energy the face removes, [w] . D = D0 [dE_el/dphi] + rho_p phi_lo s [v]^2 /
-    2, is >= 0 (E_el convex).  Lax-Friedrichs' own speed jumps from |v| to |v| + c_s when a face state crosses phi0 and multiplies a
-    jump of phi0 U / dx beside a free surface sunk by U into its cell: a slug of packing
-    moved in one step, a pressure pulse gamma p0 dphi / eps in the gas
-    (docs/deformable.md, "Free top").
+    2, is >= 0 (E_el convex).  Lax-Friedrichs' own speed jumps from |v| to |v| + c_s when a
+    face state crosses phi0 and multiplies a jump of phi0 U / dx beside a free surface sunk
+    by U into its cell: a slug of packing moved in one step, a pressure pulse gamma p0 dphi
+    / eps in the gas (docs/deformable.md, "Free top").
     """
     sl = stress(al, phi0, phi_max, modulus)
     sr = stress(ar, phi0, phi_max, modulus)
@@ -81,17 +79,6 @@ def _continuous_of(al, bl, ar, br, sl, sr, c, xl, xr, rho_p):
     return g0, g1, g2
 
 
-@inline_kernel
-def compression_speed(phi, top, phi0, phi_max, wave_speed, ratio):
-    """The speed of a compression from a face state (phi; largest packing ``top``, 0 on the
-    loading curve), never 0: :func:`.grains.signal_speed` on the loading curve (elastic law,
-    or a cell on its loading branch); the reloading line's, sqrt(ratio) times that at
-    ``top``, for a state that has unloaded (stressed or not: it reloads along that line)."""
-    if ratio == 0.0 or phi >= top:
-        return signal_speed(phi, phi0, phi_max, wave_speed)
-    return math.sqrt(ratio) * signal_speed(top, phi0, phi_max, wave_speed)
-
-
 @kernel
 def _lf_continuous_law(al, bl, ar, br, ml_, mr_, rho_p, phi0, phi_max, modulus, wave_speed,
                        ratio):
@@ -99,17 +86,17 @@ def _lf_continuous_law(al, bl, ar, br, ml_, mr_, rho_p, phi0, phi_max, modulus, 
     packings, :func:`.grains.face_top`), compiled once and called, as :func:`.grains._lf_law`.
 
     Each state's stress and recoverable energy are those of its own branch; the compression
-    speed is the faster of the two states' (:func:`compression_speed`), so that on a face
-    whose states lie on one line of slope M (the loading curve near phi0, or one unloading
-    line) the volume's dissipation is Lax-Friedrichs' (|v| + sqrt(M / rho_p)) [phi] / 2 as
+    speed is the faster of the two states' (:func:`.grains.law_compression_speed`), so that
+    on a face whose states lie on one line of slope M (the loading curve near phi0, or one
+    unloading line) the volume's dissipation is Lax-Friedrichs' (|v| + sqrt(M / rho_p)) [phi] / 2 as
     in the elastic law, and between two zero-stress states (loose, or unloaded to their
     permanent compaction phi_z) it is blind to the packing jump: a compacted bed of
     nonuniform phi_z stays at rest.
     """
     sl = law_stress(al, ml_, phi0, phi_max, modulus, ratio)
     sr = law_stress(ar, mr_, phi0, phi_max, modulus, ratio)
-    c = max(compression_speed(al, ml_, phi0, phi_max, wave_speed, ratio),
-            compression_speed(ar, mr_, phi0, phi_max, wave_speed, ratio))
+    c = max(law_compression_speed(al, ml_, phi0, phi_max, wave_speed, ratio),
+            law_compression_speed(ar, mr_, phi0, phi_max, wave_speed, ratio))
     xl = law_energy(al, ml_, phi0, phi_max, modulus, ratio)
     xr = law_energy(ar, mr_, phi0, phi_max, modulus, ratio)
     return _continuous_of(al, bl, ar, br, sl, sr, c, xl, xr, rho_p)

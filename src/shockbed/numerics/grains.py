@@ -260,6 +260,19 @@ def law_signal_speed(phi, pm, phi0, phi_max, wave_speed, ratio):
 
 
 @inline_kernel
+def law_compression_speed(phi, top, phi0, phi_max, wave_speed, ratio):
+    """The speed of a compression from a face state (phi; largest packing ``top``, 0 on the
+    loading curve), never 0: :func:`signal_speed` on the loading curve (elastic law, or a
+    cell on its loading branch); the reloading line's, sqrt(ratio) times that at ``top``,
+    for a state that has unloaded (stressed or not: it reloads along that line).  Unlike
+    :func:`law_signal_speed` (the time step's bound, the unloading wave of every plastic
+    state), a loading state's compression runs at the loading curve's speed."""
+    if ratio == 0.0 or phi >= top:
+        return signal_speed(phi, phi0, phi_max, wave_speed)
+    return math.sqrt(ratio) * signal_speed(top, phi0, phi_max, wave_speed)
+
+
+@inline_kernel
 def plastic_heat(phi, pm_old, phi0, phi_max, modulus, ratio):
     """H_p of a step that brings a cell's state to phi from the max packing pm_old (J/m^3).
 

@@ -77,8 +77,9 @@ from .grain_flux import continuous_fluxes
 from .grains import (PHI_VOID, STATUS_PACKING, accumulate, cell_energy, cell_max_packing,
                      elastic_energy,
                      grain_face_states, grain_fluxes, grain_ghosts, grain_primitives,
-                     grain_slopes, grain_update, hydrostatic_weight, law_energy, law_inverse,
-                     law_signal_speed, law_slope, law_speed, law_stress, merge_void,
+                     grain_slopes, grain_update, hydrostatic_weight, law_compression_speed,
+                     law_energy, law_inverse, law_signal_speed, law_slope, law_speed, law_stress,
+                     merge_void,
                      occupied_range, plastic_heat, signal_speed, skeleton_speed, stress,
                      stress_inverse, stress_slope)
 from .compaction_viscosity import viscous_step
@@ -94,7 +95,7 @@ from .finite_volume import (BC_TRANSMISSIVE, BC_WALL, NG, STATUS_JUMP_UNSUPPORTE
                             primitives, probe_values, sample_due, sample_fraction, sample_probes)
 
 __all__ = ["PHI_VOID", "STATUS_PACKING", "advance", "cell_max_packing", "elastic_energy",
-           "law_energy", "law_inverse", "law_signal_speed", "law_slope", "law_speed",
+           "law_compression_speed", "law_energy", "law_inverse", "law_signal_speed", "law_slope", "law_speed",
            "law_stress", "plastic_heat", "signal_speed", "skeleton_speed", "stress",
            "stress_inverse", "stress_slope"]
 
